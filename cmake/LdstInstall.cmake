@@ -2,6 +2,7 @@
 #   bin/                       the service binaries, ldstctl, ldst, ldst-probe
 #   share/ldst/config/         example service configs (deploy/config, ingest examples)
 #   share/ldst/cyclonedds/     Cyclone DDS configs: loopback and one per host role
+#   share/ldst/web/            the gateway's web page (services/gateway/web/page)
 #   lib/systemd/system/        the systemd units of deploy/systemd
 #   /etc/ldst/                 conffiles: the host's settings and the services' configs
 # /var/lib/ldst (the stores) is made by the package's postinst, owned by the system user ldst.
@@ -22,6 +23,9 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/services/ingest/examples/
         DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/examples/ingest FILES_MATCHING PATTERN "*.json")
 install(DIRECTORY ${ldst_deploy}/cyclonedds/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/cyclonedds
         FILES_MATCHING PATTERN "*.xml")
+# The gateway's web page (GatewayOptions http.root defaults to this folder).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/services/gateway/web/page/
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/web)
 install(FILES ${ldst_deploy}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/ldst
         RENAME deployment.md)
 # Under the prefix: /usr/lib/systemd/system for the package (a unit path of systemd; /lib is

@@ -20,7 +20,8 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # ldst_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "passwd, proj-data")  # useradd; the EGM96 geoid for NMEA
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "passwd, proj-data, libjs-leaflet")  # useradd; the EGM96 geoid
+# for NMEA; Leaflet for the gateway's web page (/usr/share/javascript/leaflet)
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "chrony | linuxptp")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
     ${PROJECT_BINARY_DIR}/package/conffiles ${ldst_package_dir}/postinst ${ldst_package_dir}/prerm

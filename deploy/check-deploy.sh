@@ -49,7 +49,7 @@ for f in host.env gateway.json calibration.json positioning.json ingest-tracker-
 done
 for f in ./usr/bin/ldst-gateway ./usr/bin/ldst-probe ./usr/lib/systemd/system/ldst-ingest@.service \
   ./usr/lib/systemd/system/ldst-.service.d/10-ldst.conf ./usr/share/ldst/cyclonedds/tracker.xml \
-  ./etc/ldst/host.env; do
+  ./etc/ldst/host.env ./usr/share/ldst/web/index.html; do
   grep -q " ${f}\$" "${build_dir}/deb-contents.txt" || fail "the package lacks ${f}"
 done
 

@@ -24,6 +24,9 @@ packages=(
   python3 python3-grpcio python3-grpc-tools
   # network namespaces for integration tests
   iproute2
+  # the gateway's web view: HTTP server (header-only), Leaflet for the page; its browser test
+  # (e2e_web_view): headless chromium through chromedriver and selenium
+  libcpp-httplib-dev libjs-leaflet chromium chromium-driver python3-selenium
   # the .clang-format check of deploy/test.sh
   clang-format
   # deploy/check-deploy.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot), the units

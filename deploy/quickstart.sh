@@ -20,7 +20,10 @@ out_dir="out/network"
 rm -rf "${out_dir}"  # a fresh network: no stores or calibrations from an earlier run
 ldst_log "quickstart: running deploy/run-network.sh --out ${out_dir}"
 rc=0
-bash deploy/run-network.sh --build-dir build --out "${out_dir}" || rc=$?
+# The gateway's web view on 127.0.0.1 (LDST_HTTP_LISTEN, default 127.0.0.1:8080); its URL is
+# printed when the gateway is up. LDST_HOLD_S keeps the network up that long after the job.
+bash deploy/run-network.sh --build-dir build --out "${out_dir}" \
+  --http-listen "${LDST_HTTP_LISTEN:-127.0.0.1:8080}" --hold "${LDST_HOLD_S:-0}" || rc=$?
 if ((rc != 0)); then
   ldst_log "quickstart: the main job FAILED (exit ${rc}); logs are under ${LDST_REPO_ROOT}/${out_dir}"
 fi

@@ -17,7 +17,7 @@
 #
 # usage: deploy/run-network.sh [--build-dir DIR] [--out DIR] [--scenario paper:12|FILE]
 #            [--seed S] [--speed F] [--collect N] [--domain N] [--reproduce-runs N]
-#            [--config-dir DIR] [--max-seconds S]
+#            [--config-dir DIR] [--max-seconds S] [--http-listen ADDR] [--hold S]
 set -euo pipefail
 
 # shellcheck source=deploy/env.sh
@@ -34,6 +34,8 @@ reproduce_runs=100
 config_dir="${LDST_REPO_ROOT}/deploy/config"
 max_seconds=300  # hard bound on the whole run
 tracker="tracker-1"
+http_listen=""   # the gateway's web view (services/gateway/web); "" = off
+hold=0           # seconds the network stays up after the job, for the web page
 
 usage() {
   sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
@@ -51,6 +53,8 @@ options (defaults):
   --config-dir DIR      service configs positioning.json, calibration.json, gateway.json,
                         ingest.json (${config_dir})
   --max-seconds S       give up (and clean up) after this long (${max_seconds})
+  --http-listen ADDR    serve the web view on ADDR (127.0.0.1:PORT; port 0 = free); off by default
+  --hold S              keep the network (and the page) up S seconds after the job (${hold})
 EOF
 }
 
@@ -71,6 +75,8 @@ while (($# > 0)); do
     --reproduce-runs) reproduce_runs="${2:?--reproduce-runs needs a value}"; shift 2 ;;
     --config-dir) config_dir="${2:?--config-dir needs a value}"; shift 2 ;;
     --max-seconds) max_seconds="${2:?--max-seconds needs a value}"; shift 2 ;;
+    --http-listen) http_listen="${2:?--http-listen needs a value}"; shift 2 ;;
+    --hold) hold="${2:?--hold needs a value}"; shift 2 ;;
     -h | --help) usage; exit 0 ;;
     *) die_usage "unknown option '$1' (see --help)" ;;
   esac
@@ -80,6 +86,8 @@ done
 [[ "${collect}" =~ ^[0-9]+$ ]] || die_usage "--collect must be an integer, got '${collect}'"
 [[ "${reproduce_runs}" =~ ^[0-9]+$ ]] || die_usage "--reproduce-runs must be an integer"
 [[ "${max_seconds}" =~ ^[0-9]+$ ]] || die_usage "--max-seconds must be an integer"
+[[ "${hold}" =~ ^[0-9]+$ ]] || die_usage "--hold must be an integer"
+[[ -z "${http_listen}" || "${http_listen}" == 127.0.0.1:* ]] || die_usage "--http-listen must be 127.0.0.1:PORT"
 [[ "${speed}" =~ ^[0-9]+([.][0-9]+)?$ ]] || die_usage "--speed must be a positive number, got '${speed}'"
 if [[ -z "${domain}" ]]; then
   # A random domain in [1, 200] that no other run holds: the lock file stays locked (by this
@@ -258,8 +266,12 @@ start positioning "${positioning_bin}" "${cfg[@]}" "${common[@]}"
 mapfile -t cfg < <(config_args calibration)
 start calibration "${calibration_bin}" "${cfg[@]}" "${common[@]}" --db "${out_dir}/db/calibration.db"
 mapfile -t cfg < <(config_args gateway)
+web_args=()
+if [[ -n "${http_listen}" ]]; then
+  web_args=(--http-listen "${http_listen}" --http-root "${LDST_REPO_ROOT}/services/gateway/web/page")
+fi
 start gateway "${gateway_bin}" "${cfg[@]}" "${common[@]}" --db "${out_dir}/db/gateway.db" \
-  --listen 127.0.0.1:0
+  --listen 127.0.0.1:0 "${web_args[@]}"
 
 port=""
 deadline=$((SECONDS + 20))
@@ -278,6 +290,11 @@ done
 server="127.0.0.1:${port}"
 ctl health check --wait 20s >/dev/null
 ldst_log "gateway SERVING on ${server} (DDS domain ${domain}, out ${out_dir})"
+web_url=""
+if [[ -n "${http_listen}" ]]; then
+  web_url="$(sed -n 's/^web page: \(http:.*\)$/\1/p' "${logs}/gateway.out" | head -n 1)"
+  echo "== web page: ${web_url} (open it now to watch the run)"
+fi
 
 # ---- reference points through the API ---------------------------------------------------------
 echo "== reference points (created through the gRPC API from ${sim_dir}/references.csv)"
@@ -387,6 +404,10 @@ cat "${out_dir}/errors.txt"
 echo
 
 # ---- the offline reproduction -----------------------------------------------------------------
+if [[ -n "${web_url}" ]] && ((hold > 0)); then
+  ldst_log "the network and the web page (${web_url}) stay up for ${hold} s (--hold)"
+  sleep "${hold}"
+fi
 stop_all  # the network's work is done; free the cores for the reproduction
 if ((reproduce_runs > 0)); then
   ldst_log "ldst reproduce --runs ${reproduce_runs} --out ${out_dir}/reproduce"
@@ -409,4 +430,5 @@ if ((reproduce_runs > 0)); then
   echo "figures:           $(find "${out_dir}/reproduce" -maxdepth 1 -name '*.svg' -printf '%f\n' | sort | tr '\n' ' ')(in ${out_dir}/reproduce)"
 fi
 echo "logs:              ${logs}"
+[[ -z "${web_url}" ]] || echo "web page:          ${web_url} (served while the network ran)"
 echo "run-network: OK in $((SECONDS - started_at)) s"

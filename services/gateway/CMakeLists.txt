@@ -1,16 +1,25 @@
 # ldst-gateway: the gRPC API (proto/ldst/v1) with an embedded SQLite store, on the DDS bus.
 # The logic lives in ldst_gateway (tests and benchmarks link it); main.cpp only wires it.
 find_library(GRPCPP_REFLECTION_LIB NAMES grpc++_reflection REQUIRED)
+# The web view's HTTP server: cpp-httplib, header-only (Debian's libcpp-httplib-dev).
+find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
+include(GNUInstallDirs)
 
 ldst_add_library(ldst_gateway
   SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp gaps.cpp streams.cpp
           gateway.cpp runs.cpp service.cpp options.cpp
+          web/access.cpp web/feed.cpp web/json_api.cpp web/sources.cpp web/server.cpp
   DEPS ldst_proto ldst_service ldst_messages ldst_sqlite ldst_io ldst_flags fmt::fmt
        ${GRPCPP_REFLECTION_LIB})
 # Headers are included as "gateway/...": the folder's parent is the include root, PRIVATE, so no
 # other component can include the gateway's internals. The gateway's own main, tests and
 # benchmark link ldst_gateway_internals, which adds that include root.
 target_include_directories(ldst_gateway PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(ldst_gateway SYSTEM PRIVATE ${HTTPLIB_INCLUDE_DIR})
+# Where the installed page lives (cmake/LdstInstall.cmake installs web/page there); the tests and
+# scripts of the tree pass --http-root services/gateway/web/page.
+target_compile_definitions(ldst_gateway PUBLIC
+  LDST_WEB_DEFAULT_ROOT="${CMAKE_INSTALL_FULLDATADIR}/ldst/web")
 add_library(ldst_gateway_internals INTERFACE)
 target_include_directories(ldst_gateway_internals INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(ldst_gateway_internals INTERFACE ldst_gateway)

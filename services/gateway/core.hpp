@@ -25,6 +25,17 @@
 namespace ldst::gateway {
 
 class TrackerApiService;
+class WebServer;
+
+/// The observer's pose from a tracker's latest Observation (WGS-84; the INS heading reading,
+/// uncalibrated). The web page draws the tracker there.
+struct ObserverPose {
+  std::int64_t stamp_ns = 0;  ///< Observation.stamp_ns, UTC ns
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+  double height_m = 0.0;     ///< above the WGS-84 ellipsoid
+  double heading_rad = 0.0;  ///< clockwise from true north
+};
 
 /// What the gateway knows about one tracker.
 struct TrackerInfo {
@@ -34,6 +45,7 @@ struct TrackerInfo {
   std::map<std::string, std::uint64_t> counters;  ///< "<process_kind>.<counter>" from ProcessStatus
   /// process_id -> that process's clock minus this host's, from its heartbeats.
   std::map<std::string, service::ClockOffsetEstimator> clocks;
+  std::optional<ObserverPose> pose;  ///< from the latest Observation seen; none before one
 };
 
 /// A tracker's clock offset past this is logged (warn) and flagged in Tracker.clock_offset_warning.
@@ -57,6 +69,8 @@ class Core {
   PositionHub& hub() { return hub_; }
   RunRegistry& runs() { return runs_; }
   int port() const { return port_; }
+  /// The HTTP port of the web view; 0 when it is off (GatewayOptions::http.listen "").
+  int http_port() const;
   const bus::Participant& participant() const { return *participant_; }
 
   /// Publishes a catalog entry (deleted: then disposes the instance).
@@ -89,6 +103,7 @@ class Core {
 
   Status CreateBus();
   Status StartServer();
+  Status StartWeb();
   Status RepublishCatalog();
   Status ResumeRuns();
   std::chrono::steady_clock::time_point DeadlineOf(const RunRow& row) const;
@@ -158,6 +173,7 @@ class Core {
 
   std::unique_ptr<TrackerApiService> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<WebServer> web_;  // after server_: it calls it through an in-process channel
   int port_ = 0;
   bool shut_down_ = false;
 };

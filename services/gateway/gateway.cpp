@@ -11,6 +11,7 @@
 #include "gateway/convert.hpp"
 #include "gateway/core.hpp"
 #include "gateway/service.hpp"
+#include "gateway/web/server.hpp"
 #include "io/json.hpp"
 #include "messages/messages.hpp"
 
@@ -54,7 +55,7 @@ Status ValidateOptions(const GatewayOptions& o) {
   if (o.store.retention.max_rows < 0) return InvalidArgument("retention.max_rows: must be >= 0");
   if (o.store.retention.prune_interval_ms <= 0)
     return InvalidArgument("retention.prune_interval_ms: must be > 0");
-  return Status::Ok();
+  return ValidateWebOptions(o.http);
 }
 
 // ---- Core: lifecycle -------------------------------------------------------------------------
@@ -83,8 +84,20 @@ Status Core::Start() {
   }
   if (Status s = RepublishCatalog(); !s.ok()) return s;
   if (Status s = ResumeRuns(); !s.ok()) return s;
-  return StartServer();
+  if (Status s = StartServer(); !s.ok()) return s;
+  return StartWeb();
 }
+
+Status Core::StartWeb() {
+  if (options_.http.listen.empty()) return Status::Ok();
+  Result<std::unique_ptr<WebServer>> web =
+      WebServer::Start(options_.http, this, server_->InProcessChannel(grpc::ChannelArguments()));
+  if (!web.ok()) return web.status();
+  web_ = std::move(web).value();
+  return Status::Ok();
+}
+
+int Core::http_port() const { return web_ ? web_->port() : 0; }
 
 Status Core::CreateBus() {
   Result<bus::Participant> participant =
@@ -219,6 +232,7 @@ Status Core::Run(const bus::GuardCondition* stop) {
 void Core::Shutdown() {
   if (shut_down_) return;
   shut_down_ = true;
+  if (web_) web_->Stop();  // first: its feed holds a stream on the server
   const grpc::Status closing(grpc::StatusCode::UNAVAILABLE, "the gateway is shutting down");
   if (server_ != nullptr) {
     if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService())
@@ -346,16 +360,27 @@ void Core::CheckGaps() {
 
 void Core::DrainObservations() {
   std::map<std::string, std::int64_t> seen;
+  std::map<std::string, ObserverPose> poses;  // the latest of each tracker in this wake
   for (int i = 0; i < kMaxTakesPerWake; ++i) {
     Result<std::vector<ldst_Observation>> samples = observation_reader_->Take(kTakeMax);
     if (!samples.ok()) return;
     const std::int64_t now = msg::NowNs();
-    for (const ldst_Observation& o : *samples)
-      seen[std::string(bus::ViewFixed(o.tracker_id))] = now;
+    for (const ldst_Observation& o : *samples) {
+      std::string tracker(bus::ViewFixed(o.tracker_id));
+      ObserverPose& pose = poses[tracker];
+      if (o.stamp_ns >= pose.stamp_ns)
+        pose = {o.stamp_ns, o.lat_deg, o.lon_deg, o.height_m, o.heading_rad};
+      seen[std::move(tracker)] = now;
+    }
     counters_.Increment("observations_seen", samples->size());
     if (samples->size() < kTakeMax) break;
   }
   for (const auto& [tracker, ns] : seen) SeeTracker(tracker, ns);
+  std::lock_guard<std::mutex> lock(trackers_mutex_);
+  for (const auto& [tracker, pose] : poses) {
+    std::optional<ObserverPose>& known = trackers_[tracker].pose;
+    if (!known || pose.stamp_ns >= known->stamp_ns) known = pose;
+  }
 }
 
 void Core::DrainCalibrations() {
@@ -443,6 +468,7 @@ Result<std::unique_ptr<Gateway>> Gateway::Create(const GatewayOptions& options,
 }
 
 int Gateway::port() const { return core_->port(); }
+int Gateway::http_port() const { return core_->http_port(); }
 const bus::Participant& Gateway::participant() const { return core_->participant(); }
 Status Gateway::Run(const bus::GuardCondition* stop) { return core_->Run(stop); }
 void Gateway::RequestStop() { core_->RequestStop(); }

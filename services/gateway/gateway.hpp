@@ -29,6 +29,7 @@
 #include "bus/entity.hpp"
 #include "bus/waitset.hpp"
 #include "gateway/store.hpp"
+#include "gateway/web/options.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
 
@@ -46,6 +47,7 @@ struct GatewayOptions {
   std::int64_t run_persist_interval_ms =
       500;                                ///< progress updates of a run written at most this often
   std::int64_t shutdown_grace_ms = 2000;  ///< grpc Server::Shutdown deadline
+  WebOptions http;                        ///< the web view (gateway/web/server.hpp); off by default
 };
 
 /// Checks the options (InvalidArgument naming the member, as in the config file).
@@ -64,6 +66,8 @@ class Gateway {
 
   /// The TCP port the server listens on.
   int port() const;
+  /// The TCP port of the web view; 0 when it is off.
+  int http_port() const;
   const bus::Participant& participant() const;
 
   /// Runs the DDS loop until `stop` triggers (e.g. ShutdownSignal::guard()) or RequestStop().

@@ -34,11 +34,24 @@ flags given on the command line win):
       "run_reply_grace_ms": 30000,      collect run: its timeout + this without a reply -> FAILED
       "run_persist_interval_ms": 500    progress of a run is written at most this often
     },
-    "shutdown_grace_ms": 2000           SIGTERM: open calls get this long before being cancelled
+    "shutdown_grace_ms": 2000,          SIGTERM: open calls get this long before being cancelled
+    "http": {                           the web view (off unless listen is set)
+      "listen": "",                     host:port, e.g. "127.0.0.1:8080"; port 0 = any free port
+      "root": ")" LDST_WEB_DEFAULT_ROOT R"(",
+                                        the page's files
+      "leaflet_dir": "/usr/share/javascript/leaflet",   Debian's libjs-leaflet
+      "tokens_file": "",                "TOKEN ROLE NAME" lines (viewer|operator|admin);
+                                        "" = no tokens, every caller is an operator
+      "tile_url": "",                   optional map tiles ({z}/{x}/{y}); "" = grid only
+      "max_clients": 8,                 live feeds at once (more get 503)
+      "client_queue_depth": 4096,       positions queued per live feed (a slow page loses
+                                        the oldest, counted)
+      "threads": 16                     HTTP worker threads (>= max_clients + 2)
+    }
   }
 
 The process needs CYCLONEDDS_URI (source deploy/env.sh: loopback-only DDS). On start-up it prints
-"listening on HOST:PORT" on stdout. Exit codes: 0 after SIGINT/SIGTERM, 2 bad flags/config,
+"listening on HOST:PORT" on stdout, and "web page: http://HOST:PORT/" when the web view is on. Exit codes: 0 after SIGINT/SIGTERM, 2 bad flags/config,
 1 runtime failure.
 )";
 
@@ -76,6 +89,15 @@ Status ReadConfig(const io::JsonValue& json, CommandLine* cl) {
     r.Integer("run_persist_interval_ms", &o.run_persist_interval_ms);
     if (Status s = r.Finish(); !s.ok()) return s;
   }
+  if (const io::JsonValue* http = root.Child("http")) {
+    service::ConfigReader r(*http, "gateway.http");
+    WebOptions& w = o.http;
+    r.String("listen", &w.listen).String("root", &w.root).String("leaflet_dir", &w.leaflet_dir);
+    r.String("tokens_file", &w.tokens_file).String("tile_url", &w.tile_url);
+    r.Integer("max_clients", &w.max_clients).Integer("client_queue_depth", &w.client_queue_depth);
+    r.Integer("threads", &w.threads);
+    if (Status s = r.Finish(); !s.ok()) return s;
+  }
   if (Status s = root.Finish(); !s.ok()) return s;
   if (!log_level.empty() && !service::ParseLogLevel(log_level, &cl->log_level))
     return InvalidArgument("gateway.log_level: expected debug, info, warn or error, got \"" +
@@ -103,6 +125,11 @@ void AddFlags(CLI::App& app, GatewayOptions* values, std::string* config_path,
   app.add_option("--activate-timeout-ms", values->activate_timeout_ms,
                  "ActivateCalibration wait for the republished set");
   app.add_option("--process-id", values->process_id, "ProcessStatus id (default gateway@host/pid)");
+  app.add_option("--http-listen", values->http.listen,
+                 "web view listen address host:port (e.g. 127.0.0.1:8080; default off)");
+  app.add_option("--http-root", values->http.root, "the web page's files");
+  app.add_option("--http-tokens-file", values->http.tokens_file,
+                 "web view bearer tokens (TOKEN ROLE NAME lines)");
 }
 
 // Copies the flags given on the command line over the file's values.
@@ -119,6 +146,9 @@ void ApplyFlags(const CLI::App& app, const GatewayOptions& values, GatewayOption
     o->store.retention.prune_interval_ms = values.store.retention.prune_interval_ms;
   if (given("--stream-queue-depth")) o->stream_queue_depth = values.stream_queue_depth;
   if (given("--activate-timeout-ms")) o->activate_timeout_ms = values.activate_timeout_ms;
+  if (given("--http-listen")) o->http.listen = values.http.listen;
+  if (given("--http-root")) o->http.root = values.http.root;
+  if (given("--http-tokens-file")) o->http.tokens_file = values.http.tokens_file;
 }
 
 }  // namespace

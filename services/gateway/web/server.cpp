@@ -1,0 +1,226 @@
+#include "gateway/web/server.hpp"
+
+#include <charconv>
+#include <filesystem>
+#include <regex>
+
+#include <fmt/format.h>
+#include <httplib.h>
+
+#include "gateway/api_util.hpp"
+#include "gateway/core.hpp"
+#include "gateway/web/json_api.hpp"
+#include "io/json.hpp"
+
+namespace ldst::gateway {
+namespace {
+
+constexpr auto kUnaryDeadline = std::chrono::milliseconds(10000);
+constexpr auto kFeedWait = std::chrono::milliseconds(500);
+constexpr std::size_t kMaxBodyBytes = 64 * 1024;
+
+void Send(httplib::Response& res, const JsonReply& reply) {
+  res.status = reply.http_status;
+  res.set_header("Cache-Control", "no-store");
+  res.set_content(reply.body, "application/json");
+}
+
+/// The caller's Authorization value: the header, or (live feed) ?access_token=.
+std::string AuthorizationOf(const httplib::Request& req, bool allow_query_token) {
+  std::string value = req.get_header_value("Authorization");
+  if (value.empty() && allow_query_token && req.has_param("access_token"))
+    value = "Bearer " + req.get_param_value("access_token");
+  return value;
+}
+
+ApiRequest ApiRequestOf(const httplib::Request& req, std::string authorization) {
+  ApiRequest r;
+  for (std::size_t i = 1; i < req.matches.size(); ++i) r.captures.push_back(req.matches[i]);
+  for (const auto& [key, value] : req.params) r.query.emplace_back(key, value);
+  r.body = req.body;
+  r.authorization = std::move(authorization);
+  return r;
+}
+
+Result<std::pair<std::string, int>> SplitListen(const std::string& listen) {
+  const std::size_t colon = listen.rfind(':');
+  int port = -1;
+  if (colon != std::string::npos && colon > 0) {
+    const char* begin = listen.data() + colon + 1;
+    const char* end = listen.data() + listen.size();
+    auto [ptr, ec] = std::from_chars(begin, end, port);
+    if (ec != std::errc() || ptr != end) port = -1;
+  }
+  if (port < 0 || port > 65535)
+    return InvalidArgument("http.listen: expected host:port with port in [0, 65535], got \"" +
+                           listen + "\"");
+  return std::make_pair(listen.substr(0, colon), port);
+}
+
+}  // namespace
+
+Status ValidateWebOptions(const WebOptions& o) {
+  if (!o.listen.empty()) {
+    if (Result<std::pair<std::string, int>> split = SplitListen(o.listen); !split.ok())
+      return split.status();
+  }
+  if (o.max_clients < 1 || o.max_clients > 1000)
+    return InvalidArgument("http.max_clients: must be in [1, 1000]");
+  if (o.client_queue_depth < 1 || o.client_queue_depth > 1000000)
+    return InvalidArgument("http.client_queue_depth: must be in [1, 1000000]");
+  if (o.threads < o.max_clients + 2 || o.threads > 1024)
+    return InvalidArgument("http.threads: must be in [max_clients + 2, 1024]");
+  return Status::Ok();
+}
+
+WebServer::WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel,
+                     TokenTable tokens)
+    : options_(options),
+      core_(core),
+      channel_(std::move(channel)),
+      stub_(v1::TrackerApi::NewStub(channel_)),
+      tokens_(std::move(tokens)),
+      feed_(static_cast<std::size_t>(options.max_clients),
+            static_cast<std::size_t>(options.client_queue_depth), &core->counters()),
+      http_(std::make_unique<httplib::Server>()) {}
+
+Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, Core* core,
+                                                    std::shared_ptr<grpc::Channel> channel) {
+  if (Status s = ValidateWebOptions(options); !s.ok()) return s;
+  Result<std::pair<std::string, int>> listen = SplitListen(options.listen);
+  if (!listen.ok()) return listen.status();
+  if (!std::filesystem::is_regular_file(std::filesystem::path(options.root) / "index.html"))
+    return InvalidArgument("http.root: no index.html in " + options.root);
+  if (!std::filesystem::is_regular_file(std::filesystem::path(options.leaflet_dir) / "leaflet.js"))
+    return InvalidArgument("http.leaflet_dir: no leaflet.js in " + options.leaflet_dir +
+                           " (install libjs-leaflet)");
+  TokenTable tokens;
+  if (!options.tokens_file.empty()) {
+    Result<TokenTable> loaded = TokenTable::Load(options.tokens_file);
+    if (!loaded.ok()) return loaded.status();
+    tokens = std::move(loaded).value();
+  }
+  std::unique_ptr<WebServer> web(new WebServer(options, core, std::move(channel), std::move(tokens)));
+  httplib::Server& http = *web->http_;
+  const std::size_t threads = static_cast<std::size_t>(options.threads);
+  http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  http.set_payload_max_length(kMaxBodyBytes);
+  http.set_read_timeout(5, 0);
+  http.set_write_timeout(5, 0);
+  web->AddRoutes();
+  const auto& [host, port] = *listen;
+  web->port_ = port == 0 ? http.bind_to_any_port(host) : (http.bind_to_port(host, port) ? port : -1);
+  if (web->port_ <= 0)
+    return Status{StatusCode::kUnavailable,
+                  "http.listen: cannot listen on " + options.listen + " (address in use?)"};
+  web->sources_ = std::make_unique<FeedSources>(core, web->channel_, &web->feed_);
+  web->listener_ = std::thread([&http] { http.listen_after_bind(); });
+  core->logger().Info("http_listening", {{"listen", options.listen}, {"port", web->port_}});
+  return web;
+}
+
+WebServer::~WebServer() { Stop(); }
+
+void WebServer::Stop() {
+  if (stopped_) return;
+  stopped_ = true;
+  feed_.Close();  // the feeds' handlers return, freeing their threads
+  if (sources_) sources_->Stop();
+  http_->stop();
+  if (listener_.joinable()) listener_.join();
+}
+
+void WebServer::AddRoutes() {
+  httplib::Server& http = *http_;
+  (void)http.set_mount_point("/leaflet", options_.leaflet_dir);
+  (void)http.set_mount_point("/", options_.root);
+  for (const ApiRoute& route : ApiRoutes()) {
+    auto handler = [this, &route](const httplib::Request& req, httplib::Response& res) {
+      const std::string authorization = AuthorizationOf(req, false);
+      const std::optional<Identity> who = tokens_.Find(authorization);
+      if (!who) return Send(res, ErrorReply(grpc::StatusCode::UNAUTHENTICATED,
+                                            "a valid \"Authorization: Bearer TOKEN\" is required"));
+      if (!MayCall(who->role, route.rpc))
+        return Send(res, ErrorReply(grpc::StatusCode::PERMISSION_DENIED,
+                                    fmt::format("{} ({}) may not call {}", who->name,
+                                                RoleName(who->role), route.rpc)));
+      const auto deadline =
+          std::string_view(route.rpc) == "ActivateCalibration"
+              ? std::chrono::milliseconds(core_->options().activate_timeout_ms) + kUnaryDeadline
+              : kUnaryDeadline;
+      Send(res, route.call(stub_.get(), ApiRequestOf(req, authorization), deadline));
+    };
+    if (std::string_view(route.http_method) == "POST")
+      http.Post(route.pattern, handler);
+    else
+      http.Get(route.pattern, handler);
+  }
+  AddFeedRoute();
+  AddWebOnlyRoutes();
+}
+
+void WebServer::AddFeedRoute() {
+  http_->Get("/api/v1/events", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!tokens_.Find(AuthorizationOf(req, true)))
+      return Send(res, ErrorReply(grpc::StatusCode::UNAUTHENTICATED, "a valid token is required"));
+    std::shared_ptr<FeedClient> client = feed_.Add();
+    if (!client)
+      return Send(res, ErrorReply(grpc::StatusCode::UNAVAILABLE,
+                                  fmt::format("the live feed serves {} clients at most",
+                                              options_.max_clients)));
+    res.set_header("Cache-Control", "no-store");
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [client](std::size_t, httplib::DataSink& sink) {
+          std::string frame;
+          if (!client->Next(&frame, kFeedWait)) {
+            sink.done();
+            return true;
+          }
+          return sink.write(frame.data(), frame.size());
+        },
+        [this, client](bool) { feed_.Remove(client); });
+  });
+}
+
+void WebServer::AddWebOnlyRoutes() {
+  auto guarded = [this](auto body) {
+    return [this, body](const httplib::Request& req, httplib::Response& res) {
+      const std::optional<Identity> who = tokens_.Find(AuthorizationOf(req, false));
+      if (!who)
+        return Send(res, ErrorReply(grpc::StatusCode::UNAUTHENTICATED,
+                                    "a valid \"Authorization: Bearer TOKEN\" is required"));
+      Send(res, body(req, *who));
+    };
+  };
+  http_->Get("/api/v1/whoami", guarded([](const httplib::Request&, const Identity& who) {
+               io::JsonValue out = io::JsonValue::Object{};
+               out.Set("name", who.name).Set("role", RoleName(who.role));
+               out.Set("may_change", MayCall(who.role, "CreateCalibrationRun"));
+               return JsonReply{200, io::WriteJson(out, 0)};
+             }));
+  http_->Get("/api/v1/config", [this](const httplib::Request&, httplib::Response& res) {
+    io::JsonValue out = io::JsonValue::Object{};  // no secrets: readable without a token
+    out.Set("tile_url", options_.tile_url).Set("tokens_required", !tokens_.open());
+    Send(res, {200, io::WriteJson(out, 0)});
+  });
+  http_->Get("/api/v1/poses", guarded([this](const httplib::Request&, const Identity&) {
+               return JsonReply{200, PosesJson(*core_)};
+             }));
+  http_->Get(R"(/api/v1/trackers/([^/:]+)/calibrationRuns/([^/:]+)/residuals)",
+             guarded([this](const httplib::Request& req, const Identity&) {
+               Result<std::optional<RunRow>> run = core_->store().GetRun(req.matches[2]);
+               if (!run.ok())
+                 return ErrorReply(grpc::StatusCode::INTERNAL, run.status().message());
+               if (!*run || (*run)->tracker_id != req.matches[1].str())
+                 return ErrorReply(grpc::StatusCode::NOT_FOUND,
+                                   "run " + RunName(req.matches[1].str(), req.matches[2].str()) +
+                                       " not found");
+               if ((*run)->result_json.empty()) return JsonReply{200, "[]"};
+               Result<io::JsonValue> result = io::ParseJson((*run)->result_json);
+               const io::JsonValue* residuals = result.ok() ? result->Find("residuals") : nullptr;
+               return JsonReply{200, residuals ? io::WriteJson(*residuals, 0) : "[]"};
+             }));
+}
+
+}  // namespace ldst::gateway

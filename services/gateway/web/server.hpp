@@ -1,0 +1,71 @@
+#pragma once
+// The gateway's web view: an HTTP server (cpp-httplib, Debian's libcpp-httplib-dev) on its own
+// listen address serving
+//   /                  the page (WebOptions::root: index.html, app.js, style.css)
+//   /leaflet/          Leaflet from Debian's libjs-leaflet (WebOptions::leaflet_dir)
+//   /api/v1/...        the JSON API of json_api.hpp (the gRPC methods, in-process)
+//   /api/v1/events     the live feed (feed.hpp), Server-Sent Events
+//   /api/v1/whoami     {"name", "role", "may_change"} of the caller
+//   /api/v1/config     {"tile_url", "tokens_required"}
+//   /api/v1/poses      the trackers' observer poses (sources.hpp PosesJson)
+//   /api/v1/trackers/{t}/calibrationRuns/{r}/residuals
+//                      the run's per-sighting residuals after its fit (the "residuals" of its
+//                      result, report/calibration_json.hpp), [] before it succeeded
+// Every /api call needs "Authorization: Bearer TOKEN" when WebOptions::tokens_file is set
+// (the live feed, which EventSource opens without headers, also takes ?access_token=TOKEN):
+// no or an unknown token -> 401; a role that may not call the method (access.hpp) -> 403.
+// Threads: httplib's pool of WebOptions::threads; each live feed holds one while it is open,
+// so at most max_clients feeds are admitted (more get 503) and the rest serve requests.
+
+#include <memory>
+#include <thread>
+
+#include <grpcpp/grpcpp.h>
+
+#include "base/result.hpp"
+#include "gateway/web/access.hpp"
+#include "gateway/web/feed.hpp"
+#include "gateway/web/options.hpp"
+#include "gateway/web/sources.hpp"
+
+namespace httplib {
+class Server;
+}
+
+namespace ldst::gateway {
+
+class Core;
+
+class WebServer {
+ public:
+  /// Loads the tokens, binds the listener and starts serving. `channel` reaches the gateway's
+  /// own gRPC server (Server::InProcessChannel). kInvalidArgument (tokens file, root),
+  /// kUnavailable (cannot listen).
+  static Result<std::unique_ptr<WebServer>> Start(const WebOptions& options, Core* core,
+                                                  std::shared_ptr<grpc::Channel> channel);
+  ~WebServer();  // Stop()
+  /// Ends the live feeds, stops the listener and joins its threads. Idempotent.
+  void Stop();
+  int port() const { return port_; }
+
+ private:
+  WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel,
+            TokenTable tokens);
+  void AddRoutes();
+  void AddFeedRoute();
+  void AddWebOnlyRoutes();
+
+  WebOptions options_;
+  Core* core_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::TrackerApi::Stub> stub_;
+  TokenTable tokens_;
+  EventFeed feed_;
+  std::unique_ptr<FeedSources> sources_;
+  std::unique_ptr<httplib::Server> http_;
+  std::thread listener_;
+  int port_ = 0;
+  bool stopped_ = false;
+};
+
+}  // namespace ldst::gateway
