@@ -19,6 +19,8 @@ enum class StatusCode {
   kAborted,             ///< conflicting work in progress
   kIoError,             ///< a file or socket failed
   kInternal,            ///< a bug: an invariant did not hold
+  kUnauthenticated,     ///< no valid credentials were given (gRPC UNAUTHENTICATED, HTTP 401)
+  kPermissionDenied,    ///< the caller is known but may not do this (PERMISSION_DENIED, 403)
 };
 
 const char* StatusCodeName(StatusCode code);

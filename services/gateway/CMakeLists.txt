@@ -1,12 +1,14 @@
 # ldst-gateway: the gRPC API (proto/ldst/v1) with an embedded SQLite store, on the DDS bus.
 # The logic lives in ldst_gateway (tests and benchmarks link it); main.cpp only wires it.
 find_library(GRPCPP_REFLECTION_LIB NAMES grpc++_reflection REQUIRED)
+# SHA-256 and constant-time comparison of bearer tokens (access_policy.cpp).
+find_package(OpenSSL REQUIRED)
 
 ldst_add_library(ldst_gateway
-  SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp gaps.cpp streams.cpp
-          gateway.cpp runs.cpp service.cpp options.cpp
+  SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp store_audit.cpp gaps.cpp
+          streams.cpp gateway.cpp runs.cpp service.cpp options.cpp access_policy.cpp
   DEPS ldst_proto ldst_service ldst_messages ldst_sqlite ldst_io ldst_flags fmt::fmt
-       ${GRPCPP_REFLECTION_LIB})
+       OpenSSL::Crypto ${GRPCPP_REFLECTION_LIB})
 # Headers are included as "gateway/...": the folder's parent is the include root, PRIVATE, so no
 # other component can include the gateway's internals. The gateway's own main, tests and
 # benchmark link ldst_gateway_internals, which adds that include root.

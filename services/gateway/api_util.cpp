@@ -90,24 +90,9 @@ std::string Quoted(std::string_view text) {
 }  // namespace
 
 grpc::Status ToGrpc(const Status& status) {
-  switch (status.code()) {
-    case StatusCode::kOk:
-      return grpc::Status::OK;
-    case StatusCode::kInvalidArgument:
-      return {grpc::StatusCode::INVALID_ARGUMENT, status.message()};
-    case StatusCode::kNotFound:
-      return {grpc::StatusCode::NOT_FOUND, status.message()};
-    case StatusCode::kFailedPrecondition:
-      return {grpc::StatusCode::FAILED_PRECONDITION, status.message()};
-    case StatusCode::kUnavailable:
-      return {grpc::StatusCode::UNAVAILABLE, status.message()};
-    case StatusCode::kAborted:
-      return {grpc::StatusCode::ABORTED, status.message()};
-    case StatusCode::kIoError:
-    case StatusCode::kInternal:
-      return {grpc::StatusCode::INTERNAL, status.message()};
-  }
-  return {grpc::StatusCode::INTERNAL, status.message()};
+  if (status.ok()) return grpc::Status::OK;
+  return {static_cast<grpc::StatusCode>(GrpcCodeOf(static_cast<int>(status.code()))),
+          status.message()};
 }
 
 int GrpcCodeOf(int ldst_status_code) {
@@ -127,6 +112,10 @@ int GrpcCodeOf(int ldst_status_code) {
     case StatusCode::kIoError:
     case StatusCode::kInternal:
       return grpc::StatusCode::INTERNAL;
+    case StatusCode::kUnauthenticated:
+      return grpc::StatusCode::UNAUTHENTICATED;
+    case StatusCode::kPermissionDenied:
+      return grpc::StatusCode::PERMISSION_DENIED;
   }
   return grpc::StatusCode::UNKNOWN;
 }

@@ -23,7 +23,8 @@ inline constexpr std::size_t kMaxIdBytes = 63;  ///< DDS Id bound (idl/ldst.idl)
 
 /// The gRPC status for an ldst Status (kInvalidArgument -> INVALID_ARGUMENT, kNotFound ->
 /// NOT_FOUND, kFailedPrecondition -> FAILED_PRECONDITION, kUnavailable -> UNAVAILABLE,
-/// kAborted -> ABORTED, kIoError/kInternal -> INTERNAL).
+/// kAborted -> ABORTED, kIoError/kInternal -> INTERNAL, kUnauthenticated -> UNAUTHENTICATED,
+/// kPermissionDenied -> PERMISSION_DENIED).
 grpc::Status ToGrpc(const Status& status);
 /// The google.rpc.Code number of an ldst::StatusCode value as carried by CalibrationReply.
 int GrpcCodeOf(int ldst_status_code);

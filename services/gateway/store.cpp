@@ -14,9 +14,9 @@
 namespace ldst::gateway {
 namespace {
 
-// Schema version 2 (1 + positions_once and position_gaps; a version-1 file is migrated at
-// open). Times: UTC ns since the Unix epoch. Doubles in BLOBs: native (little-endian x86-64)
-// IEEE-754, row-major (messages/row_major.hpp).
+// Schema version 3 (1 + positions_once and position_gaps = 2, + audit_records = 3; a version-1
+// or version-2 file is migrated at open). Times: UTC ns since the Unix epoch. Doubles in BLOBs:
+// native (little-endian x86-64) IEEE-754, row-major (messages/row_major.hpp).
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS reference_points (
   reference_id TEXT PRIMARY KEY,
@@ -114,9 +114,22 @@ CREATE TABLE IF NOT EXISTS position_gaps (
   detect_ns INTEGER NOT NULL
 );
 CREATE INDEX IF NOT EXISTS gaps_by_tracker ON position_gaps (tracker_id, id);
+
+-- One row per state-changing API call (store_audit.cpp), append only.
+CREATE TABLE IF NOT EXISTS audit_records (
+  id INTEGER PRIMARY KEY,
+  time_ns INTEGER NOT NULL,
+  identity TEXT NOT NULL,
+  identity_source TEXT NOT NULL,
+  role TEXT NOT NULL,
+  method TEXT NOT NULL,
+  resource TEXT NOT NULL,
+  status_code INTEGER NOT NULL,
+  status_message TEXT NOT NULL
+);
 )sql";
 
-constexpr int kSchemaVersion = 2;
+constexpr int kSchemaVersion = 3;
 // Version 1 -> 2: duplicates (none should exist) go before the unique index is created.
 constexpr const char* kMigrateFrom1 =
     "DELETE FROM target_positions WHERE id NOT IN (SELECT min(id) FROM target_positions GROUP BY "
@@ -217,13 +230,16 @@ RunRow RunFrom(const sqlite::Statement& s) {
   return row;
 }
 
-Status MigrateFromVersion1(sqlite::Database& db) {
+// Version 1 or 2 -> 3: kSchema creates what is missing (every statement is IF NOT EXISTS).
+Status MigrateOlderVersions(sqlite::Database& db) {
   Result<sqlite::Statement> pragma = db.Prepare("PRAGMA user_version");
   if (!pragma.ok()) return pragma.status();
   Result<bool> row = pragma->Step();
   if (!row.ok()) return row.status();
-  if (!*row || pragma->ColumnInt(0) != 1) return Status::Ok();
-  return db.Exec(std::string("BEGIN IMMEDIATE;") + kMigrateFrom1 + ";" + kSchema +
+  const std::int64_t found = *row ? pragma->ColumnInt(0) : 0;
+  if (found != 1 && found != 2) return Status::Ok();
+  const std::string from1 = found == 1 ? std::string(kMigrateFrom1) + ";" : std::string();
+  return db.Exec("BEGIN IMMEDIATE;" + from1 + kSchema +
                  ";PRAGMA user_version = " + std::to_string(kSchemaVersion) + "; COMMIT;");
 }
 
@@ -280,7 +296,7 @@ Result<std::unique_ptr<Store>> Store::Open(const StoreOptions& options, service:
 
   Result<sqlite::Database> writer = sqlite::Database::Open(options.path, /*durable=*/true);
   if (!writer.ok()) return writer.status();
-  if (Status s = MigrateFromVersion1(*writer); !s.ok()) return s;
+  if (Status s = MigrateOlderVersions(*writer); !s.ok()) return s;
   if (Status s = writer->ApplySchema(kSchema, kSchemaVersion); !s.ok()) return s;
   Result<sqlite::Database> reader = sqlite::Database::Open(options.path, /*durable=*/true);
   if (!reader.ok()) return reader.status();

@@ -16,8 +16,8 @@
 // Threads: every method may be called from any thread. Writes go through one connection
 // (guarded by a mutex); reads use a second connection so a query never waits for a batch.
 //
-// Schema (PRAGMA user_version = 2; version 1 is migrated at open): see kSchema in store.cpp; times
-// are UTC ns since the Unix epoch (int64), the ids are the DDS ids (<= 63 bytes).
+// Schema (PRAGMA user_version = 3; versions 1 and 2 are migrated at open): see kSchema in
+// store.cpp; times are UTC ns since the Unix epoch (int64), the ids are the DDS ids (<= 63 bytes).
 
 #include <atomic>
 #include <condition_variable>
@@ -129,6 +129,19 @@ struct PositionGapRow {
   std::int64_t detect_ns = 0;  ///< when the gateway recorded it, UTC ns
 };
 
+/// One state-changing API call (store_audit.cpp): who, what, when, and how it ended.
+struct AuditRecordRow {
+  std::int64_t id = 0;       ///< store row id: append order (filled in by AppendAuditRecord)
+  std::int64_t time_ns = 0;  ///< when the call ended, UTC ns
+  std::string identity;      ///< access_policy.hpp Identity::name ("anonymous" without credentials)
+  std::string identity_source;   ///< IdentitySourceName: "token" | "certificate" | "anonymous"
+  std::string role;              ///< RoleName of the caller's role
+  std::string method;            ///< the API method's short name ("DeleteReferencePoint")
+  std::string resource;          ///< the resource name acted on ("referencePoints/R1"); may be ""
+  std::int32_t status_code = 0;  ///< google.rpc.Code of the result (0 = OK)
+  std::string status_message;    ///< the error message; "" when OK
+};
+
 /// A page of positions of one tracker, oldest first: stamp_ns in [start_ns, end_ns), after the
 /// keyset position (after_stamp_ns, after_id) exclusive.
 struct PositionQuery {
@@ -232,6 +245,13 @@ class Store {
   /// Gap records stored for the tracker.
   std::uint64_t Gaps(const std::string& tracker_id) const;
   std::int64_t total_positions() const { return total_positions_.load(); }
+
+  // ---- Audit records (store_audit.cpp; committed on return) --------------------------------
+  /// Appends a record (fills in row->id; row->time_ns = now when 0) and counts it
+  /// (audit_records).
+  Status AppendAuditRecord(AuditRecordRow* row);
+  /// Newest first; ids < before_id when before_id > 0.
+  Result<std::vector<AuditRecordRow>> ListAuditRecords(std::int64_t before_id, int limit);
 
  private:
   Store(StoreOptions options, sqlite::Database writer, sqlite::Database reader,

@@ -50,3 +50,8 @@ if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
   add_dependencies(gateway_restart_test ldst-gateway ldst-calibration ldst-positioning ldst-ingest)
   ldst_bus_test_env(gateway_restart_test)
 endif()
+
+# The access policy (issue 11, "Access -> gRPC"): tokens files, identities, per-method roles and
+# their coverage of every rpc in proto/ldst/v1/ldst.proto.
+ldst_add_test(access_policy_test LABEL integration SOURCES access_policy_test.cpp
+  DEPS ldst_gateway_internals TIMEOUT 60)
