@@ -40,7 +40,8 @@ bool FeedClient::Next(std::string* frame, std::chrono::milliseconds wait) {
                   [this] { return closed_ || !positions_.empty() || !snapshots_.empty(); });
   if (closed_) return false;
   frame->clear();
-  for (const auto& [event, json] : snapshots_) *frame += fmt::format("event: {}\ndata: {}\n\n", event, json);
+  for (const auto& [event, json] : snapshots_)
+    *frame += fmt::format("event: {}\ndata: {}\n\n", event, json);
   snapshots_.clear();
   if (!positions_.empty()) {
     *frame += fmt::format("event: positions\ndata: {{\"dropped\":{},\"positions\":[", dropped_);
@@ -104,7 +105,9 @@ std::size_t EventFeed::size() const {
 std::string PositionJson(const v1::TargetPosition& p) {
   // Strings through the JSON writer (escaping); numbers shortest round-trip.
   const auto text = [](const std::string& s) { return io::WriteJson(io::JsonValue(s), 0); };
-  const auto cov = [&p](int i) { return p.covariance_enu_m2_size() == 9 ? p.covariance_enu_m2(i) : 0.0; };
+  const auto cov = [&p](int i) {
+    return p.covariance_enu_m2_size() == 9 ? p.covariance_enu_m2(i) : 0.0;
+  };
   return fmt::format(
       "{{\"tracker\":{},\"target_id\":{},\"time_ns\":{},\"lat_deg\":{},\"lon_deg\":{},"
       "\"height_m\":{},\"sigma_east_m\":{},\"sigma_north_m\":{},\"sigma_up_m\":{},"

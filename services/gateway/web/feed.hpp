@@ -55,7 +55,8 @@ class EventFeed {
  public:
   EventFeed(std::size_t max_clients, std::size_t depth, service::Counters* counters)
       : max_clients_(max_clients), depth_(depth), counters_(counters) {}
-  /// A new client (the latest snapshots queued), or nullptr when max_clients are connected or the feed is closed.
+  /// A new client (the latest snapshots queued), or nullptr when max_clients are connected or the
+  /// feed is closed.
   std::shared_ptr<FeedClient> Add();
   void Remove(const std::shared_ptr<FeedClient>& client);
   void PublishPosition(const v1::TargetPosition& position);

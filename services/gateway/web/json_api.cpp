@@ -126,11 +126,23 @@ int HttpStatusOf(grpc::StatusCode code) {
 }
 
 JsonReply ErrorReply(grpc::StatusCode code, std::string_view message) {
-  static constexpr const char* kNames[] = {
-      "OK",        "CANCELLED",         "UNKNOWN",          "INVALID_ARGUMENT", "DEADLINE_EXCEEDED",
-      "NOT_FOUND", "ALREADY_EXISTS",    "PERMISSION_DENIED", "RESOURCE_EXHAUSTED",
-      "FAILED_PRECONDITION", "ABORTED", "OUT_OF_RANGE",     "UNIMPLEMENTED",    "INTERNAL",
-      "UNAVAILABLE", "DATA_LOSS",       "UNAUTHENTICATED"};
+  static constexpr const char* kNames[] = {"OK",
+                                           "CANCELLED",
+                                           "UNKNOWN",
+                                           "INVALID_ARGUMENT",
+                                           "DEADLINE_EXCEEDED",
+                                           "NOT_FOUND",
+                                           "ALREADY_EXISTS",
+                                           "PERMISSION_DENIED",
+                                           "RESOURCE_EXHAUSTED",
+                                           "FAILED_PRECONDITION",
+                                           "ABORTED",
+                                           "OUT_OF_RANGE",
+                                           "UNIMPLEMENTED",
+                                           "INTERNAL",
+                                           "UNAVAILABLE",
+                                           "DATA_LOSS",
+                                           "UNAUTHENTICATED"};
   const int index = static_cast<int>(code);
   io::JsonValue body = io::JsonValue::Object{};
   body.Set("code", index >= 0 && index <= 16 ? kNames[index] : "UNKNOWN");
@@ -148,7 +160,6 @@ std::string MessageJson(const google::protobuf::Message& message) {
 }
 
 const std::vector<ApiRoute>& ApiRoutes() {
-  using namespace v1;  // NOLINT(google-build-using-namespace): the message names read better
   static const std::string t = std::string("/api/v1/trackers/") + kId;
   static const std::string c = t + "/calibrations/" + kId;
   static const std::string r = t + "/calibrationRuns/" + kId;
@@ -160,36 +171,37 @@ const std::vector<ApiRoute>& ApiRoutes() {
   static const std::string gaps = t + "/positionGaps";
   static const std::vector<ApiRoute> routes = {
       {"GET", "/api/v1/trackers", "ListTrackers",
-       &Call<ListTrackersRequest, ListTrackersResponse, &Stub::ListTrackers,
-             &Nothing<ListTrackersRequest>>},
+       &Call<v1::ListTrackersRequest, v1::ListTrackersResponse, &Stub::ListTrackers,
+             &Nothing<v1::ListTrackersRequest>>},
       {"GET", t.c_str(), "GetTracker",
-       &Call<GetTrackerRequest, Tracker, &Stub::GetTracker, &Name<GetTrackerRequest>>},
+       &Call<v1::GetTrackerRequest, v1::Tracker, &Stub::GetTracker, &Name<v1::GetTrackerRequest>>},
       {"GET", "/api/v1/referencePoints", "ListReferencePoints",
-       &Call<ListReferencePointsRequest, ListReferencePointsResponse, &Stub::ListReferencePoints,
-             &Nothing<ListReferencePointsRequest>>},
+       &Call<v1::ListReferencePointsRequest, v1::ListReferencePointsResponse,
+             &Stub::ListReferencePoints, &Nothing<v1::ListReferencePointsRequest>>},
       {"GET", p.c_str(), "GetReferencePoint",
-       &Call<GetReferencePointRequest, ReferencePoint, &Stub::GetReferencePoint, &ReferenceOf>},
+       &Call<v1::GetReferencePointRequest, v1::ReferencePoint, &Stub::GetReferencePoint,
+             &ReferenceOf>},
       {"GET", cals.c_str(), "ListCalibrations",
-       &Call<ListCalibrationsRequest, ListCalibrationsResponse, &Stub::ListCalibrations,
-             &Parent<ListCalibrationsRequest>>},
+       &Call<v1::ListCalibrationsRequest, v1::ListCalibrationsResponse, &Stub::ListCalibrations,
+             &Parent<v1::ListCalibrationsRequest>>},
       {"GET", c.c_str(), "GetCalibration",
-       &Call<GetCalibrationRequest, Calibration, &Stub::GetCalibration,
-             &CalibrationOf<GetCalibrationRequest>>},
+       &Call<v1::GetCalibrationRequest, v1::Calibration, &Stub::GetCalibration,
+             &CalibrationOf<v1::GetCalibrationRequest>>},
       {"POST", activate.c_str(), "ActivateCalibration",
-       &Call<ActivateCalibrationRequest, Calibration, &Stub::ActivateCalibration,
-             &CalibrationOf<ActivateCalibrationRequest>>},
+       &Call<v1::ActivateCalibrationRequest, v1::Calibration, &Stub::ActivateCalibration,
+             &CalibrationOf<v1::ActivateCalibrationRequest>>},
       {"GET", runs.c_str(), "ListCalibrationRuns",
-       &Call<ListCalibrationRunsRequest, ListCalibrationRunsResponse, &Stub::ListCalibrationRuns,
-             &Parent<ListCalibrationRunsRequest>>},
+       &Call<v1::ListCalibrationRunsRequest, v1::ListCalibrationRunsResponse,
+             &Stub::ListCalibrationRuns, &Parent<v1::ListCalibrationRunsRequest>>},
       {"POST", runs.c_str(), "CreateCalibrationRun", &CreateRun},
       {"GET", r.c_str(), "GetCalibrationRun",
-       &Call<GetCalibrationRunRequest, CalibrationRun, &Stub::GetCalibrationRun, &RunOf>},
+       &Call<v1::GetCalibrationRunRequest, v1::CalibrationRun, &Stub::GetCalibrationRun, &RunOf>},
       {"GET", positions.c_str(), "QueryTargetPositions",
-       &Call<QueryTargetPositionsRequest, QueryTargetPositionsResponse,
+       &Call<v1::QueryTargetPositionsRequest, v1::QueryTargetPositionsResponse,
              &Stub::QueryTargetPositions, &PositionsOf>},
       {"GET", gaps.c_str(), "ListPositionGaps",
-       &Call<ListPositionGapsRequest, ListPositionGapsResponse, &Stub::ListPositionGaps,
-             &Parent<ListPositionGapsRequest>>},
+       &Call<v1::ListPositionGapsRequest, v1::ListPositionGapsResponse, &Stub::ListPositionGaps,
+             &Parent<v1::ListPositionGapsRequest>>},
   };
   return routes;
 }

@@ -21,9 +21,11 @@
 // target_id, start_time and end_time as RFC 3339); an unknown one is a 400 naming it.
 // Errors: {"code": "INVALID_ARGUMENT", "message": ...} with the HTTP status of the gRPC code.
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <grpcpp/grpcpp.h>
@@ -46,10 +48,10 @@ JsonReply ErrorReply(grpc::StatusCode code, std::string_view message);
 
 /// A request as the router hands it over.
 struct ApiRequest {
-  std::vector<std::string> captures;                          ///< the route's path captures
-  std::vector<std::pair<std::string, std::string>> query;     ///< query parameters, in order
-  std::string body;                                           ///< POST body (JSON)
-  std::string authorization;                                  ///< forwarded as gRPC metadata
+  std::vector<std::string> captures;                       ///< the route's path captures
+  std::vector<std::pair<std::string, std::string>> query;  ///< query parameters, in order
+  std::string body;                                        ///< POST body (JSON)
+  std::string authorization;                               ///< forwarded as gRPC metadata
 };
 
 struct ApiRoute {

@@ -16,8 +16,9 @@ struct WebOptions {
   std::string root = LDST_WEB_DEFAULT_ROOT;
   /// Debian's libjs-leaflet; served at /leaflet/.
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
-  /// Bearer tokens, one a line: "TOKEN ROLE NAME" (ROLE viewer | operator | admin; '#' starts a
-  /// comment). "" = no tokens: every caller is the operator "local" (as on the gRPC API today).
+  /// Bearer tokens in gateway/access_policy.hpp's format ("TOKEN IDENTITY ROLE" lines, chmod
+  /// 600). "" = no tokens: every caller is anonymous with the policy's default role (admin
+  /// when nothing is configured, as on the gRPC API).
   std::string tokens_file;
   /// A tile URL template for Leaflet ("https://tiles.example/{z}/{x}/{y}.png"); "" = none (a
   /// plain background with a metric grid).

@@ -1,11 +1,12 @@
 #include "gateway/web/server.hpp"
 
+#include <httplib.h>
+
 #include <charconv>
 #include <filesystem>
 #include <regex>
 
 #include <fmt/format.h>
-#include <httplib.h>
 
 #include "gateway/api_util.hpp"
 #include "gateway/core.hpp"
@@ -31,6 +32,12 @@ std::string AuthorizationOf(const httplib::Request& req, bool allow_query_token)
   if (value.empty() && allow_query_token && req.has_param("access_token"))
     value = "Bearer " + req.get_param_value("access_token");
   return value;
+}
+
+/// The access decision for `method`, and the reply when it is refused.
+std::optional<JsonReply> Refusal(const AccessDecision& decision) {
+  if (decision.status.ok()) return std::nullopt;
+  return ErrorReply(ToGrpc(decision.status).error_code(), decision.status.message());
 }
 
 ApiRequest ApiRequestOf(const httplib::Request& req, std::string authorization) {
@@ -74,12 +81,12 @@ Status ValidateWebOptions(const WebOptions& o) {
 }
 
 WebServer::WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel,
-                     TokenTable tokens)
+                     AccessPolicy policy)
     : options_(options),
       core_(core),
       channel_(std::move(channel)),
       stub_(v1::TrackerApi::NewStub(channel_)),
-      tokens_(std::move(tokens)),
+      policy_(std::move(policy)),
       feed_(static_cast<std::size_t>(options.max_clients),
             static_cast<std::size_t>(options.client_queue_depth), &core->counters()),
       http_(std::make_unique<httplib::Server>()) {}
@@ -94,13 +101,12 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
   if (!std::filesystem::is_regular_file(std::filesystem::path(options.leaflet_dir) / "leaflet.js"))
     return InvalidArgument("http.leaflet_dir: no leaflet.js in " + options.leaflet_dir +
                            " (install libjs-leaflet)");
-  TokenTable tokens;
-  if (!options.tokens_file.empty()) {
-    Result<TokenTable> loaded = TokenTable::Load(options.tokens_file);
-    if (!loaded.ok()) return loaded.status();
-    tokens = std::move(loaded).value();
-  }
-  std::unique_ptr<WebServer> web(new WebServer(options, core, std::move(channel), std::move(tokens)));
+  AccessOptions access;
+  access.tokens_file = options.tokens_file;
+  Result<AccessPolicy> policy = AccessPolicy::Create(access, false);
+  if (!policy.ok()) return Status{policy.status().code(), "http." + policy.status().message()};
+  std::unique_ptr<WebServer> web(
+      new WebServer(options, core, std::move(channel), std::move(policy).value()));
   httplib::Server& http = *web->http_;
   const std::size_t threads = static_cast<std::size_t>(options.threads);
   http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
@@ -109,7 +115,8 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
   http.set_write_timeout(5, 0);
   web->AddRoutes();
   const auto& [host, port] = *listen;
-  web->port_ = port == 0 ? http.bind_to_any_port(host) : (http.bind_to_port(host, port) ? port : -1);
+  web->port_ =
+      port == 0 ? http.bind_to_any_port(host) : (http.bind_to_port(host, port) ? port : -1);
   if (web->port_ <= 0)
     return Status{StatusCode::kUnavailable,
                   "http.listen: cannot listen on " + options.listen + " (address in use?)"};
@@ -130,6 +137,13 @@ void WebServer::Stop() {
   if (listener_.joinable()) listener_.join();
 }
 
+AccessDecision WebServer::Authorize(std::string_view method,
+                                    const std::string& authorization) const {
+  return policy_.Authorize(
+      method, authorization.empty() ? std::nullopt : std::optional<std::string_view>(authorization),
+      {});
+}
+
 void WebServer::AddRoutes() {
   httplib::Server& http = *http_;
   (void)http.set_mount_point("/leaflet", options_.leaflet_dir);
@@ -137,13 +151,8 @@ void WebServer::AddRoutes() {
   for (const ApiRoute& route : ApiRoutes()) {
     auto handler = [this, &route](const httplib::Request& req, httplib::Response& res) {
       const std::string authorization = AuthorizationOf(req, false);
-      const std::optional<Identity> who = tokens_.Find(authorization);
-      if (!who) return Send(res, ErrorReply(grpc::StatusCode::UNAUTHENTICATED,
-                                            "a valid \"Authorization: Bearer TOKEN\" is required"));
-      if (!MayCall(who->role, route.rpc))
-        return Send(res, ErrorReply(grpc::StatusCode::PERMISSION_DENIED,
-                                    fmt::format("{} ({}) may not call {}", who->name,
-                                                RoleName(who->role), route.rpc)));
+      if (std::optional<JsonReply> refused = Refusal(Authorize(route.rpc, authorization)))
+        return Send(res, *refused);
       const auto deadline =
           std::string_view(route.rpc) == "ActivateCalibration"
               ? std::chrono::milliseconds(core_->options().activate_timeout_ms) + kUnaryDeadline
@@ -161,8 +170,9 @@ void WebServer::AddRoutes() {
 
 void WebServer::AddFeedRoute() {
   http_->Get("/api/v1/events", [this](const httplib::Request& req, httplib::Response& res) {
-    if (!tokens_.Find(AuthorizationOf(req, true)))
-      return Send(res, ErrorReply(grpc::StatusCode::UNAUTHENTICATED, "a valid token is required"));
+    if (std::optional<JsonReply> refused =
+            Refusal(Authorize("StreamTargetPositions", AuthorizationOf(req, true))))
+      return Send(res, *refused);
     std::shared_ptr<FeedClient> client = feed_.Add();
     if (!client)
       return Send(res, ErrorReply(grpc::StatusCode::UNAVAILABLE,
@@ -184,38 +194,40 @@ void WebServer::AddFeedRoute() {
 }
 
 void WebServer::AddWebOnlyRoutes() {
-  auto guarded = [this](auto body) {
-    return [this, body](const httplib::Request& req, httplib::Response& res) {
-      const std::optional<Identity> who = tokens_.Find(AuthorizationOf(req, false));
-      if (!who)
-        return Send(res, ErrorReply(grpc::StatusCode::UNAUTHENTICATED,
-                                    "a valid \"Authorization: Bearer TOKEN\" is required"));
-      Send(res, body(req, *who));
+  // A web-only route, checked as the gRPC method `rpc`.
+  auto guarded = [this](const char* rpc, auto body) {
+    return [this, rpc, body](const httplib::Request& req, httplib::Response& res) {
+      const AccessDecision decision = Authorize(rpc, AuthorizationOf(req, false));
+      if (std::optional<JsonReply> refused = Refusal(decision)) return Send(res, *refused);
+      Send(res, body(req, decision.identity));
     };
   };
-  http_->Get("/api/v1/whoami", guarded([](const httplib::Request&, const Identity& who) {
+  http_->Get("/api/v1/whoami",
+             guarded("ListTrackers", [this](const httplib::Request&, const Identity& who) {
                io::JsonValue out = io::JsonValue::Object{};
                out.Set("name", who.name).Set("role", RoleName(who.role));
-               out.Set("may_change", MayCall(who.role, "CreateCalibrationRun"));
+               out.Set("may_run", policy_.Check("CreateCalibrationRun", who).ok());
+               out.Set("may_activate", policy_.Check("ActivateCalibration", who).ok());
                return JsonReply{200, io::WriteJson(out, 0)};
              }));
   http_->Get("/api/v1/config", [this](const httplib::Request&, httplib::Response& res) {
     io::JsonValue out = io::JsonValue::Object{};  // no secrets: readable without a token
-    out.Set("tile_url", options_.tile_url).Set("tokens_required", !tokens_.open());
+    out.Set("tile_url", options_.tile_url)
+        .Set("tokens_required", policy_.anonymous_role() == Role::kNone);
     Send(res, {200, io::WriteJson(out, 0)});
   });
-  http_->Get("/api/v1/poses", guarded([this](const httplib::Request&, const Identity&) {
+  http_->Get("/api/v1/poses",
+             guarded("ListTrackers", [this](const httplib::Request&, const Identity&) {
                return JsonReply{200, PosesJson(*core_)};
              }));
   http_->Get(R"(/api/v1/trackers/([^/:]+)/calibrationRuns/([^/:]+)/residuals)",
-             guarded([this](const httplib::Request& req, const Identity&) {
+             guarded("GetCalibrationRun", [this](const httplib::Request& req, const Identity&) {
                Result<std::optional<RunRow>> run = core_->store().GetRun(req.matches[2]);
-               if (!run.ok())
-                 return ErrorReply(grpc::StatusCode::INTERNAL, run.status().message());
+               if (!run.ok()) return ErrorReply(grpc::StatusCode::INTERNAL, run.status().message());
                if (!*run || (*run)->tracker_id != req.matches[1].str())
-                 return ErrorReply(grpc::StatusCode::NOT_FOUND,
-                                   "run " + RunName(req.matches[1].str(), req.matches[2].str()) +
-                                       " not found");
+                 return ErrorReply(
+                     grpc::StatusCode::NOT_FOUND,
+                     "run " + RunName(req.matches[1].str(), req.matches[2].str()) + " not found");
                if ((*run)->result_json.empty()) return JsonReply{200, "[]"};
                Result<io::JsonValue> result = io::ParseJson((*run)->result_json);
                const io::JsonValue* residuals = result.ok() ? result->Find("residuals") : nullptr;

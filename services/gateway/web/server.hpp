@@ -5,15 +5,18 @@
 //   /leaflet/          Leaflet from Debian's libjs-leaflet (WebOptions::leaflet_dir)
 //   /api/v1/...        the JSON API of json_api.hpp (the gRPC methods, in-process)
 //   /api/v1/events     the live feed (feed.hpp), Server-Sent Events
-//   /api/v1/whoami     {"name", "role", "may_change"} of the caller
+//   /api/v1/whoami     {"name", "role", "may_run", "may_activate"} of the caller
 //   /api/v1/config     {"tile_url", "tokens_required"}
 //   /api/v1/poses      the trackers' observer poses (sources.hpp PosesJson)
 //   /api/v1/trackers/{t}/calibrationRuns/{r}/residuals
 //                      the run's per-sighting residuals after its fit (the "residuals" of its
 //                      result, report/calibration_json.hpp), [] before it succeeded
-// Every /api call needs "Authorization: Bearer TOKEN" when WebOptions::tokens_file is set
-// (the live feed, which EventSource opens without headers, also takes ?access_token=TOKEN):
-// no or an unknown token -> 401; a role that may not call the method (access.hpp) -> 403.
+// Identities and roles are the gRPC API's (gateway/access_policy.hpp, the same tokens file
+// format and per-method rules): each /api route is checked as its ldst.v1 method (the feed as
+// StreamTargetPositions, poses as ListTrackers, residuals as GetCalibrationRun) with
+// "Authorization: Bearer TOKEN" (the live feed, which EventSource opens without headers, also
+// takes ?access_token=TOKEN): no or an unknown token -> 401; a role too low -> 403. The JSON
+// API forwards the header to the in-process gRPC call, so the gRPC layer sees the same caller.
 // Threads: httplib's pool of WebOptions::threads; each live feed holds one while it is open,
 // so at most max_clients feeds are admitted (more get 503) and the rest serve requests.
 
@@ -23,7 +26,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "base/result.hpp"
-#include "gateway/web/access.hpp"
+#include "gateway/access_policy.hpp"
 #include "gateway/web/feed.hpp"
 #include "gateway/web/options.hpp"
 #include "gateway/web/sources.hpp"
@@ -50,16 +53,18 @@ class WebServer {
 
  private:
   WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel,
-            TokenTable tokens);
+            AccessPolicy policy);
   void AddRoutes();
   void AddFeedRoute();
   void AddWebOnlyRoutes();
+  /// The policy's decision for a caller with this Authorization value ("" = none).
+  AccessDecision Authorize(std::string_view method, const std::string& authorization) const;
 
   WebOptions options_;
   Core* core_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::TrackerApi::Stub> stub_;
-  TokenTable tokens_;
+  AccessPolicy policy_;
   EventFeed feed_;
   std::unique_ptr<FeedSources> sources_;
   std::unique_ptr<httplib::Server> http_;

@@ -41,7 +41,7 @@ try:
 except ImportError as error:
     fail(f"python module '{error.name}' is missing: install Debian's python3-selenium")
 
-OPERATOR, VIEWER = "operator-token-1", "viewer-token-1"
+OPERATOR, VIEWER = "operator-token-0001", "viewer-token-00001"  # >= 16 characters
 
 
 def wait_for(what, predicate, seconds, network, step=0.2):
@@ -71,8 +71,9 @@ def http(url, token=None, method="GET", body=None):
 def start_network(args, network, work):
     domain_args = ["--domain", str(network.domain), "--log-level", "info"]
     tokens = os.path.join(work, "tokens")
-    with open(tokens, "w") as f:
-        f.write(f"# test identities\n{OPERATOR} operator alice\n{VIEWER} viewer bob\n")
+    with open(os.open(tokens, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:  # the policy wants 600
+        f.write(f"# test identities: TOKEN IDENTITY ROLE\n{OPERATOR} alice operator\n"
+                f"{VIEWER} bob viewer\n")
     network.start("positioning", [args.positioning, *domain_args, "--include-references", "1"])
     network.start("calibration", [args.calibration, *domain_args, "--db", f"{work}/cal.db"])
     gateway = network.start("gateway", [args.gateway, *domain_args, "--db", f"{work}/gw.db",

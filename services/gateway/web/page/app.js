@@ -12,7 +12,7 @@ const REF_MATCH_M = 50;     // an unlabelled position this close to a surveyed p
 const WGS84_A = 6378137.0, WGS84_E2 = 6.69437999014e-3;
 
 const S = {
-  token: sessionStorage.getItem('ldst-token'), mayChange: false, tokensRequired: false,
+  token: sessionStorage.getItem('ldst-token'), mayRun: false, mayActivate: false, tokensRequired: false,
   trackers: {}, poses: {}, refs: {}, targets: {}, runs: [], calibrations: {},
   received: 0, dropped: 0, drawn: 0, refSightings: {}, rangeSamples: [], residuals: null,
   residualRun: null, fitted: false,
@@ -279,7 +279,7 @@ function renderTrackers() {
         ? `<tr><td>clock offset</td><td>${(Number(t.clock_offset_ns) / 1e6).toFixed(1)} ms${t.clock_offset_warning ? ' ⚠' : ''}</td></tr>` : '';
     const recent = cal && cal.recent ? cal.recent.map((c) =>
         `<tr><td>v${c.version}</td><td>${esc(c.calibration_id)}</td><td>${c.active ? 'current' :
-          (S.mayChange ? `<button class="activate" data-name="${esc(c.name)}">Activate</button>` : '')}</td></tr>`).join('') : '';
+          (S.mayActivate ? `<button class="activate" data-name="${esc(c.name)}">Activate</button>` : '')}</td></tr>`).join('') : '';
     return `<div class="card tracker-panel" data-tracker="${esc(t.tracker_id)}">
       <b>${esc(t.tracker_id)}</b>
       <table>
@@ -405,10 +405,11 @@ function drawErrorVsRange() {
 async function whoAmI() {
   try {
     const me = await api('/api/v1/whoami');
-    S.mayChange = me.may_change;
+    S.mayRun = me.may_run;
+    S.mayActivate = me.may_activate;
     document.getElementById('identity').textContent = `${me.name} (${me.role})`;
     document.getElementById('identity').dataset.role = me.role;
-    document.getElementById('start-run').hidden = !me.may_change;
+    document.getElementById('start-run').hidden = !me.may_run;
     return true;
   } catch (err) {
     if (err.status !== 401) throw err;
