@@ -37,8 +37,7 @@ flags given on the command line win):
     "shutdown_grace_ms": 2000,          SIGTERM: open calls get this long before being cancelled
     "http": {                           the web view (off unless listen is set)
       "listen": "",                     host:port, e.g. "127.0.0.1:8080"; port 0 = any free port
-      "root": ")" LDST_WEB_DEFAULT_ROOT R"(",
-                                        the page's files
+      "root": "<prefix>/share/ldst/web", the page's files
       "leaflet_dir": "/usr/share/javascript/leaflet",   Debian's libjs-leaflet
       "tokens_file": "",                "TOKEN ROLE NAME" lines (viewer|operator|admin);
                                         "" = no tokens, every caller is an operator

@@ -8,12 +8,15 @@
 
 namespace ldst::gateway {
 
+/// Where the package installs the page: <prefix>/share/ldst/web (cmake/LdstInstall.cmake).
+const char* DefaultWebRoot();
+
 struct WebOptions {
   /// host:port of the HTTP listener; "" = off (the default). Port 0 = any free port.
   /// The documented address for a site is 127.0.0.1:8080.
   std::string listen;
   /// The page's files (index.html, app.js, style.css); served at /.
-  std::string root = LDST_WEB_DEFAULT_ROOT;
+  std::string root = DefaultWebRoot();
   /// Debian's libjs-leaflet; served at /leaflet/.
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
   /// Bearer tokens in gateway/access_policy.hpp's format ("TOKEN IDENTITY ROLE" lines, chmod

@@ -1,7 +1,5 @@
 #include "gateway/web/server.hpp"
 
-#include <httplib.h>
-
 #include <charconv>
 #include <filesystem>
 #include <regex>
@@ -12,6 +10,11 @@
 #include "gateway/core.hpp"
 #include "gateway/web/json_api.hpp"
 #include "io/json.hpp"
+
+// clang-format off: <httplib.h> comes last, because it pulls in <resolv.h>, whose macro _res breaks
+// Eigen's headers.
+#include <httplib.h>
+// clang-format on
 
 namespace ldst::gateway {
 namespace {
@@ -113,6 +116,7 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
   http.set_payload_max_length(kMaxBodyBytes);
   http.set_read_timeout(5, 0);
   http.set_write_timeout(5, 0);
+  http.set_keep_alive_timeout(1);  // an idle keep-alive connection holds a thread this long
   web->AddRoutes();
   const auto& [host, port] = *listen;
   web->port_ =
@@ -205,15 +209,16 @@ void WebServer::AddWebOnlyRoutes() {
   http_->Get("/api/v1/whoami",
              guarded("ListTrackers", [this](const httplib::Request&, const Identity& who) {
                io::JsonValue out = io::JsonValue::Object{};
-               out.Set("name", who.name).Set("role", RoleName(who.role));
+               out.Set("name", who.name);
+               out.Set("role", RoleName(who.role));
                out.Set("may_run", policy_.Check("CreateCalibrationRun", who).ok());
                out.Set("may_activate", policy_.Check("ActivateCalibration", who).ok());
                return JsonReply{200, io::WriteJson(out, 0)};
              }));
   http_->Get("/api/v1/config", [this](const httplib::Request&, httplib::Response& res) {
     io::JsonValue out = io::JsonValue::Object{};  // no secrets: readable without a token
-    out.Set("tile_url", options_.tile_url)
-        .Set("tokens_required", policy_.anonymous_role() == Role::kNone);
+    out.Set("tile_url", options_.tile_url);
+    out.Set("tokens_required", policy_.anonymous_role() == Role::kNone);
     Send(res, {200, io::WriteJson(out, 0)});
   });
   http_->Get("/api/v1/poses",

@@ -17,14 +17,15 @@ chromedriver through python3-selenium (headless):
     the target markers turn "current calibration";
   * the browser console has no errors; a screenshot goes to --out-dir (web-view.png);
   * 1 kHz: a second tracker plays a 1000 Hz scenario; the page must take the positions in
-    (received rate printed), stay responsive (a script round trip under 1 s) and draw at most 5
-    times a second per target.
+    (received rate printed), stay responsive (its 100 ms timer never a second late) and draw at
+    most 5 times a second per target.
 Prints "1 passed, 0 failed" or "FAIL: ..." (exit 1). Every process started is stopped.
 """
 
 import argparse
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -88,12 +89,21 @@ def start_network(args, network, work):
 
 
 def ldstctl(args, server, *argv):
-    import subprocess
     out = subprocess.run([args.ldstctl, *argv, "--server", server], capture_output=True, text=True,
                          timeout=30)
     if out.returncode != 0:
         fail(f"ldstctl {' '.join(argv)}: exit {out.returncode}: {out.stderr}")
     return out.stdout
+
+
+def json_items(text, member):
+    """ldstctl --format json: one document (a list, or an object holding `member`) or one
+    object a line."""
+    try:
+        doc = json.loads(text)
+        return doc.get(member, [doc]) if isinstance(doc, dict) else doc
+    except json.JSONDecodeError:
+        return [json.loads(line) for line in text.splitlines() if line.strip()]
 
 
 def browser(width, height):
@@ -129,7 +139,7 @@ def check_viewer(driver, base, network):
     log(f"viewer: no run button, POST refused (403 with the viewer's token, 401 without)")
 
 
-def check_popup(driver, args, server, network):
+def check_popup(driver, args, server, base, network):
     """Opens the first target's popup; compares it with the gRPC API's position."""
     driver.execute_script("document.querySelector('.target-marker').dispatchEvent("
                           "new MouseEvent('click', {bubbles: true}))")
@@ -143,7 +153,7 @@ def check_popup(driver, args, server, network):
     def stored():
         text = ldstctl(args, server, "positions", "query", "--tracker", "tracker-1", "--all",
                        "--end", "now+24h", "--page-size", "1000", "--format", "json")
-        for p in json.loads(text).get("target_positions", []) if text.strip().startswith("{") else json.loads(text):
+        for p in json_items(text, "target_positions"):
             if int(p.get("observation_sequence", 0)) == sequence and p.get("target_id"):
                 return p
         return None
@@ -155,6 +165,18 @@ def check_popup(driver, args, server, network):
     for key, value in grpc_values.items():
         if shown[key] != float(value):
             fail(f"popup {key} = {shown[key]!r}, the gRPC API says {value!r} (sequence {sequence})")
+    # The JSON API mirrors the gRPC method (same handler, in-process): same numbers; a bad
+    # query parameter is a 400 naming it.
+    status, page = http(f"{base}/api/v1/trackers/tracker-1/positions?page_size=1000"
+                        "&end_time=2100-01-01T00:00:00Z", OPERATOR)
+    same = [q for q in page.get("target_positions", [])
+            if int(q["observation_sequence"]) == sequence and q.get("target_id")]
+    if status != 200 or not same or any(same[0][k] != p[k] for k in ("lat_deg", "lon_deg",
+                                                                     "height_m", "sigma_east_m")):
+        fail(f"JSON API positions: {status}, position {sequence}: {same[:1]} vs gRPC {p}")
+    status, reply = http(f"{base}/api/v1/trackers/tracker-1/positions?bogus=1", OPERATOR)
+    if status != 400 or "bogus" not in reply.get("message", ""):
+        fail(f"a bad query parameter gave {status} {reply}, expected 400 naming it")
     log(f"popup of position {sequence}: lat {shown['pop-lat']}, lon {shown['pop-lon']}, "
         f"sigma E/N/U {shown['pop-sigma-east']}/{shown['pop-sigma-north']}/{shown['pop-sigma-up']}"
         " = the gRPC API's")
@@ -163,8 +185,9 @@ def check_popup(driver, args, server, network):
 
 def check_run(driver, network):
     """Starts a run from the page; watches its progress bar, the version and the colours."""
-    version_before = int(driver.find_element(By.CSS_SELECTOR, ".cal-version").get_attribute(
-        "data-version"))
+    # The panels are re-rendered as the feed updates them: read them in one script each.
+    read_version = "return Number(document.querySelector('.cal-version').dataset.version)"
+    version_before = driver.execute_script(read_version)
     driver.find_element(By.ID, "start-run").click()
     driver.find_element(By.ID, "run-count").clear()
     driver.find_element(By.ID, "run-count").send_keys("20")
@@ -174,23 +197,23 @@ def check_run(driver, network):
         network.check_running()
         if time.monotonic() > deadline:
             fail(f"the run did not reach SUCCEEDED in 45 s (last state {state}, bar {fractions})")
-        runs = driver.find_elements(By.CSS_SELECTOR, "#runs .run")
-        if runs:
-            state = runs[0].get_attribute("data-state")
-            fraction = float(runs[0].find_element(By.CSS_SELECTOR, ".run-progress").get_attribute(
-                "data-fraction"))
+        run = driver.execute_script(
+            "const r = document.querySelector('#runs .run'); return r && [r.dataset.state, "
+            "Number(r.querySelector('.run-progress').dataset.fraction), r.textContent]")
+        if run:
+            state, fraction, text = run
             if not fractions or fractions[-1] != fraction:
                 fractions.append(fraction)
             if state == "FAILED":
-                fail(f"the run FAILED: {runs[0].text}")
+                fail(f"the run FAILED: {' '.join(text.split())}")
         time.sleep(0.1)
     moving = [f for f in fractions if f < 1.0]
     if len(set(moving)) < 2 or fractions[-1] != 1.0:
         fail(f"the progress bar did not move: {fractions}")
     log(f"run SUCCEEDED; progress bar took {fractions}")
     version = wait_for("a newer calibration version in the tracker panel", lambda: (
-        lambda v: v if v > version_before else None)(int(driver.find_element(
-            By.CSS_SELECTOR, ".cal-version").get_attribute("data-version"))), 15, network)
+        lambda v: v if v > version_before else None)(driver.execute_script(read_version)), 15,
+        network)
     current = wait_for("target markers in the current calibration's colour",
                        lambda: count(driver, ".target-marker.cal-current"), 20, network)
     log(f"calibration version {version_before} -> {version}; {current} target marker(s) "
@@ -211,24 +234,28 @@ def check_1khz(driver, args, network, domain_args, base):
     wait_for("positions of tracker-fast on the page", lambda: driver.execute_script(
         "return Object.keys(S.targets).some(k => k.startsWith('trackers/tracker-fast'))"), 20,
         network)
-    before = driver.execute_script("return [S.received, S.drawn, performance.now()]")
+    before = driver.execute_script("S.lagMaxMs = 0; return [S.received, S.drawn, performance.now()]")
     worst_ms = 0.0
     for _ in range(10):
         t0 = time.monotonic()
         driver.execute_async_script("const done = arguments[0]; setTimeout(done, 0)")
         worst_ms = max(worst_ms, (time.monotonic() - t0) * 1000)
         time.sleep(0.4)
-    after = driver.execute_script("return [S.received, S.drawn, performance.now(), S.dropped]")
+    after = driver.execute_script(
+        "return [S.received, S.drawn, performance.now(), S.dropped, S.lagMaxMs]")
     seconds = (after[2] - before[2]) / 1000
     rate = (after[0] - before[0]) / seconds
     draws = (after[1] - before[1]) / seconds
     targets = driver.execute_script("return Object.keys(S.targets).length")
     log(f"1 kHz: page took {rate:.0f} positions/s, drew {draws:.1f} marker updates/s for "
-        f"{targets} targets, worst script round trip {worst_ms:.0f} ms, feed dropped {after[3]}")
+        f"{targets} targets, page timer lag <= {after[4]:.0f} ms, worst webdriver round trip "
+        f"{worst_ms:.0f} ms, feed dropped {after[3]}")
     if rate < 500:
         fail(f"the page took only {rate:.0f} positions/s of a 1000 Hz stream")
-    if worst_ms > 1000:
-        fail(f"the page was unresponsive: a script round trip took {worst_ms:.0f} ms")
+    # Bounds with room for a loaded CI machine (2 cores): the page's own timer must not stall
+    # for a second, and a webdriver round trip (which includes chromedriver) not for three.
+    if after[4] > 1000 or worst_ms > 3000:
+        fail(f"the page was unresponsive: timer lag {after[4]:.0f} ms, round trip {worst_ms:.0f} ms")
     if draws > 5.5 * targets:
         fail(f"the page drew {draws:.1f} updates/s for {targets} targets (thinning is 5/s each)")
     status, metrics = http(f"{base}/api/v1/trackers/tracker-fast", OPERATOR)
@@ -250,7 +277,6 @@ def main():
     try:
         server, base = start_network(args, network, work)
         log(f"gRPC {server}, page {base}/, DDS domain {domain}, work {work}")
-        import subprocess
         subprocess.run([args.ldst, "simulate", "--scenario", args.scenario, "--seed", "1", "--out",
                         f"{work}/sim"], check=True, capture_output=True, timeout=60)
         ldstctl(args, server, "health", "check", "--wait", "20s")
@@ -263,7 +289,7 @@ def main():
                                  "--exit-when-done"])
         driver = browser(1366, 860)
         check_viewer(driver, base, network)
-        driver.get(f"{base}/#token={OPERATOR}")
+        driver.get(f"{base}/?as=operator#token={OPERATOR}")  # a new document, not a hash change
         wait_for("the operator's run button", lambda: driver.find_element(
             By.ID, "start-run").is_displayed(), 20, network)
         wait_for("the tracker, the reference points and a target on the map", lambda: (
@@ -271,7 +297,7 @@ def main():
             count(driver, ".target-marker") >= 1), 30, network)
         log(f"DOM: {count(driver, '.tracker-marker')} tracker, {count(driver, '.ref-marker')} "
             f"reference points, {count(driver, '.target-marker')} target marker(s)")
-        check_popup(driver, args, server, network)
+        check_popup(driver, args, server, base, network)
         check_run(driver, network)
         time.sleep(1.0)  # the residual plot and error-vs-range picture take the run's data
         shot = os.path.join(args.out_dir, "web-view.png")

@@ -55,3 +55,7 @@ endif()
 # their coverage of every rpc in proto/ldst/v1/ldst.proto.
 ldst_add_test(access_policy_test LABEL integration SOURCES access_policy_test.cpp
   DEPS ldst_gateway_internals TIMEOUT 60)
+
+# The web view's live-feed queues and options, linked directly.
+ldst_add_test(gateway_web_feed_test LABEL integration SOURCES web_feed_test.cpp
+  DEPS ldst_gateway_internals TIMEOUT 30)

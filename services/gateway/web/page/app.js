@@ -272,7 +272,9 @@ function parameterRows(cal) {
 }
 function renderTrackers() {
   const now = Date.now();
-  document.getElementById('trackers').innerHTML = Object.values(S.trackers).map((t) => {
+  const panel = document.getElementById('trackers');
+  const open = [...panel.querySelectorAll('details')].map((d) => d.open);  // kept across renders
+  panel.innerHTML = Object.values(S.trackers).map((t) => {
     const cal = S.calibrations[t.tracker_id];
     const seen = t.last_seen_time ? ((now - Date.parse(t.last_seen_time)) / 1000).toFixed(0) + ' s ago' : 'never';
     const clock = Number(t.clock_offset_ns) !== 0
@@ -295,6 +297,7 @@ function renderTrackers() {
         `<tr><td>${esc(k)}</td><td>${esc(v)}</td></tr>`).join('')}</table></details>
     </div>`;
   }).join('');
+  panel.querySelectorAll('details').forEach((d, i) => { d.open = Boolean(open[i]); });
   for (const button of document.querySelectorAll('button.activate')) {
     button.onclick = async () => {
       if (!confirm(`Make ${button.dataset.name} the tracker's current calibration?`)) return;
@@ -435,6 +438,14 @@ async function main() {
     drawTargets();
     if (S.plotsDirty) { S.plotsDirty = false; drawResiduals(); drawErrorVsRange(); }
   }, DRAW_EVERY_MS);
+  // Responsiveness: how late a 100 ms timer fires, worst since S.lagMaxMs was last reset.
+  S.lagMaxMs = 0;
+  let tick = performance.now();
+  setInterval(() => {
+    const now = performance.now();
+    S.lagMaxMs = Math.max(S.lagMaxMs, now - tick - 100);
+    tick = now;
+  }, 100);
   let drawnBefore = 0;
   setInterval(() => {
     document.getElementById('stat-received').textContent = S.received;
