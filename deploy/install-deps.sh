@@ -24,6 +24,9 @@ packages=(
   python3 python3-grpcio python3-grpc-tools
   # network namespaces for integration tests
   iproute2
+  # the gateway's bearer-token digests (libssl-dev) and the test PKI of
+  # deploy/security/make-grpc-certs.sh (openssl)
+  libssl-dev openssl
   # the .clang-format check of deploy/test.sh
   clang-format
   # deploy/check-deploy.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot), the units

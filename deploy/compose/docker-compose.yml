@@ -36,8 +36,12 @@ services:
   central:
     <<: *ldst
     hostname: central
+    # Plaintext on the container network needs --insecure (the gateway refuses a non-loopback
+    # address without TLS otherwise): the port is published on the host's 127.0.0.1 only, and
+    # the demo container on the bridge is the only other client. Field use: TLS (README,
+    # Security: gRPC).
     command: ["ldst-gateway", "--config", "/usr/share/ldst/config/gateway.json", "--domain", "0",
-              "--listen", "0.0.0.0:50051", "--db", "/var/lib/ldst/gateway.db"]
+              "--listen", "0.0.0.0:50051", "--db", "/var/lib/ldst/gateway.db", "--insecure"]
     environment:
       CYCLONEDDS_URI: file:///usr/share/ldst/cyclonedds/central.xml
       LDST_INTERFACE: eth0

@@ -5,7 +5,8 @@
 # Stage 1 builds with Debian 12's -dev packages and makes the Debian package (cpack, like
 # deploy/check-deploy.sh); stage 2 installs that package on a bare Debian 12: its Depends (from
 # dpkg-shlibdeps) bring exactly the shared libraries, and its postinst the system user ldst,
-# which the container runs as. Not built on the project's CI machines (no container engine
+# which the container runs as (never root; the compose file also drops every capability and
+# mounts the root read-only). Not built on the project's CI machines (no container engine
 # there): deploy/README.md says what was and was not run.
 
 FROM debian:12 AS build
@@ -16,7 +17,7 @@ RUN apt-get update \
       cyclonedds-dev cyclonedds-tools \
       libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc \
       libeigen3-dev libgeographiclib-dev proj-data \
-      libgtest-dev libgmock-dev libsqlite3-dev libfmt-dev libcli11-dev \
+      libgtest-dev libgmock-dev libsqlite3-dev libfmt-dev libcli11-dev libssl-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .

@@ -6,7 +6,8 @@ find_package(OpenSSL REQUIRED)
 
 ldst_add_library(ldst_gateway
   SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp store_audit.cpp gaps.cpp
-          streams.cpp gateway.cpp runs.cpp service.cpp options.cpp access_policy.cpp
+          streams.cpp gateway.cpp runs.cpp service.cpp audit_service.cpp options.cpp access_policy.cpp
+          grpc_access.cpp
   DEPS ldst_proto ldst_service ldst_messages ldst_sqlite ldst_io ldst_flags fmt::fmt
        OpenSSL::Crypto ${GRPCPP_REFLECTION_LIB})
 # Headers are included as "gateway/...": the folder's parent is the include root, PRIVATE, so no

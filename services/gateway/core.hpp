@@ -14,6 +14,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "bus/bus.hpp"
+#include "gateway/access_policy.hpp"
 #include "gateway/gaps.hpp"
 #include "gateway/gateway.hpp"
 #include "gateway/store.hpp"
@@ -68,9 +69,22 @@ class Core {
   /// one matches). On error nothing stays reserved.
   Status StartRun(RunRow* row);
   /// Sends an ACTIVATE request and finishes `reactor` when the service republished the set
-  /// (or with DEADLINE_EXCEEDED after activate_timeout_ms / the service's error).
+  /// (or with DEADLINE_EXCEEDED after activate_timeout_ms / the service's error); `audit` is
+  /// written with the final status.
   void StartActivation(const std::string& tracker_id, const std::string& calibration_id,
-                       grpc::ServerUnaryReactor* reactor, v1::Calibration* response);
+                       grpc::ServerUnaryReactor* reactor, v1::Calibration* response,
+                       AuditRecordRow audit);
+
+  // ---- access (grpc_access.cpp) ------------------------------------------------------------
+  const AccessPolicy& access() const { return *access_; }
+  /// Identifies the caller and checks its role for `method`; a denial is logged with the
+  /// identity and counted (access_unauthenticated / access_denied).
+  AccessDecision Authorize(grpc::CallbackServerContext* context, std::string_view method);
+  /// Authorize() as a gRPC status: nullopt when allowed.
+  std::optional<grpc::Status> Deny(grpc::CallbackServerContext* context, std::string_view method);
+  /// Appends an audit record (fills in its id); a failure is logged and counted
+  /// (audit_records_failed), the call's result stands.
+  void WriteAudit(AuditRecordRow* record);
 
   std::map<std::string, TrackerInfo> Trackers() const;
   std::optional<TrackerInfo> Tracker(const std::string& tracker_id) const;
@@ -85,7 +99,10 @@ class Core {
     grpc::ServerUnaryReactor* reactor = nullptr;
     v1::Calibration* response = nullptr;
     bool replied_ok = false;
+    AuditRecordRow audit;  ///< written with the final status
   };
+  /// Writes the activation's audit record with `status`, then finishes its call.
+  void FinishActivation(Activation* a, const grpc::Status& status);
 
   Status CreateBus();
   Status StartServer();
@@ -117,6 +134,7 @@ class Core {
   void SeeTracker(const std::string& tracker_id, std::int64_t seen_ns);
 
   GatewayOptions options_;
+  std::optional<AccessPolicy> access_;
   service::Logger* logger_;
   service::Counters counters_;
   std::unique_ptr<Store> store_;

@@ -10,6 +10,7 @@
 #include "gateway/api_util.hpp"
 #include "gateway/convert.hpp"
 #include "gateway/core.hpp"
+#include "gateway/grpc_access.hpp"
 #include "gateway/service.hpp"
 #include "io/json.hpp"
 #include "messages/messages.hpp"
@@ -45,6 +46,13 @@ Status ValidateOptions(const GatewayOptions& o) {
   if (o.run_persist_interval_ms < 0)
     return InvalidArgument("calibration.run_persist_interval_ms: must be >= 0");
   if (o.shutdown_grace_ms < 0) return InvalidArgument("shutdown_grace_ms: must be >= 0");
+  if (Status s = ValidateTls(o.tls); !s.ok()) return s;
+  if (!o.tls.enabled() && !o.insecure && !IsLoopbackListen(o.listen)) {
+    return FailedPrecondition("listen: " + o.listen +
+                              " is not a loopback address and tls.cert_file is not set: refusing "
+                              "to serve plaintext gRPC on the network (configure tls, or give "
+                              "--insecure to accept that risk)");
+  }
   if (o.store.flush_interval_ms <= 0)
     return InvalidArgument("store.flush_interval_ms: must be > 0");
   if (o.store.flush_rows <= 0) return InvalidArgument("store.flush_rows: must be > 0");
@@ -66,6 +74,12 @@ Core::~Core() { Shutdown(); }
 
 Status Core::Start() {
   if (Status s = ValidateOptions(options_); !s.ok()) return s;
+  Result<AccessPolicy> access =
+      AccessPolicy::Create(options_.access, !options_.tls.client_ca_file.empty());
+  // Any access error (tokens file unreadable, loose permissions, bad lines) is configuration:
+  // kInvalidArgument, so the process exits 2.
+  if (!access.ok()) return InvalidArgument(access.status().message());
+  access_.emplace(std::move(access).value());
   Result<std::unique_ptr<Store>> store = Store::Open(options_.store, &counters_, logger_);
   if (!store.ok()) return store.status();
   store_ = std::move(store).value();
@@ -161,7 +175,10 @@ Status Core::StartServer() {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   service_ = std::make_unique<TrackerApiService>(this);
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options_.listen, grpc::InsecureServerCredentials(), &port_);
+  Result<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials(options_.tls);
+  if (!credentials.ok()) return credentials.status();
+  builder.AddListeningPort(options_.listen, *credentials, &port_);
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
   if (server_ == nullptr || port_ == 0) {
@@ -173,7 +190,15 @@ Status Core::StartServer() {
     health->SetServingStatus(true);
     health->SetServingStatus(kServiceName, true);
   }
-  logger_->Info("listening", {{"listen", options_.listen}, {"port", port_}});
+  logger_->Info("listening", {{"listen", options_.listen},
+                              {"port", port_},
+                              {"tls", options_.tls.enabled()},
+                              {"client_ca", !options_.tls.client_ca_file.empty()},
+                              {"anonymous_role", RoleName(access_->anonymous_role())}});
+  if (!access_->authentication_configured())
+    logger_->Warn("access_open",
+                  {{"reason", "no tokens file and no client CA: every caller is " +
+                                  std::string(RoleName(access_->anonymous_role()))}});
   return Status::Ok();
 }
 
@@ -226,7 +251,7 @@ void Core::Shutdown() {
   }
   auto finish_activations = [&] {
     std::lock_guard<std::mutex> lock(activations_mutex_);
-    for (Activation& a : activations_) a.reactor->Finish(closing);
+    for (Activation& a : activations_) FinishActivation(&a, closing);
     activations_.clear();
   };
   hub_.CloseAll(closing);

@@ -28,11 +28,24 @@
 #include "base/result.hpp"
 #include "bus/entity.hpp"
 #include "bus/waitset.hpp"
+#include "gateway/access_policy.hpp"
 #include "gateway/store.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
 
 namespace ldst::gateway {
+
+/// TLS of the gRPC port from PEM files (grpc_access.hpp). No cert_file = plaintext.
+struct TlsOptions {
+  std::string cert_file;       ///< server certificate chain (PEM)
+  std::string key_file;        ///< its private key (PEM)
+  std::string client_ca_file;  ///< "" = no client certificates; else CA(s) that sign them (mTLS)
+  /// With a client CA: true = every client must present a certificate it signed; false = a
+  /// client may connect without one (and identify with a token), but a certificate it presents
+  /// must verify.
+  bool require_client_certificate = false;
+  bool enabled() const { return !cert_file.empty(); }
+};
 
 struct GatewayOptions {
   std::string listen = "127.0.0.1:50051";  ///< host:port; port 0 = any free port
@@ -46,9 +59,15 @@ struct GatewayOptions {
   std::int64_t run_persist_interval_ms =
       500;                                ///< progress updates of a run written at most this often
   std::int64_t shutdown_grace_ms = 2000;  ///< grpc Server::Shutdown deadline
+  TlsOptions tls;
+  AccessOptions access;
+  /// Allows listening on a non-loopback address without TLS (flag --insecure only).
+  bool insecure = false;
 };
 
-/// Checks the options (InvalidArgument naming the member, as in the config file).
+/// Checks the options (InvalidArgument naming the member, as in the config file). A listen
+/// address that is not loopback (127.0.0.0/8, ::1, localhost) without tls.cert_file is
+/// kFailedPrecondition unless `insecure`.
 Status ValidateOptions(const GatewayOptions& options);
 
 class Core;

@@ -1,5 +1,7 @@
 #include "gateway/options.hpp"
 
+#include <map>
+
 #include "base/exit_codes.hpp"
 #include "cli/command_line.hpp"
 #include "service/config.hpp"
@@ -34,13 +36,83 @@ flags given on the command line win):
       "run_reply_grace_ms": 30000,      collect run: its timeout + this without a reply -> FAILED
       "run_persist_interval_ms": 500    progress of a run is written at most this often
     },
-    "shutdown_grace_ms": 2000           SIGTERM: open calls get this long before being cancelled
+    "shutdown_grace_ms": 2000,          SIGTERM: open calls get this long before being cancelled
+    "tls": {                            no cert_file = plaintext (loopback only, or --insecure)
+      "cert_file": "server.crt",        server certificate chain (PEM)
+      "key_file": "server.key",         its private key (PEM)
+      "client_ca_file": "ca.crt",       verifies client certificates (mutual TLS); "" = none
+      "require_client_certificate": false   true: a client without a certificate is refused
+    },
+    "access": {                         who may call what (README, Security: gRPC)
+      "tokens_file": "/etc/ldst/tokens",  lines "<token> <identity> <role>" (chmod 600)
+      "certificates": {"ops.example": "operator"},  client certificate name (SAN/CN) -> role
+      "anonymous_role": "none",         role without credentials; default admin when no tokens
+                                        file and no client CA are set, else none
+      "methods": {"ListTrackers": "viewer"}   per-method minimum role (defaults: viewer reads,
+                                        operator reference points and runs, admin activation,
+                                        deletion and ListAuditRecords)
+    }
   }
+
+A non-loopback listen address without tls.cert_file is refused (exit 2) unless --insecure.
 
 The process needs CYCLONEDDS_URI (source deploy/env.sh: loopback-only DDS). On start-up it prints
 "listening on HOST:PORT" on stdout. Exit codes: 0 after SIGINT/SIGTERM, 2 bad flags/config,
 1 runtime failure.
 )";
+
+Result<Role> RoleOf(const io::JsonValue& value, const std::string& where) {
+  std::optional<Role> role = value.is_string() ? RoleFromName(value.AsString()) : std::nullopt;
+  if (!role) return InvalidArgument(where + ": expected none, viewer, operator or admin");
+  return *role;
+}
+
+// "name": "role" members of an object into `out`.
+Status ReadRoleMap(const io::JsonValue& object, const std::string& where,
+                   std::map<std::string, Role>* out) {
+  if (!object.is_object()) return InvalidArgument(where + ": expected an object");
+  for (const auto& [name, value] : object.AsObject()) {
+    Result<Role> role = RoleOf(value, where + "." + name);
+    if (!role.ok()) return role.status();
+    (*out)[name] = *role;
+  }
+  return Status::Ok();
+}
+
+Status ReadTlsAndAccess(service::ConfigReader& root, GatewayOptions* o) {
+  if (const io::JsonValue* tls = root.Child("tls")) {
+    service::ConfigReader r(*tls, "gateway.tls");
+    r.String("cert_file", &o->tls.cert_file).String("key_file", &o->tls.key_file);
+    r.String("client_ca_file", &o->tls.client_ca_file);
+    r.Bool("require_client_certificate", &o->tls.require_client_certificate);
+    if (Status s = r.Finish(); !s.ok()) return s;
+  }
+  if (const io::JsonValue* access = root.Child("access")) {
+    service::ConfigReader r(*access, "gateway.access");
+    std::string anonymous;
+    r.String("tokens_file", &o->access.tokens_file).String("anonymous_role", &anonymous);
+    const io::JsonValue* certificates = r.Child("certificates");
+    const io::JsonValue* methods = r.Child("methods");
+    if (Status s = r.Finish(); !s.ok()) return s;
+    if (!anonymous.empty()) {
+      Result<Role> role = RoleOf(io::JsonValue(anonymous), "gateway.access.anonymous_role");
+      if (!role.ok()) return role.status();
+      o->access.anonymous_role = *role;
+    }
+    if (certificates != nullptr) {
+      if (Status s = ReadRoleMap(*certificates, "gateway.access.certificates",
+                                 &o->access.certificate_roles);
+          !s.ok())
+        return s;
+    }
+    if (methods != nullptr) {
+      if (Status s = ReadRoleMap(*methods, "gateway.access.methods", &o->access.method_roles);
+          !s.ok())
+        return s;
+    }
+  }
+  return Status::Ok();
+}
 
 Status ReadConfig(const io::JsonValue& json, CommandLine* cl) {
   GatewayOptions& o = cl->options;
@@ -76,6 +148,7 @@ Status ReadConfig(const io::JsonValue& json, CommandLine* cl) {
     r.Integer("run_persist_interval_ms", &o.run_persist_interval_ms);
     if (Status s = r.Finish(); !s.ok()) return s;
   }
+  if (Status s = ReadTlsAndAccess(root, &o); !s.ok()) return s;
   if (Status s = root.Finish(); !s.ok()) return s;
   if (!log_level.empty() && !service::ParseLogLevel(log_level, &cl->log_level))
     return InvalidArgument("gateway.log_level: expected debug, info, warn or error, got \"" +
@@ -103,6 +176,9 @@ void AddFlags(CLI::App& app, GatewayOptions* values, std::string* config_path,
   app.add_option("--activate-timeout-ms", values->activate_timeout_ms,
                  "ActivateCalibration wait for the republished set");
   app.add_option("--process-id", values->process_id, "ProcessStatus id (default gateway@host/pid)");
+  app.add_flag("--insecure", values->insecure,
+               "allow plaintext gRPC on a non-loopback listen address (no TLS: anyone on the "
+               "network can read the traffic and replay tokens)");
 }
 
 // Copies the flags given on the command line over the file's values.
@@ -119,6 +195,7 @@ void ApplyFlags(const CLI::App& app, const GatewayOptions& values, GatewayOption
     o->store.retention.prune_interval_ms = values.store.retention.prune_interval_ms;
   if (given("--stream-queue-depth")) o->stream_queue_depth = values.stream_queue_depth;
   if (given("--activate-timeout-ms")) o->activate_timeout_ms = values.activate_timeout_ms;
+  if (given("--insecure")) o->insecure = values.insecure;
 }
 
 }  // namespace

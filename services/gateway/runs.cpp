@@ -150,17 +150,19 @@ void Core::ResendRuns() {
 }
 
 void Core::StartActivation(const std::string& tracker_id, const std::string& calibration_id,
-                           grpc::ServerUnaryReactor* reactor, v1::Calibration* response) {
+                           grpc::ServerUnaryReactor* reactor, v1::Calibration* response,
+                           AuditRecordRow audit) {
+  Activation a;
+  a.audit = std::move(audit);
+  a.reactor = reactor;
   if (Status s = CheckCalibrationService(); !s.ok()) {
-    reactor->Finish(ToGrpc(s));
+    FinishActivation(&a, ToGrpc(s));
     return;
   }
-  Activation a;
   a.request_id = RandomId("activate-");
   a.tracker_id = tracker_id;
   a.calibration_id = calibration_id;
   a.deadline = Clock::now() + milliseconds(options_.activate_timeout_ms);
-  a.reactor = reactor;
   a.response = response;
   {
     std::lock_guard<std::mutex> lock(trackers_mutex_);
@@ -187,9 +189,9 @@ void Core::StartActivation(const std::string& tracker_id, const std::string& cal
     auto it = std::find_if(activations_.begin(), activations_.end(),
                            [&](const Activation& x) { return x.request_id == a.request_id; });
     if (it != activations_.end()) {
+      FinishActivation(&*it, {grpc::StatusCode::UNAVAILABLE,
+                              "activate request could not be published: " + s.message()});
       activations_.erase(it);
-      reactor->Finish({grpc::StatusCode::UNAVAILABLE,
-                       "activate request could not be published: " + s.message()});
     }
     return;
   }
@@ -197,6 +199,13 @@ void Core::StartActivation(const std::string& tracker_id, const std::string& cal
   logger_->Info(
       "activation_requested",
       {{"calibration", CalibrationName(tracker_id, calibration_id)}, {"request_id", a.request_id}});
+}
+
+void Core::FinishActivation(Activation* a, const grpc::Status& status) {
+  a->audit.status_code = static_cast<std::int32_t>(status.error_code());
+  a->audit.status_message = status.error_message();
+  WriteAudit(&a->audit);
+  a->reactor->Finish(status);
 }
 
 void Core::FinishActivations(const std::string& tracker_id, const std::string& calibration_id,
@@ -211,11 +220,11 @@ void Core::FinishActivations(const std::string& tracker_id, const std::string& c
     Result<std::optional<CalibrationRow>> row =
         store_->GetCalibrationVersion(tracker_id, calibration_id, version);
     if (!row.ok() || !row->has_value()) {
-      it->reactor->Finish(
-          {grpc::StatusCode::INTERNAL, "activated calibration not readable from the store"});
+      FinishActivation(
+          &*it, {grpc::StatusCode::INTERNAL, "activated calibration not readable from the store"});
     } else {
       *it->response = ToProto(**row, /*active=*/true);
-      it->reactor->Finish(grpc::Status::OK);
+      FinishActivation(&*it, grpc::Status::OK);
     }
     it = activations_.erase(it);
   }
@@ -231,9 +240,9 @@ void Core::ReplyToActivation(const ldst_CalibrationReply& reply, const std::stri
     return;
   }
   const std::string message = bus::FromDds(reply.message);
-  it->reactor->Finish(
-      {static_cast<grpc::StatusCode>(GrpcCodeOf(reply.status_code)),
-       "calibration service: " + (message.empty() ? std::string("activate failed") : message)});
+  FinishActivation(&*it, {static_cast<grpc::StatusCode>(GrpcCodeOf(reply.status_code)),
+                          "calibration service: " +
+                              (message.empty() ? std::string("activate failed") : message)});
   activations_.erase(it);
 }
 
@@ -373,11 +382,12 @@ void Core::CheckDeadlines() {
       ++it;
       continue;
     }
-    it->reactor->Finish({grpc::StatusCode::DEADLINE_EXCEEDED,
-                         fmt::format("the calibration service did not republish {} within {} ms{}",
-                                     CalibrationName(it->tracker_id, it->calibration_id),
-                                     options_.activate_timeout_ms,
-                                     it->replied_ok ? " (it replied OK)" : " (no reply)")});
+    FinishActivation(&*it,
+                     {grpc::StatusCode::DEADLINE_EXCEEDED,
+                      fmt::format("the calibration service did not republish {} within {} ms{}",
+                                  CalibrationName(it->tracker_id, it->calibration_id),
+                                  options_.activate_timeout_ms,
+                                  it->replied_ok ? " (it replied OK)" : " (no reply)")});
     it = activations_.erase(it);
   }
 }

@@ -9,6 +9,7 @@
 
 #include "gateway/api_util.hpp"
 #include "gateway/convert.hpp"
+#include "gateway/grpc_access.hpp"
 #include "messages/messages.hpp"
 
 namespace ldst::gateway {
@@ -79,6 +80,8 @@ Status CheckFinite(const std::string& field, double value, double lo, double hi)
 ServerUnaryReactor* TrackerApiService::ListTrackers(CallbackServerContext* context,
                                                     const v1::ListTrackersRequest* request,
                                                     v1::ListTrackersResponse* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "ListTrackers"))
+    return Done(context, *denied);
   Result<int> size = PageSize(request->page_size());
   if (!size.ok()) return Done(context, size.status());
   Result<std::vector<std::string>> keys = DecodePageToken(request->page_token(), "trackers", "", 1);
@@ -96,6 +99,8 @@ ServerUnaryReactor* TrackerApiService::ListTrackers(CallbackServerContext* conte
 ServerUnaryReactor* TrackerApiService::GetTracker(CallbackServerContext* context,
                                                   const v1::GetTrackerRequest* request,
                                                   v1::Tracker* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "GetTracker"))
+    return Done(context, *denied);
   Result<std::string> tracker = ParseTrackerName("name", request->name());
   if (!tracker.ok()) return Done(context, tracker.status());
   std::optional<TrackerInfo> info = core_->Tracker(*tracker);
@@ -109,16 +114,19 @@ ServerUnaryReactor* TrackerApiService::GetTracker(CallbackServerContext* context
 ServerUnaryReactor* TrackerApiService::CreateReferencePoint(
     CallbackServerContext* context, const v1::CreateReferencePointRequest* request,
     v1::ReferencePoint* response) {
+  AuditedCall call(core_, context, "CreateReferencePoint",
+                   ReferencePointName(request->reference_point_id()));
+  if (!call.allowed()) return call.Done(call.decision().status);
   if (Status s = CheckReferencePointId("reference_point_id", request->reference_point_id());
       !s.ok())
-    return Done(context, s);
-  if (!request->has_reference_point()) return Done(context, Invalid("reference_point: required"));
+    return call.Done(s);
+  if (!request->has_reference_point()) return call.Done(Invalid("reference_point: required"));
   const v1::ReferencePoint& p = request->reference_point();
   for (const Status& s : {CheckFinite("reference_point.lat_deg", p.lat_deg(), -90, 90),
                           CheckFinite("reference_point.lon_deg", p.lon_deg(), -180, 180),
                           CheckFinite("reference_point.height_m", p.height_m(), -1.0e5, 1.0e6),
                           CheckFinite("reference_point.sigma_m", p.sigma_m(), 0, 1.0e4)}) {
-    if (!s.ok()) return Done(context, s);
+    if (!s.ok()) return call.Done(s);
   }
   ReferencePointRow row{request->reference_point_id(),
                         p.lat_deg(),
@@ -127,7 +135,7 @@ ServerUnaryReactor* TrackerApiService::CreateReferencePoint(
                         p.sigma_m(),
                         msg::NowNs()};
   Result<bool> inserted = core_->store().InsertReferencePoint(row);
-  if (!inserted.ok()) return Done(context, inserted.status());
+  if (!inserted.ok()) return call.Done(inserted.status());
   if (!*inserted)
     return Done(context,
                 grpc::Status(grpc::StatusCode::ALREADY_EXISTS,
@@ -142,12 +150,14 @@ ServerUnaryReactor* TrackerApiService::CreateReferencePoint(
   }
   core_->logger().Info("reference_point_created", {{"reference_id", row.reference_id}});
   *response = ToProto(row);
-  return Done(context, grpc::Status::OK);
+  return call.Done(grpc::Status::OK);
 }
 
 ServerUnaryReactor* TrackerApiService::GetReferencePoint(
     CallbackServerContext* context, const v1::GetReferencePointRequest* request,
     v1::ReferencePoint* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "GetReferencePoint"))
+    return Done(context, *denied);
   Result<std::string> id = ParseReferencePointName("name", request->name());
   if (!id.ok()) return Done(context, id.status());
   Result<std::optional<ReferencePointRow>> row = core_->store().GetReferencePoint(*id);
@@ -160,6 +170,8 @@ ServerUnaryReactor* TrackerApiService::GetReferencePoint(
 ServerUnaryReactor* TrackerApiService::ListReferencePoints(
     CallbackServerContext* context, const v1::ListReferencePointsRequest* request,
     v1::ListReferencePointsResponse* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "ListReferencePoints"))
+    return Done(context, *denied);
   Result<int> size = PageSize(request->page_size());
   if (!size.ok()) return Done(context, size.status());
   Result<std::vector<std::string>> keys =
@@ -180,21 +192,23 @@ ServerUnaryReactor* TrackerApiService::ListReferencePoints(
 ServerUnaryReactor* TrackerApiService::DeleteReferencePoint(
     CallbackServerContext* context, const v1::DeleteReferencePointRequest* request,
     v1::DeleteReferencePointResponse*) {
+  AuditedCall call(core_, context, "DeleteReferencePoint", request->name());
+  if (!call.allowed()) return call.Done(call.decision().status);
   Result<std::string> id = ParseReferencePointName("name", request->name());
-  if (!id.ok()) return Done(context, id.status());
+  if (!id.ok()) return call.Done(id.status());
   Result<std::optional<ReferencePointRow>> row = core_->store().GetReferencePoint(*id);
-  if (!row.ok()) return Done(context, row.status());
+  if (!row.ok()) return call.Done(row.status());
   Result<bool> deleted = core_->store().DeleteReferencePoint(*id);
-  if (!deleted.ok()) return Done(context, deleted.status());
+  if (!deleted.ok()) return call.Done(deleted.status());
   if (!*deleted || !row->has_value())
-    return Done(context, Missing(ReferencePointName(*id) + " does not exist"));
+    return call.Done(Missing(ReferencePointName(*id) + " does not exist"));
   if (Status s = core_->PublishReferencePoint(**row, /*deleted=*/true); !s.ok()) {
     core_->counters().Increment("reference_points_publish_failed");
     core_->logger().Error("reference_point_publish_failed",
                           {{"reference_id", *id}, {"reason", s.ToString()}});
   }
   core_->logger().Info("reference_point_deleted", {{"reference_id", *id}});
-  return Done(context, grpc::Status::OK);
+  return call.Done(grpc::Status::OK);
 }
 
 // ---- Calibration runs ------------------------------------------------------------------------
@@ -202,18 +216,20 @@ ServerUnaryReactor* TrackerApiService::DeleteReferencePoint(
 ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
     CallbackServerContext* context, const v1::CreateCalibrationRunRequest* request,
     v1::CalibrationRun* response) {
+  AuditedCall call(core_, context, "CreateCalibrationRun", request->parent());
+  if (!call.allowed()) return call.Done(call.decision().status);
   Result<std::string> tracker = ParseTrackerName("parent", request->parent());
-  if (!tracker.ok()) return Done(context, tracker.status());
-  if (!request->has_calibration_run()) return Done(context, Invalid("calibration_run: required"));
+  if (!tracker.ok()) return call.Done(tracker.status());
+  if (!request->has_calibration_run()) return call.Done(Invalid("calibration_run: required"));
   const v1::CalibrationRun& run = request->calibration_run();
   const std::optional<AttitudeModel> model = ModelFromProto(run.model());
   if (!model)
-    return Done(context, Invalid("calibration_run.model: unknown AttitudeModel value " +
-                                 std::to_string(run.model())));
+    return call.Done(Invalid("calibration_run.model: unknown AttitudeModel value " +
+                             std::to_string(run.model())));
   std::vector<std::string> elements(run.params().begin(), run.params().end());
   Result<std::vector<std::string>> params =
       ParseParamList("calibration_run.params", elements, *model);
-  if (!params.ok()) return Done(context, params.status());
+  if (!params.ok()) return call.Done(params.status());
 
   const std::int64_t now = msg::NowNs();
   RunRow row;
@@ -227,25 +243,25 @@ ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
     case v1::CalibrationRun::kWindow: {
       const v1::TimeWindow& w = run.window();
       if (w.has_start_time() && !ValidTimestamp(w.start_time()))
-        return Done(context, Invalid("calibration_run.window.start_time: out of range"));
+        return call.Done(Invalid("calibration_run.window.start_time: out of range"));
       if (w.has_end_time() && !ValidTimestamp(w.end_time()))
-        return Done(context, Invalid("calibration_run.window.end_time: out of range"));
+        return call.Done(Invalid("calibration_run.window.end_time: out of range"));
       row.window_start_ns = w.has_start_time() ? NsOf(w.start_time()) : 0;
       row.window_end_ns = w.has_end_time() ? NsOf(w.end_time()) : now;
       if (row.window_end_ns <= 0)
-        return Done(context, Invalid("calibration_run.window.end_time: must be after 1970-01-01"));
+        return call.Done(Invalid("calibration_run.window.end_time: must be after 1970-01-01"));
       if (row.window_end_ns <= row.window_start_ns)
-        return Done(context, Invalid("calibration_run.window.end_time: must be after start_time"));
+        return call.Done(Invalid("calibration_run.window.end_time: must be after start_time"));
       break;
     }
     case v1::CalibrationRun::kCollect: {
       const v1::CollectSightings& c = run.collect();
       if (c.count() < 2)
-        return Done(context, Invalid("calibration_run.collect.count: must be >= 2, got " +
-                                     std::to_string(c.count())));
+        return call.Done(Invalid("calibration_run.collect.count: must be >= 2, got " +
+                                 std::to_string(c.count())));
       if (c.count() > kMaxCollectCount)
-        return Done(context, Invalid("calibration_run.collect.count: at most " +
-                                     std::to_string(kMaxCollectCount)));
+        return call.Done(
+            Invalid("calibration_run.collect.count: at most " + std::to_string(kMaxCollectCount)));
       std::int64_t timeout_ms = kDefaultCollectTimeoutMs;
       if (c.has_timeout()) {
         const auto& d = c.timeout();
@@ -253,10 +269,10 @@ ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
           return Done(context,
                       Invalid("calibration_run.collect.timeout: must be a positive duration"));
         if (d.seconds() > kMaxCollectTimeoutMs / 1000)
-          return Done(context, Invalid("calibration_run.collect.timeout: at most 24 h"));
+          return call.Done(Invalid("calibration_run.collect.timeout: at most 24 h"));
         timeout_ms = d.seconds() * 1000 + d.nanos() / 1000000;
         if (timeout_ms <= 0)
-          return Done(context, Invalid("calibration_run.collect.timeout: must be at least 1 ms"));
+          return call.Done(Invalid("calibration_run.collect.timeout: must be at least 1 ms"));
       }
       row.collect_count = c.count();
       row.timeout_ms = static_cast<std::uint32_t>(timeout_ms);
@@ -264,16 +280,19 @@ ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
       break;
     }
     default:
-      return Done(context, Invalid("calibration_run.sightings: set either window or collect"));
+      return call.Done(Invalid("calibration_run.sightings: set either window or collect"));
   }
-  if (Status s = core_->StartRun(&row); !s.ok()) return Done(context, s);
+  call.set_resource(RunName(row.tracker_id, row.run_id));
+  if (Status s = core_->StartRun(&row); !s.ok()) return call.Done(s);
   *response = ToProto(row);
-  return Done(context, grpc::Status::OK);
+  return call.Done(grpc::Status::OK);
 }
 
 ServerUnaryReactor* TrackerApiService::ListPositionGaps(CallbackServerContext* context,
                                                         const v1::ListPositionGapsRequest* request,
                                                         v1::ListPositionGapsResponse* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "ListPositionGaps"))
+    return Done(context, *denied);
   Result<std::string> tracker = ParseTrackerName("parent", request->parent(), /*allow_all=*/true);
   if (!tracker.ok()) return Done(context, tracker.status());
   Result<int> size = PageSize(request->page_size());
@@ -301,6 +320,8 @@ ServerUnaryReactor* TrackerApiService::ListPositionGaps(CallbackServerContext* c
 ServerUnaryReactor* TrackerApiService::GetCalibrationRun(
     CallbackServerContext* context, const v1::GetCalibrationRunRequest* request,
     v1::CalibrationRun* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "GetCalibrationRun"))
+    return Done(context, *denied);
   Result<ChildName> name = ParseTrackerChild("name", request->name(), "calibrationRuns");
   if (!name.ok()) return Done(context, name.status());
   std::optional<RunRow> row = core_->runs().Get(name->child);
@@ -318,6 +339,8 @@ ServerUnaryReactor* TrackerApiService::GetCalibrationRun(
 ServerUnaryReactor* TrackerApiService::ListCalibrationRuns(
     CallbackServerContext* context, const v1::ListCalibrationRunsRequest* request,
     v1::ListCalibrationRunsResponse* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "ListCalibrationRuns"))
+    return Done(context, *denied);
   Result<std::string> tracker = ParseTrackerName("parent", request->parent(), /*allow_all=*/true);
   if (!tracker.ok()) return Done(context, tracker.status());
   Result<int> size = PageSize(request->page_size());
@@ -346,7 +369,9 @@ ServerUnaryReactor* TrackerApiService::ListCalibrationRuns(
 }
 
 grpc::ServerWriteReactor<v1::CalibrationRun>* TrackerApiService::WatchCalibrationRun(
-    CallbackServerContext*, const v1::WatchCalibrationRunRequest* request) {
+    CallbackServerContext* context, const v1::WatchCalibrationRunRequest* request) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "WatchCalibrationRun"))
+    return new FailedStream<v1::CalibrationRun>(*denied);
   Result<ChildName> name = ParseTrackerChild("name", request->name(), "calibrationRuns");
   if (!name.ok()) return new FailedStream<v1::CalibrationRun>(ToGrpc(name.status()));
   if (std::optional<RunRow> active = core_->runs().Get(name->child);
@@ -373,6 +398,8 @@ grpc::ServerWriteReactor<v1::CalibrationRun>* TrackerApiService::WatchCalibratio
 ServerUnaryReactor* TrackerApiService::GetCalibration(CallbackServerContext* context,
                                                       const v1::GetCalibrationRequest* request,
                                                       v1::Calibration* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "GetCalibration"))
+    return Done(context, *denied);
   Result<ChildName> name = ParseTrackerChild("name", request->name(), "calibrations");
   if (!name.ok()) return Done(context, name.status());
   const std::optional<TrackerInfo> info = core_->Tracker(name->tracker);
@@ -398,6 +425,8 @@ ServerUnaryReactor* TrackerApiService::GetCalibration(CallbackServerContext* con
 ServerUnaryReactor* TrackerApiService::ListCalibrations(CallbackServerContext* context,
                                                         const v1::ListCalibrationsRequest* request,
                                                         v1::ListCalibrationsResponse* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "ListCalibrations"))
+    return Done(context, *denied);
   Result<std::string> tracker = ParseTrackerName("parent", request->parent());
   if (!tracker.ok()) return Done(context, tracker.status());
   Result<int> size = PageSize(request->page_size());
@@ -436,16 +465,18 @@ ServerUnaryReactor* TrackerApiService::ListCalibrations(CallbackServerContext* c
 ServerUnaryReactor* TrackerApiService::ActivateCalibration(
     CallbackServerContext* context, const v1::ActivateCalibrationRequest* request,
     v1::Calibration* response) {
+  AuditedCall call(core_, context, "ActivateCalibration", request->name());
+  if (!call.allowed()) return call.Done(call.decision().status);
   Result<ChildName> name = ParseTrackerChild("name", request->name(), "calibrations");
-  if (!name.ok()) return Done(context, name.status());
+  if (!name.ok()) return call.Done(name.status());
   if (name->child == "current")
-    return Done(context, Invalid("name: name a calibration by its id, not \"current\""));
+    return call.Done(Invalid("name: name a calibration by its id, not \"current\""));
   Result<std::optional<CalibrationRow>> row =
       core_->store().GetCalibration(name->tracker, name->child);
-  if (!row.ok()) return Done(context, row.status());
-  if (!row->has_value()) return Done(context, Missing(request->name() + " does not exist"));
+  if (!row.ok()) return call.Done(row.status());
+  if (!row->has_value()) return call.Done(Missing(request->name() + " does not exist"));
   ServerUnaryReactor* reactor = context->DefaultReactor();
-  core_->StartActivation(name->tracker, name->child, reactor, response);
+  core_->StartActivation(name->tracker, name->child, reactor, response, call.record());
   return reactor;
 }
 
@@ -454,6 +485,8 @@ ServerUnaryReactor* TrackerApiService::ActivateCalibration(
 ServerUnaryReactor* TrackerApiService::QueryTargetPositions(
     CallbackServerContext* context, const v1::QueryTargetPositionsRequest* request,
     v1::QueryTargetPositionsResponse* response) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "QueryTargetPositions"))
+    return Done(context, *denied);
   if (request->tracker().empty())
     return Done(context, Invalid("tracker: required (trackers/{tracker})"));
   Result<std::string> tracker = ParseTrackerName("tracker", request->tracker());
@@ -516,6 +549,8 @@ ServerUnaryReactor* TrackerApiService::QueryTargetPositions(
 
 grpc::ServerWriteReactor<v1::TargetPosition>* TrackerApiService::StreamTargetPositions(
     CallbackServerContext* context, const v1::StreamTargetPositionsRequest* request) {
+  if (std::optional<grpc::Status> denied = core_->Deny(context, "StreamTargetPositions"))
+    return new FailedStream<v1::TargetPosition>(*denied);
   std::string tracker;
   if (!request->tracker().empty()) {
     Result<std::string> parsed = ParseTrackerName("tracker", request->tracker());

@@ -59,6 +59,10 @@ class TrackerApiService final : public v1::TrackerApi::CallbackService {
   grpc::ServerUnaryReactor* ListPositionGaps(grpc::CallbackServerContext* context,
                                              const v1::ListPositionGapsRequest* request,
                                              v1::ListPositionGapsResponse* response) override;
+  /// audit_service.cpp.
+  grpc::ServerUnaryReactor* ListAuditRecords(grpc::CallbackServerContext* context,
+                                             const v1::ListAuditRecordsRequest* request,
+                                             v1::ListAuditRecordsResponse* response) override;
 
  private:
   Core* core_;

@@ -24,10 +24,14 @@ void AddCommonFlags(CLI::App& verb, CommonFlags* common) {
       ->group(kCommonGroup);
   verb.add_flag("--insecure", common->insecure, "use plaintext (the default for a loopback server)")
       ->group(kCommonGroup);
-  add("--ca-cert", c.ca_cert_path, "PEM root certificates to verify the server (implies --tls)");
-  add("--client-cert", c.client_cert_path,
+  add("--ca-cert,--tls-ca", c.ca_cert_path,
+      "PEM root certificates to verify the server (implies --tls)");
+  add("--client-cert,--tls-cert", c.client_cert_path,
       "PEM client certificate for mutual TLS (with --client-key)");
-  add("--client-key", c.client_key_path, "PEM private key of --client-cert");
+  add("--client-key,--tls-key", c.client_key_path, "PEM private key of --client-cert");
+  add("--token-file", c.token_file,
+      "file whose first line is the bearer token sent with every call (never the token itself "
+      "on the command line)");
   add("--server-name", c.server_name, "name expected in the server's certificate (implies --tls)");
 }
 
@@ -51,6 +55,11 @@ int Prepare(const CommonFlags& common, const std::set<Format>& formats, Session&
   s.connection = common.connection;
   if (common.tls) s.connection.security = ConnectionOptions::Security::kTls;
   if (common.insecure) s.connection.security = ConnectionOptions::Security::kInsecure;
+  if (!s.connection.token_file.empty()) {
+    Result<std::string> token = ReadTokenFile(s.connection.token_file);
+    if (!token.ok()) return UsageError(s, token.status());
+    s.bearer_token = std::move(token).value();
+  }
   Result<std::shared_ptr<grpc::Channel>> channel = MakeChannel(s.connection);
   if (!channel.ok()) return UsageError(s, channel.status());
   s.stub = v1::TrackerApi::NewStub(*channel);
@@ -77,7 +86,7 @@ CLI::App* Commands::Verb(CLI::App* group, const std::string& name, const std::st
 int Commands::RunChosen(Env env) const {
   for (const Entry& entry : entries_) {
     if (!entry.verb->parsed()) continue;
-    Session session{env, entry.verb, {}, Format::kTable, std::nullopt, std::nullopt, nullptr};
+    Session session{env, entry.verb, {}, Format::kTable, std::nullopt, std::nullopt, nullptr, {}};
     if (int code = Prepare(common_, entry.formats, session); code != kExitOk) return code;
     return entry.run(session);
   }

@@ -52,6 +52,7 @@ struct Session {
   std::optional<Nanos> deadline;         ///< unary calls
   std::optional<Nanos> stream_deadline;  ///< streams and waits
   std::unique_ptr<Stub> stub;
+  std::string bearer_token;  ///< from --token-file; "" = none
 
   /// Whether the flag ("--tracker") or positional ("ID") was given on the command line.
   bool Given(const std::string& name) const { return verb->count(name) > 0; }
@@ -99,6 +100,7 @@ void AddRunCommands(Commands& commands);
 void AddCalibrationCommands(Commands& commands);
 void AddPositionCommands(Commands& commands);
 void AddHealthCommands(Commands& commands);
+void AddAuditCommands(Commands& commands);
 
 /// Prints "ldstctl: <message>" and returns kExitUsage.
 int UsageError(Session& s, const Status& status);
@@ -121,12 +123,19 @@ Result<std::string> ChildName(const std::string& text, const std::string& tracke
 /// "more results: --page-token T (or --all)" on stderr when there are more pages.
 void NoteMorePages(Session& s, const std::string& token);
 
+/// Sets a call's deadline (now + `deadline`, none when unset) and the session's bearer token.
+inline void PrepareCall(grpc::ClientContext& context, const Session& s,
+                        std::optional<Nanos> deadline) {
+  ApplyDeadline(context, deadline);
+  if (!s.bearer_token.empty()) context.AddMetadata("authorization", "Bearer " + s.bearer_token);
+}
+
 /// One unary call with the session's deadline. kExitOk, or the failure printed as
 /// "ERROR <CODE>: message" and its exit code.
 template <typename Request, typename Response, typename Method>
 int Call(Session& s, Method method, const Request& request, Response* response) {
   grpc::ClientContext context;
-  ApplyDeadline(context, s.deadline);
+  PrepareCall(context, s, s.deadline);
   const grpc::Status status = (s.stub.get()->*method)(&context, request, response);
   return status.ok() ? kExitOk : ReportGrpcError(s.env.err, status);
 }
@@ -141,7 +150,7 @@ grpc::Status FetchPages(Session& s, Request request, const Paging& paging, Metho
   std::set<std::string> seen_tokens;
   for (;;) {
     grpc::ClientContext context;
-    ApplyDeadline(context, s.deadline);
+    PrepareCall(context, s, s.deadline);
     Response page;
     grpc::Status status = (s.stub.get()->*method)(&context, request, &page);
     if (!status.ok()) return status;

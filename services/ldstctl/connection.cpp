@@ -91,6 +91,18 @@ Result<std::shared_ptr<grpc::Channel>> MakeChannel(const ConnectionOptions& opti
   return grpc::CreateCustomChannel(options.server, credentials, args);
 }
 
+Result<std::string> ReadTokenFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return InvalidArgument("--token-file: cannot read '" + path + "'");
+  std::string line;
+  std::getline(in, line);
+  const auto first = line.find_first_not_of(" \t\r");
+  const auto last = line.find_last_not_of(" \t\r");
+  if (first == std::string::npos)
+    return InvalidArgument("--token-file: '" + path + "' holds no token on its first line");
+  return line.substr(first, last - first + 1);
+}
+
 void ApplyDeadline(grpc::ClientContext& context, std::optional<std::chrono::nanoseconds> timeout) {
   if (timeout)
     context.set_deadline(std::chrono::system_clock::now() +

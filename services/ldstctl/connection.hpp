@@ -4,7 +4,9 @@
 //
 // Security default: plaintext when the server's host is loopback (127.0.0.0/8, localhost, ::1),
 // TLS with the system's root certificates otherwise. --tls forces TLS, --insecure forces
-// plaintext; --ca-cert, --client-cert/--client-key and --server-name imply TLS.
+// plaintext; --ca-cert, --client-cert/--client-key and --server-name imply TLS (--tls-ca,
+// --tls-cert and --tls-key are their other names). --token-file sends
+// "authorization: Bearer <token>" with every call.
 
 #include <chrono>
 #include <memory>
@@ -26,7 +28,12 @@ struct ConnectionOptions {
   std::string client_cert_path;  ///< PEM client certificate (mutual TLS); needs the key
   std::string client_key_path;   ///< PEM private key of the client certificate
   std::string server_name;       ///< expected name in the server's certificate; "" = the host
+  std::string token_file;        ///< file holding the bearer token (first line); "" = none
 };
+
+/// The bearer token in `path` (its first line, surrounding blanks removed). InvalidArgument
+/// naming --token-file when the file cannot be read or holds no token.
+Result<std::string> ReadTokenFile(const std::string& path);
 
 /// The host part of "host:port", "[::1]:port", "dns:///host:port" or "ipv4:host:port".
 std::string HostOf(std::string_view server);

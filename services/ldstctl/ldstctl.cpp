@@ -34,6 +34,7 @@ void Build(CLI::App& app, Commands& commands) {
   AddCalibrationCommands(commands);
   AddPositionCommands(commands);
   AddHealthCommands(commands);
+  AddAuditCommands(commands);
   app.footer("commands:\n" + commands.Listing() + kFlagsAndExitCodes);
 }
 

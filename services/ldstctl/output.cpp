@@ -119,6 +119,18 @@ std::vector<Cell> TrackerCells(const v1::Tracker& t) {
           {"clock_offset_warning", t.clock_offset_warning() ? "true" : "false", false}};
 }
 
+std::vector<Cell> AuditRecordCells(const v1::AuditRecord& r) {
+  return {{"name", r.name(), false},
+          {"time", TimeText(r.time())},
+          {"identity", r.identity()},
+          {"identity_source", r.identity_source()},
+          {"role", r.role()},
+          {"method", r.method()},
+          {"resource", r.resource()},
+          {"status_code", std::to_string(r.status_code())},
+          {"status_message", r.status_message()}};
+}
+
 std::vector<Cell> ReferencePointCells(const v1::ReferencePoint& p) {
   return {{"reference_id", LastSegment(p.name())},   {"lat_deg", Fixed(p.lat_deg(), 9)},
           {"lon_deg", Fixed(p.lon_deg(), 9)},        {"height_m", Fixed(p.height_m(), 4)},

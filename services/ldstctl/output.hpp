@@ -16,6 +16,8 @@
 //   target positions:  time,stamp_ns,tracker,target_id,lat_deg,lon_deg,height_m,ecef_x_m,
 //                      ecef_y_m,ecef_z_m,sigma_east_m,sigma_north_m,sigma_up_m,calibration,
 //                      calibration_version,flags,observation_sequence
+//   audit records:     name,time,identity,identity_source,role,method,resource,status_code,
+//                      status_message
 // Times are RFC 3339 UTC; stamp_ns is the same instant in ns since the Unix epoch.
 
 #include <string>
@@ -45,6 +47,7 @@ std::vector<Cell> ReferencePointCells(const v1::ReferencePoint& point);
 std::vector<Cell> CalibrationRunCells(const v1::CalibrationRun& run);
 std::vector<Cell> CalibrationCells(const v1::Calibration& calibration);
 std::vector<Cell> TargetPositionCells(const v1::TargetPosition& position);
+std::vector<Cell> AuditRecordCells(const v1::AuditRecord& record);
 
 /// Rows ready to print: the columns and, per resource, one text per column.
 struct Rows {

@@ -87,7 +87,7 @@ int PositionsStream(Session& s, const StreamFlags& f) {
   if (!f.tracker.empty()) request.set_tracker(TrackerName(f.tracker));
   request.set_target_id(f.target);
   grpc::ClientContext context;
-  ApplyDeadline(context, s.stream_deadline);
+  PrepareCall(context, s, s.stream_deadline);
   CancelOnInterrupt cancel_on_interrupt(context);
   std::unique_ptr<grpc::ClientReader<v1::TargetPosition>> reader =
       s.stub->StreamTargetPositions(&context, request);

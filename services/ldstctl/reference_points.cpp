@@ -74,7 +74,7 @@ int ReferencePointsCreate(Session& s, const CreateFlags& f) {
   int exit_code = kExitOk;
   for (const v1::CreateReferencePointRequest& request : requests) {
     grpc::ClientContext context;
-    ApplyDeadline(context, s.deadline);
+    PrepareCall(context, s, s.deadline);
     v1::ReferencePoint point;
     grpc::Status st = s.stub->CreateReferencePoint(&context, request, &point);
     if (st.error_code() == grpc::StatusCode::ALREADY_EXISTS && f.skip_existing) {

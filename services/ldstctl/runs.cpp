@@ -67,7 +67,7 @@ int WaitForRun(Session& s, const std::string& name, bool quiet, v1::CalibrationR
   std::unique_ptr<ProgressBar> bar;
   if (!quiet) bar = std::make_unique<ProgressBar>(s.env.err, s.env.err_is_terminal);
   grpc::ClientContext context;
-  ApplyDeadline(context, s.stream_deadline);
+  PrepareCall(context, s, s.stream_deadline);
   CancelOnInterrupt cancel_on_interrupt(context);
   v1::WatchCalibrationRunRequest request;
   request.set_name(name);

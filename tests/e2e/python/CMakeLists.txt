@@ -25,3 +25,17 @@ set_tests_properties(e2e_python_api PROPERTIES
   LABELS e2e
   TIMEOUT 90
   ENVIRONMENT "CYCLONEDDS_URI=file://${loopback_xml};LDST_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# The same Python client with TLS, mutual TLS and bearer tokens against the real gateway
+# (certificates made at test time by deploy/security/make-grpc-certs.sh).
+ldst_add_script_test(e2e_python_access
+  TARGETS ldst-gateway
+  COMMAND ${LDST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/api_access_test.py
+          --gateway $<TARGET_FILE:ldst-gateway>
+          --proto-dir ${PROJECT_SOURCE_DIR}/proto
+          --certs-script ${PROJECT_SOURCE_DIR}/deploy/security/make-grpc-certs.sh
+          --loopback-xml ${loopback_xml})
+set_tests_properties(e2e_python_access PROPERTIES
+  LABELS e2e
+  TIMEOUT 90
+  ENVIRONMENT "CYCLONEDDS_URI=file://${loopback_xml};LDST_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -159,6 +159,29 @@ def wait_serving(channel, seconds):
     fail(f"gateway not SERVING after {seconds} s (last: {last})")
 
 
+def wait_listening(net, gateway, seconds=20.0):
+    """The port of "listening on 127.0.0.1:PORT" on the gateway's stdout (read on, in the
+    background, so the pipe never fills)."""
+    listening = threading.Event()
+    gateway_out = []
+    port = []
+
+    def pump():
+        for line in gateway.stdout:
+            gateway_out.append(line)
+            match = re.match(r"listening on 127\.0\.0\.1:(\d+)\s*$", line)
+            if match and not port:
+                port.append(int(match.group(1)))
+                listening.set()
+
+    threading.Thread(target=pump, daemon=True).start()
+    if not listening.wait(seconds):
+        net.check_running()
+        fail(f"gateway did not print 'listening on 127.0.0.1:PORT' within {seconds:.0f} s; "
+             f"stdout {gateway_out!r}; log:\n{net.tail('gateway')}")
+    return port[0]
+
+
 def expect_error(code, call, what):
     try:
         call()
@@ -222,25 +245,7 @@ def main():
         gateway = net.start("gateway", [args.gateway, "--listen", "127.0.0.1:0",
                                         "--db", os.path.join(work_dir, "gateway.db")] + d,
                             capture_stdout=True)
-        # The gateway says where it listens on stdout; keep reading it into its log.
-        listening = threading.Event()
-        gateway_out = []
-        port = []
-
-        def pump():
-            for line in gateway.stdout:
-                gateway_out.append(line)
-                match = re.match(r"listening on 127\.0\.0\.1:(\d+)\s*$", line)
-                if match and not port:
-                    port.append(int(match.group(1)))
-                    listening.set()
-
-        threading.Thread(target=pump, daemon=True).start()
-        if not listening.wait(20.0):
-            net.check_running()
-            fail(f"gateway did not print 'listening on 127.0.0.1:PORT' within 20 s; "
-                 f"stdout {gateway_out!r}; log:\n{net.tail('gateway')}")
-        target = f"127.0.0.1:{port[0]}"
+        target = f"127.0.0.1:{wait_listening(net, gateway)}"
         channel = grpc.insecure_channel(target, options=[("grpc.enable_http_proxy", 0)])
         wait_serving(channel, 20.0)
         api = ldst_pb2_grpc.TrackerApiStub(channel)

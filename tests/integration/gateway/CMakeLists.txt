@@ -55,3 +55,11 @@ endif()
 # their coverage of every rpc in proto/ldst/v1/ldst.proto.
 ldst_add_test(access_policy_test LABEL integration SOURCES access_policy_test.cpp
   DEPS ldst_gateway_internals TIMEOUT 60)
+
+# The real gateway with TLS, mutual TLS, bearer tokens, roles and the audit log; certificates
+# made at test time by deploy/security/make-grpc-certs.sh (openssl).
+ldst_add_test(gateway_access_test LABEL integration SOURCES gateway_access_test.cpp
+  DEPS ldst_proto ldst_bus TIMEOUT 120)
+target_compile_definitions(gateway_access_test PRIVATE LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>")
+add_dependencies(gateway_access_test ldst-gateway)
+ldst_bus_test_env(gateway_access_test)

@@ -244,6 +244,47 @@ TEST_F(StoreTest, EachPositionIsStoredOnceAndAVersion1FileIsMigrated) {
   EXPECT_EQ(store->StoredPositions("t"), 51u);
 }
 
+TEST_F(StoreTest, AuditRecordsArePagedNewestFirstAndAVersion2FileIsMigrated) {
+  {
+    auto store = Open();
+    for (int i = 0; i < 5; ++i) {
+      AuditRecordRow row;
+      row.identity = "user-" + std::to_string(i);
+      row.identity_source = "token";
+      row.role = "admin";
+      row.method = "DeleteReferencePoint";
+      row.resource = "referencePoints/R" + std::to_string(i);
+      row.status_code = i == 3 ? 7 : 0;
+      row.status_message = i == 3 ? "denied" : "";
+      ASSERT_TRUE(store->AppendAuditRecord(&row).ok());
+      EXPECT_GT(row.id, 0);
+      EXPECT_GT(row.time_ns, 0);  // filled in
+    }
+    EXPECT_EQ(counters_.Value("audit_records"), 5u);
+    const std::vector<AuditRecordRow> first = store->ListAuditRecords(0, 2).value();
+    ASSERT_EQ(first.size(), 2u);
+    EXPECT_EQ(first[0].identity, "user-4");
+    EXPECT_EQ(first[1].identity, "user-3");
+    EXPECT_EQ(first[1].status_code, 7);
+    EXPECT_EQ(first[1].status_message, "denied");
+    const std::vector<AuditRecordRow> rest = store->ListAuditRecords(first[1].id, 10).value();
+    ASSERT_EQ(rest.size(), 3u);
+    EXPECT_EQ(rest[0].identity, "user-2");
+    EXPECT_EQ(rest[2].resource, "referencePoints/R0");
+  }
+  {  // Back to version 2: no audit table.
+    auto db = sqlite::Database::Open(options_.path).value();
+    ASSERT_TRUE(db.Exec("DROP TABLE audit_records; PRAGMA user_version = 2").ok());
+  }
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  EXPECT_TRUE(store->ListAuditRecords(0, 10).value().empty());
+  AuditRecordRow row;
+  row.method = "CreateReferencePoint";
+  ASSERT_TRUE(store->AppendAuditRecord(&row).ok());
+  EXPECT_EQ(store->ListAuditRecords(0, 10).value().size(), 1u);
+}
+
 TEST_F(StoreTest, AGapPastTheReplayIsRecordedOnceWithItsSpan) {
   auto store = Open();
   const auto now = GapDetector::Clock::now();
