@@ -27,6 +27,9 @@ packages=(
   # the gateway's web view: HTTP server (header-only), Leaflet for the page; its browser test
   # (e2e_web_view): headless chromium through chromedriver and selenium
   libcpp-httplib-dev libjs-leaflet chromium chromium-driver python3-selenium
+  # the gateway's bearer-token digests (libssl-dev) and the test PKI of
+  # deploy/security/make-grpc-certs.sh (openssl)
+  libssl-dev openssl
   # the .clang-format check of deploy/test.sh
   clang-format
   # deploy/check-deploy.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot), the units

@@ -63,7 +63,6 @@ std::shared_ptr<FeedClient> EventFeed::Add() {
     return nullptr;
   }
   auto client = std::make_shared<FeedClient>(depth_);
-  for (const auto& [event, json] : latest_) client->PushSnapshot(event, json);
   clients_.insert(client);
   counters_->Increment("web_feed_clients_total");
   return client;
@@ -73,22 +72,6 @@ void EventFeed::Remove(const std::shared_ptr<FeedClient>& client) {
   client->Close();
   std::lock_guard<std::mutex> lock(mutex_);
   clients_.erase(client);
-}
-
-void EventFeed::PublishPosition(const v1::TargetPosition& position) {
-  const std::string json = PositionJson(position);
-  std::uint64_t dropped = 0;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& client : clients_) dropped += client->PushPosition(json) ? 1 : 0;
-  }
-  if (dropped > 0) counters_->Increment("web_positions_dropped", dropped);
-}
-
-void EventFeed::PublishSnapshot(const std::string& event, const std::string& json) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  latest_[event] = json;
-  for (const auto& client : clients_) client->PushSnapshot(event, json);
 }
 
 void EventFeed::Close() {

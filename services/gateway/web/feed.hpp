@@ -1,6 +1,7 @@
 #pragma once
 // The web view's live feed (Server-Sent Events on /api/v1/events), bounded per client like the
-// gRPC streams (gateway/streams.hpp):
+// gRPC streams (gateway/streams.hpp). Each client's feed is fed by gRPC calls made with that
+// client's own credentials (sources.hpp), so the access policy checks every feed as what it is:
 //   event "positions": {"dropped": N, "positions": [TargetPosition, ...]} - every position
 //                      queued since the last event; a client that reads too slowly loses the
 //                      oldest beyond WebOptions::client_queue_depth (N counts them, cumulative
@@ -50,17 +51,14 @@ class FeedClient {
   bool closed_ = false;
 };
 
-/// The clients and the fan-out to them.
+/// The connected clients: at most max_clients at once.
 class EventFeed {
  public:
   EventFeed(std::size_t max_clients, std::size_t depth, service::Counters* counters)
       : max_clients_(max_clients), depth_(depth), counters_(counters) {}
-  /// A new client (the latest snapshots queued), or nullptr when max_clients are connected or the
-  /// feed is closed.
+  /// A new client, or nullptr when max_clients are connected or the feed is closed.
   std::shared_ptr<FeedClient> Add();
   void Remove(const std::shared_ptr<FeedClient>& client);
-  void PublishPosition(const v1::TargetPosition& position);
-  void PublishSnapshot(const std::string& event, const std::string& json);
   /// Ends every client (shutdown); later Add()s fail.
   void Close();
   std::size_t size() const;
@@ -70,7 +68,6 @@ class EventFeed {
   service::Counters* counters_;
   mutable std::mutex mutex_;
   std::set<std::shared_ptr<FeedClient>> clients_;
-  std::map<std::string, std::string> latest_;  // event -> last snapshot (for new clients)
   bool closed_ = false;
 };
 

@@ -1,5 +1,6 @@
 #pragma once
-// The gateway's web view (HTTP): where it listens, what it serves, who may do what.
+// The gateway's web view (HTTP): where it listens and what it serves. Who may do what is the
+// gateway's access policy (GatewayOptions::access, gateway/access_policy.hpp), as on gRPC.
 
 #include <cstdint>
 #include <string>
@@ -19,10 +20,6 @@ struct WebOptions {
   std::string root = DefaultWebRoot();
   /// Debian's libjs-leaflet; served at /leaflet/.
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
-  /// Bearer tokens in gateway/access_policy.hpp's format ("TOKEN IDENTITY ROLE" lines, chmod
-  /// 600). "" = no tokens: every caller is anonymous with the policy's default role (admin
-  /// when nothing is configured, as on the gRPC API).
-  std::string tokens_file;
   /// A tile URL template for Leaflet ("https://tiles.example/{z}/{x}/{y}.png"); "" = none (a
   /// plain background with a metric grid).
   std::string tile_url;

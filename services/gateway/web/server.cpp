@@ -83,13 +83,12 @@ Status ValidateWebOptions(const WebOptions& o) {
   return Status::Ok();
 }
 
-WebServer::WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel,
-                     AccessPolicy policy)
+WebServer::WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel)
     : options_(options),
       core_(core),
       channel_(std::move(channel)),
       stub_(v1::TrackerApi::NewStub(channel_)),
-      policy_(std::move(policy)),
+      policy_(core->access()),
       feed_(static_cast<std::size_t>(options.max_clients),
             static_cast<std::size_t>(options.client_queue_depth), &core->counters()),
       http_(std::make_unique<httplib::Server>()) {}
@@ -104,12 +103,7 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
   if (!std::filesystem::is_regular_file(std::filesystem::path(options.leaflet_dir) / "leaflet.js"))
     return InvalidArgument("http.leaflet_dir: no leaflet.js in " + options.leaflet_dir +
                            " (install libjs-leaflet)");
-  AccessOptions access;
-  access.tokens_file = options.tokens_file;
-  Result<AccessPolicy> policy = AccessPolicy::Create(access, false);
-  if (!policy.ok()) return Status{policy.status().code(), "http." + policy.status().message()};
-  std::unique_ptr<WebServer> web(
-      new WebServer(options, core, std::move(channel), std::move(policy).value()));
+  std::unique_ptr<WebServer> web(new WebServer(options, core, std::move(channel)));
   httplib::Server& http = *web->http_;
   const std::size_t threads = static_cast<std::size_t>(options.threads);
   http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
@@ -124,7 +118,6 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
   if (web->port_ <= 0)
     return Status{StatusCode::kUnavailable,
                   "http.listen: cannot listen on " + options.listen + " (address in use?)"};
-  web->sources_ = std::make_unique<FeedSources>(core, web->channel_, &web->feed_);
   web->listener_ = std::thread([&http] { http.listen_after_bind(); });
   core->logger().Info("http_listening", {{"listen", options.listen}, {"port", web->port_}});
   return web;
@@ -135,8 +128,7 @@ WebServer::~WebServer() { Stop(); }
 void WebServer::Stop() {
   if (stopped_) return;
   stopped_ = true;
-  feed_.Close();  // the feeds' handlers return, freeing their threads
-  if (sources_) sources_->Stop();
+  feed_.Close();  // the feeds' handlers return (their sources stop), freeing their threads
   http_->stop();
   if (listener_.joinable()) listener_.join();
 }
@@ -174,14 +166,16 @@ void WebServer::AddRoutes() {
 
 void WebServer::AddFeedRoute() {
   http_->Get("/api/v1/events", [this](const httplib::Request& req, httplib::Response& res) {
+    const std::string authorization = AuthorizationOf(req, true);
     if (std::optional<JsonReply> refused =
-            Refusal(Authorize("StreamTargetPositions", AuthorizationOf(req, true))))
+            Refusal(Authorize("StreamTargetPositions", authorization)))
       return Send(res, *refused);
     std::shared_ptr<FeedClient> client = feed_.Add();
     if (!client)
       return Send(res, ErrorReply(grpc::StatusCode::UNAVAILABLE,
                                   fmt::format("the live feed serves {} clients at most",
                                               options_.max_clients)));
+    auto sources = std::make_shared<FeedSources>(core_, channel_, client, authorization);
     res.set_header("Cache-Control", "no-store");
     res.set_chunked_content_provider(
         "text/event-stream",
@@ -193,7 +187,10 @@ void WebServer::AddFeedRoute() {
           }
           return sink.write(frame.data(), frame.size());
         },
-        [this, client](bool) { feed_.Remove(client); });
+        [this, client, sources](bool) {
+          sources->Stop();
+          feed_.Remove(client);
+        });
   });
 }
 

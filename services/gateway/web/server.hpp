@@ -11,14 +11,14 @@
 //   /api/v1/trackers/{t}/calibrationRuns/{r}/residuals
 //                      the run's per-sighting residuals after its fit (the "residuals" of its
 //                      result, report/calibration_json.hpp), [] before it succeeded
-// Identities and roles are the gRPC API's (gateway/access_policy.hpp, the same tokens file
-// format and per-method rules): each /api route is checked as its ldst.v1 method (the feed as
-// StreamTargetPositions, poses as ListTrackers, residuals as GetCalibrationRun) with
-// "Authorization: Bearer TOKEN" (the live feed, which EventSource opens without headers, also
-// takes ?access_token=TOKEN): no or an unknown token -> 401; a role too low -> 403. The JSON
-// API forwards the header to the in-process gRPC call, so the gRPC layer sees the same caller.
-// Threads: httplib's pool of WebOptions::threads; each live feed holds one while it is open,
-// so at most max_clients feeds are admitted (more get 503) and the rest serve requests.
+// Identities and roles are the gRPC API's: the gateway's one AccessPolicy (Core::access(), from
+// the config's "access" section: tokens file, per-method rules): each /api route is checked as its
+// ldst.v1 method (the feed as StreamTargetPositions, poses as ListTrackers, residuals as
+// GetCalibrationRun) with "Authorization: Bearer TOKEN" (the live feed, which EventSource opens
+// without headers, also takes ?access_token=TOKEN): no or an unknown token -> 401; a role too low
+// -> 403. The JSON API forwards the header to the in-process gRPC call, so the gRPC layer sees the
+// same caller. Threads: httplib's pool of WebOptions::threads; each live feed holds one while it is
+// open, so at most max_clients feeds are admitted (more get 503) and the rest serve requests.
 
 #include <memory>
 #include <thread>
@@ -41,9 +41,9 @@ class Core;
 
 class WebServer {
  public:
-  /// Loads the tokens, binds the listener and starts serving. `channel` reaches the gateway's
-  /// own gRPC server (Server::InProcessChannel). kInvalidArgument (tokens file, root),
-  /// kUnavailable (cannot listen).
+  /// Binds the listener and starts serving. `channel` reaches the gateway's own gRPC server
+  /// (Server::InProcessChannel). kInvalidArgument (root, leaflet_dir), kUnavailable (cannot
+  /// listen).
   static Result<std::unique_ptr<WebServer>> Start(const WebOptions& options, Core* core,
                                                   std::shared_ptr<grpc::Channel> channel);
   ~WebServer();  // Stop()
@@ -52,8 +52,7 @@ class WebServer {
   int port() const { return port_; }
 
  private:
-  WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel,
-            AccessPolicy policy);
+  WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel);
   void AddRoutes();
   void AddFeedRoute();
   void AddWebOnlyRoutes();
@@ -64,9 +63,8 @@ class WebServer {
   Core* core_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::TrackerApi::Stub> stub_;
-  AccessPolicy policy_;
+  const AccessPolicy& policy_;  // the gateway's (Core::access), shared with the gRPC handlers
   EventFeed feed_;
-  std::unique_ptr<FeedSources> sources_;
   std::unique_ptr<httplib::Server> http_;
   std::thread listener_;
   int port_ = 0;

@@ -31,13 +31,21 @@ std::string PosesJson(const Core& core) {
   return out + "}";
 }
 
-FeedSources::FeedSources(Core* core, std::shared_ptr<grpc::Channel> channel, EventFeed* feed)
-    : core_(core), stub_(v1::TrackerApi::NewStub(channel)), feed_(feed) {
+FeedSources::FeedSources(Core* core, std::shared_ptr<grpc::Channel> channel,
+                         std::shared_ptr<FeedClient> client, std::string authorization)
+    : core_(core),
+      stub_(v1::TrackerApi::NewStub(channel)),
+      client_(std::move(client)),
+      authorization_(std::move(authorization)) {
   positions_ = std::thread([this] { ReadPositions(); });
   snapshots_ = std::thread([this] { PollSnapshots(); });
 }
 
 FeedSources::~FeedSources() { Stop(); }
+
+void FeedSources::Prepare(grpc::ClientContext* context) const {
+  if (!authorization_.empty()) context->AddMetadata("authorization", authorization_);
+}
 
 void FeedSources::Stop() {
   {
@@ -53,6 +61,7 @@ void FeedSources::Stop() {
 void FeedSources::ReadPositions() {
   for (;;) {
     grpc::ClientContext context;
+    Prepare(&context);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (stop_) return;
@@ -62,7 +71,10 @@ void FeedSources::ReadPositions() {
     std::unique_ptr<grpc::ClientReader<v1::TargetPosition>> reader =
         stub_->StreamTargetPositions(&context, request);
     v1::TargetPosition position;
-    while (reader->Read(&position)) feed_->PublishPosition(position);
+    while (reader->Read(&position)) {
+      if (client_->PushPosition(PositionJson(position)))
+        core_->counters().Increment("web_positions_dropped");
+    }
     const grpc::Status status = reader->Finish();
     std::unique_lock<std::mutex> lock(mutex_);
     stream_context_ = nullptr;
@@ -75,17 +87,19 @@ void FeedSources::ReadPositions() {
 void FeedSources::PollSnapshots() {
   std::string last_trackers, last_runs;
   std::unique_lock<std::mutex> lock(mutex_);
-  while (!stopping_.wait_for(lock, kSnapshotEvery, [this] { return stop_; })) {
+  for (auto wait = std::chrono::milliseconds(0);
+       !stopping_.wait_for(lock, wait, [this] { return stop_; }); wait = kSnapshotEvery) {
     lock.unlock();
     const auto deadline = std::chrono::system_clock::now() + std::chrono::seconds(5);
     v1::ListTrackersResponse trackers;
     grpc::ClientContext tracker_context;
     tracker_context.set_deadline(deadline);
+    Prepare(&tracker_context);
     if (stub_->ListTrackers(&tracker_context, {}, &trackers).ok()) {
       std::string json = MessageJson(trackers);
       json.pop_back();  // the closing brace: the poses join the same object
       json += ",\"poses\":" + PosesJson(*core_) + "}";
-      if (json != last_trackers) feed_->PublishSnapshot("trackers", json);
+      if (json != last_trackers) client_->PushSnapshot("trackers", json);
       last_trackers = std::move(json);
     }
     v1::ListCalibrationRunsRequest runs_request;
@@ -94,9 +108,10 @@ void FeedSources::PollSnapshots() {
     v1::ListCalibrationRunsResponse runs;
     grpc::ClientContext runs_context;
     runs_context.set_deadline(deadline);
+    Prepare(&runs_context);
     if (stub_->ListCalibrationRuns(&runs_context, runs_request, &runs).ok()) {
       std::string json = MessageJson(runs);
-      if (json != last_runs) feed_->PublishSnapshot("runs", json);
+      if (json != last_runs) client_->PushSnapshot("runs", json);
       last_runs = std::move(json);
     }
     lock.lock();

@@ -1,8 +1,9 @@
 #pragma once
-// What feeds the live feed: a thread reading StreamTargetPositions (every tracker) through the
-// in-process channel, and a thread that every 250 ms sends the trackers (ListTrackers plus the
-// observer poses the gateway keeps) and the newest runs (ListCalibrationRuns trackers/-) when
-// they changed.
+// What feeds one live-feed client: a thread reading StreamTargetPositions (every tracker) through
+// the in-process channel, and a thread that every 250 ms sends the trackers (ListTrackers plus
+// the observer poses the gateway keeps) and the newest runs (ListCalibrationRuns trackers/-)
+// when they changed. Every call carries the client's Authorization value, so the gRPC layer
+// checks (and counts) it as that caller's.
 
 #include <atomic>
 #include <condition_variable>
@@ -26,7 +27,8 @@ std::string PosesJson(const Core& core);
 
 class FeedSources {
  public:
-  FeedSources(Core* core, std::shared_ptr<grpc::Channel> channel, EventFeed* feed);
+  FeedSources(Core* core, std::shared_ptr<grpc::Channel> channel,
+              std::shared_ptr<FeedClient> client, std::string authorization);
   ~FeedSources();  // Stop()
   void Stop();
 
@@ -36,7 +38,11 @@ class FeedSources {
 
   Core* core_;
   std::unique_ptr<v1::TrackerApi::Stub> stub_;
-  EventFeed* feed_;
+  /// A context for a call of this client (deadline, Authorization).
+  void Prepare(grpc::ClientContext* context) const;
+
+  std::shared_ptr<FeedClient> client_;
+  const std::string authorization_;
   std::mutex mutex_;
   std::condition_variable stopping_;
   bool stop_ = false;

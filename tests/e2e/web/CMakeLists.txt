@@ -21,5 +21,5 @@ ldst_add_script_test(e2e_web_view
           --out-dir ${CMAKE_CURRENT_BINARY_DIR}/output)
 set_tests_properties(e2e_web_view PROPERTIES
   LABELS e2e
-  TIMEOUT 120
+  TIMEOUT 150
   ENVIRONMENT "CYCLONEDDS_URI=file://${loopback_xml}")

@@ -17,8 +17,8 @@ chromedriver through python3-selenium (headless):
     the target markers turn "current calibration";
   * the browser console has no errors; a screenshot goes to --out-dir (web-view.png);
   * 1 kHz: a second tracker plays a 1000 Hz scenario; the page must take the positions in
-    (received rate printed), stay responsive (its 100 ms timer never a second late) and draw at
-    most 5 times a second per target.
+    (at least 500/s), spend under half its time in its handlers, and draw at most 5 times a
+    second per target.
 Prints "1 passed, 0 failed" or "FAIL: ..." (exit 1). Every process started is stopped.
 """
 
@@ -41,6 +41,16 @@ try:
     from selenium.webdriver.common.by import By
 except ImportError as error:
     fail(f"python module '{error.name}' is missing: install Debian's python3-selenium")
+
+class WebNetwork(Network):
+    """Network, where both simulated trackers (ingest, ingest-1khz) may end by themselves."""
+
+    def check_running(self):
+        for name, proc in self.procs.items():
+            code = proc.poll()
+            if code is not None and not name.startswith("ingest"):
+                fail(f"{name} exited early with {code}; log {self.logs[name]}:\n{self.tail(name)}")
+
 
 OPERATOR, VIEWER = "operator-token-0001", "viewer-token-00001"  # >= 16 characters
 
@@ -71,16 +81,22 @@ def http(url, token=None, method="GET", body=None):
 
 def start_network(args, network, work):
     domain_args = ["--domain", str(network.domain), "--log-level", "info"]
+    # One access policy for gRPC and HTTP: the gateway config's tokens file (chmod 600).
     tokens = os.path.join(work, "tokens")
-    with open(os.open(tokens, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:  # the policy wants 600
+    with open(os.open(tokens, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:
         f.write(f"# test identities: TOKEN IDENTITY ROLE\n{OPERATOR} alice operator\n"
                 f"{VIEWER} bob viewer\n")
+    with open(os.path.join(work, "gateway.json"), "w") as f:
+        json.dump({"access": {"tokens_file": tokens}}, f)
+    with open(os.open(os.path.join(work, "operator.token"), os.O_WRONLY | os.O_CREAT, 0o600),
+              "w") as f:
+        f.write(OPERATOR + "\n")
     network.start("positioning", [args.positioning, *domain_args, "--include-references", "1"])
     network.start("calibration", [args.calibration, *domain_args, "--db", f"{work}/cal.db"])
-    gateway = network.start("gateway", [args.gateway, *domain_args, "--db", f"{work}/gw.db",
+    gateway = network.start("gateway", [args.gateway, "--config", f"{work}/gateway.json",
+                                        *domain_args, "--db", f"{work}/gw.db",
                                         "--listen", "127.0.0.1:0", "--http-listen", "127.0.0.1:0",
-                                        "--http-root", args.web_root, "--http-tokens-file", tokens],
-                            capture_stdout=True)
+                                        "--http-root", args.web_root], capture_stdout=True)
     grpc_line = gateway.stdout.readline().strip()
     web_line = gateway.stdout.readline().strip()
     if not grpc_line.startswith("listening on 127.0.0.1:") or not web_line.startswith("web page: "):
@@ -89,8 +105,9 @@ def start_network(args, network, work):
 
 
 def ldstctl(args, server, *argv):
-    out = subprocess.run([args.ldstctl, *argv, "--server", server], capture_output=True, text=True,
-                         timeout=30)
+    """ldstctl as the operator (the gRPC API checks the same tokens as the page)."""
+    out = subprocess.run([args.ldstctl, *argv, "--server", server, "--token-file", args.token_file],
+                         capture_output=True, text=True, timeout=30)
     if out.returncode != 0:
         fail(f"ldstctl {' '.join(argv)}: exit {out.returncode}: {out.stderr}")
     return out.stdout
@@ -234,7 +251,8 @@ def check_1khz(driver, args, network, domain_args, base):
     wait_for("positions of tracker-fast on the page", lambda: driver.execute_script(
         "return Object.keys(S.targets).some(k => k.startsWith('trackers/tracker-fast'))"), 20,
         network)
-    before = driver.execute_script("S.lagMaxMs = 0; return [S.received, S.drawn, performance.now()]")
+    before = driver.execute_script(
+        "S.lagMaxMs = 0; return [S.received, S.drawn, performance.now(), S.busyMs]")
     worst_ms = 0.0
     for _ in range(10):
         t0 = time.monotonic()
@@ -242,20 +260,22 @@ def check_1khz(driver, args, network, domain_args, base):
         worst_ms = max(worst_ms, (time.monotonic() - t0) * 1000)
         time.sleep(0.4)
     after = driver.execute_script(
-        "return [S.received, S.drawn, performance.now(), S.dropped, S.lagMaxMs]")
+        "return [S.received, S.drawn, performance.now(), S.dropped, S.lagMaxMs, S.busyMs]")
     seconds = (after[2] - before[2]) / 1000
     rate = (after[0] - before[0]) / seconds
     draws = (after[1] - before[1]) / seconds
+    busy = (after[5] - before[3]) / (after[2] - before[2])
     targets = driver.execute_script("return Object.keys(S.targets).length")
     log(f"1 kHz: page took {rate:.0f} positions/s, drew {draws:.1f} marker updates/s for "
-        f"{targets} targets, page timer lag <= {after[4]:.0f} ms, worst webdriver round trip "
-        f"{worst_ms:.0f} ms, feed dropped {after[3]}")
+        f"{targets} targets, its handlers busy {100 * busy:.1f} % of the time, timer lag <= "
+        f"{after[4]:.0f} ms, worst webdriver round trip {worst_ms:.0f} ms, feed dropped {after[3]}")
     if rate < 500:
         fail(f"the page took only {rate:.0f} positions/s of a 1000 Hz stream")
-    # Bounds with room for a loaded CI machine (2 cores): the page's own timer must not stall
-    # for a second, and a webdriver round trip (which includes chromedriver) not for three.
-    if after[4] > 1000 or worst_ms > 3000:
-        fail(f"the page was unresponsive: timer lag {after[4]:.0f} ms, round trip {worst_ms:.0f} ms")
+    # Keeping up is the page's own cost: its handlers must take under half the wall time. (Timer
+    # lag and webdriver round trips are printed, not bounded: on a loaded 2-core machine they
+    # measure the scheduler as much as the page.)
+    if busy > 0.5:
+        fail(f"the page's handlers took {100 * busy:.0f} % of the time at 1 kHz: it falls behind")
     if draws > 5.5 * targets:
         fail(f"the page drew {draws:.1f} updates/s for {targets} targets (thinning is 5/s each)")
     status, metrics = http(f"{base}/api/v1/trackers/tracker-fast", OPERATOR)
@@ -271,8 +291,9 @@ def main():
     args = parser.parse_args()
     os.makedirs(args.out_dir, exist_ok=True)
     work = tempfile.mkdtemp(prefix="ldst-web-test-")
+    args.token_file = os.path.join(work, "operator.token")  # written by start_network
     domain, _lock = reserve_domain()
-    network = Network(work, domain)
+    network = WebNetwork(work, domain)
     driver = None
     try:
         server, base = start_network(args, network, work)
@@ -284,11 +305,11 @@ def main():
                 f"{work}/sim/references.csv", "--skip-existing")
         refs = len(open(f"{work}/sim/references.csv").read().strip().splitlines()) - 1
         domain_args = ["--domain", str(domain), "--log-level", "info"]
+        driver = browser(1366, 860)  # first: chromium may take a while to start on a busy host
+        check_viewer(driver, base, network)
         network.start("ingest", [args.ingest, *domain_args, "--tracker", "tracker-1", "--source",
                                  "sim", "--scenario", args.scenario, "--seed", "1", "--speed", "1",
                                  "--exit-when-done"])
-        driver = browser(1366, 860)
-        check_viewer(driver, base, network)
         driver.get(f"{base}/?as=operator#token={OPERATOR}")  # a new document, not a hash change
         wait_for("the operator's run button", lambda: driver.find_element(
             By.ID, "start-run").is_displayed(), 20, network)

@@ -1,6 +1,6 @@
 // The web view's live-feed queues (gateway/web/feed.hpp) and option checks: the bound per
-// client (oldest dropped, counted per client and in the gateway counter), snapshot
-// replacement, the client limit, and the SSE framing the page parses.
+// client (oldest dropped and counted), snapshot replacement, the client limit, and the SSE
+// framing and position JSON the page parses.
 #include <chrono>
 #include <string>
 
@@ -43,7 +43,10 @@ TEST(WebFeed, ASlowClientLosesTheOldestPositionsCounted) {
   EventFeed feed(4, 3, &counters);
   std::shared_ptr<FeedClient> client = feed.Add();
   ASSERT_NE(client, nullptr);
-  for (std::uint64_t s = 1; s <= 5; ++s) feed.PublishPosition(PositionWithSequence(s));
+  int dropped = 0;
+  for (std::uint64_t s = 1; s <= 5; ++s)
+    dropped += client->PushPosition(PositionJson(PositionWithSequence(s))) ? 1 : 0;
+  EXPECT_EQ(dropped, 2);
   std::string frame;
   ASSERT_TRUE(client->Next(&frame, milliseconds(10)));
   const io::JsonValue data = EventData(frame, "positions");
@@ -55,25 +58,23 @@ TEST(WebFeed, ASlowClientLosesTheOldestPositionsCounted) {
   EXPECT_EQ(positions[0].Find("target_id")->AsString(), "T\"1");
   EXPECT_EQ(positions[0].Find("lat_deg")->AsNumber(), 45.123456789012345);
   EXPECT_EQ(positions[0].Find("sigma_east_m")->AsNumber(), 0.1 + 0.2);
-  EXPECT_EQ(counters.Value("web_positions_dropped"), 2u);
   // Nothing new: a keep-alive comment after the wait.
   ASSERT_TRUE(client->Next(&frame, milliseconds(10)));
   EXPECT_EQ(frame, ": keep-alive\n\n");
 }
 
-TEST(WebFeed, SnapshotsReplaceOneAnotherAndReachNewClients) {
+TEST(WebFeed, ASnapshotReplacesOneNotYetSent) {
   service::Counters counters;
   EventFeed feed(4, 8, &counters);
-  std::shared_ptr<FeedClient> early = feed.Add();
-  feed.PublishSnapshot("runs", R"({"n":1})");
-  feed.PublishSnapshot("runs", R"({"n":2})");
+  std::shared_ptr<FeedClient> client = feed.Add();
+  client->PushSnapshot("runs", R"({"n":1})");
+  client->PushSnapshot("runs", R"({"n":2})");
+  client->PushSnapshot("trackers", R"({"t":3})");
   std::string frame;
-  ASSERT_TRUE(early->Next(&frame, milliseconds(10)));
+  ASSERT_TRUE(client->Next(&frame, milliseconds(10)));
   EXPECT_EQ(EventData(frame, "runs").Find("n")->AsNumber(), 2);
+  EXPECT_EQ(EventData(frame, "trackers").Find("t")->AsNumber(), 3);
   EXPECT_EQ(frame.find("\"n\":1"), std::string::npos);
-  std::shared_ptr<FeedClient> late = feed.Add();
-  ASSERT_TRUE(late->Next(&frame, milliseconds(10)));
-  EXPECT_EQ(EventData(frame, "runs").Find("n")->AsNumber(), 2);
 }
 
 TEST(WebFeed, ClientLimitAndClose) {

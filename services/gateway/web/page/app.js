@@ -1,10 +1,12 @@
 // lds-tracker operator view. Reads the gateway's JSON API (/api/v1, the gRPC methods in JSON)
 // and its live feed (/api/v1/events, Server-Sent Events). It thins what it draws: positions are
-// taken in as they come (counted), but markers are redrawn at most 5 times a second and tracks
-// keep one point per 100 ms per target, so the page never falls behind a 1 kHz stream.
+// taken in as they come (counted), but markers are redrawn at most 5 times a second, the plots
+// once a second, and tracks keep one point per 100 ms per target, so the page never falls
+// behind a 1 kHz stream (S.busyMs: the time its handlers took).
 'use strict';
 
 const DRAW_EVERY_MS = 200;
+const PLOTS_EVERY_MS = 1000;
 const TRACK_STEP_MS = 100;
 const TRACK_POINTS = 300;
 const SAMPLES_MAX = 1500;
@@ -15,7 +17,7 @@ const S = {
   token: sessionStorage.getItem('ldst-token'), mayRun: false, mayActivate: false, tokensRequired: false,
   trackers: {}, poses: {}, refs: {}, targets: {}, runs: [], calibrations: {},
   received: 0, dropped: 0, drawn: 0, refSightings: {}, rangeSamples: [], residuals: null,
-  residualRun: null, fitted: false,
+  residualRun: null, busyMs: 0, plotsDrawnAt: 0,
 };
 if (location.hash.startsWith('#token=')) {
   S.token = decodeURIComponent(location.hash.slice(7));
@@ -127,6 +129,32 @@ function nearestRef(p) {
   return best;
 }
 
+/// Runs `work`, adding its duration to S.busyMs: the page's own cost of the stream.
+function busy(work) {
+  const t0 = performance.now();
+  try { work(); } finally { S.busyMs += performance.now() - t0; }
+}
+
+/// The last RECENT_S seconds of every tracker's stored positions (QueryTargetPositions), so a
+/// page opened after the tracker stopped still shows where the targets were.
+const RECENT_S = 10;
+async function loadRecentPositions() {
+  const trackers = await api('/api/v1/trackers?page_size=100');
+  const start = new Date(Date.now() - RECENT_S * 1000).toISOString();
+  for (const t of trackers.trackers) {
+    // end_time far ahead: simulated stamps run ahead of the clock at --speed > 1.
+    const page = await api(`/api/v1/trackers/${encodeURIComponent(t.tracker_id)}/positions` +
+                           `?page_size=1000&start_time=${start}&end_time=2100-01-01T00:00:00Z`);
+    for (const q of page.target_positions) {
+      const cov = q.covariance_enu_m2.length === 9 ? q.covariance_enu_m2 : [0, 0, 0, 0, 0];
+      takePosition(Object.assign({}, q, {
+        time_ns: Date.parse(q.time) * 1e6, cov_ee_m2: cov[0], cov_en_m2: cov[1],
+        cov_nn_m2: cov[4], calibration_version: Number(q.calibration_version),
+        observation_sequence: Number(q.observation_sequence)}));
+    }
+  }
+}
+
 // ---- the live feed -----------------------------------------------------------------------------
 function calState(p) {
   if (!p.calibration) return 'cal-none';
@@ -216,11 +244,11 @@ function openFeed() {
   const badge = document.getElementById('feed-state');
   feed.onopen = () => { badge.textContent = 'live'; badge.className = 'badge live'; };
   feed.onerror = () => { badge.textContent = 'reconnecting'; badge.className = 'badge down'; };
-  feed.addEventListener('positions', (e) => {
+  feed.addEventListener('positions', (e) => busy(() => {
     const data = JSON.parse(e.data);
     S.dropped = data.dropped;
     for (const p of data.positions) takePosition(p);
-  });
+  }));
   feed.addEventListener('trackers', (e) => takeTrackers(JSON.parse(e.data)));
   feed.addEventListener('runs', (e) => takeRuns(JSON.parse(e.data).calibration_runs));
 }
@@ -434,10 +462,17 @@ async function main() {
   if (!(await whoAmI())) return;
   await loadReferencePoints();
   openFeed();
-  setInterval(() => {
+  await loadRecentPositions().catch((err) => console.warn(err.message));
+  setInterval(() => busy(() => {
     drawTargets();
-    if (S.plotsDirty) { S.plotsDirty = false; drawResiduals(); drawErrorVsRange(); }
-  }, DRAW_EVERY_MS);
+    const now = performance.now();
+    if (S.plotsDirty && now - S.plotsDrawnAt >= PLOTS_EVERY_MS) {
+      S.plotsDirty = false;
+      S.plotsDrawnAt = now;
+      drawResiduals();
+      drawErrorVsRange();
+    }
+  }), DRAW_EVERY_MS);
   // Responsiveness: how late a 100 ms timer fires, worst since S.lagMaxMs was last reset.
   S.lagMaxMs = 0;
   let tick = performance.now();
