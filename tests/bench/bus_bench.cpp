@@ -463,6 +463,15 @@ void AddFlags(CLI::App& app, BenchFlags* f) {
                  "1 = the harness writer packs the samples due together (Cyclone write batching)");
 }
 
+// DDS Security comparison (tests/bench/bus_bench_secure.py): LDST_BENCH_CYCLONEDDS_URI, when
+// set, replaces the loopback configuration bus_test_env.hpp points CYCLONEDDS_URI at, for this
+// process and the processes it starts (e.g. loopback.xml plus deploy/cyclonedds/secure.xml).
+void ApplyBenchConfiguration() {
+  if (const char* uri = std::getenv("LDST_BENCH_CYCLONEDDS_URI"); uri != nullptr && *uri != 0) {
+    ::setenv("CYCLONEDDS_URI", uri, 1);
+  }
+}
+
 int Main(int argc, char** argv) {
   CLI::App app(
       "Observations/s and publish-to-receipt latency through ldst-positioning on loopback DDS,\n"
@@ -481,6 +490,7 @@ int Main(int argc, char** argv) {
     return kExitUsage;
   }
   ::prctl(PR_SET_TIMERSLACK, 1UL);  // sleep_until to the microsecond, not +50 us
+  ApplyBenchConfiguration();
   const int domain = f.domain > 0 ? static_cast<int>(f.domain) : testing::RandomDomain();
   testing::TempDir dir;
   std::printf("bus_bench: domain %d, CYCLONEDDS_URI=%s, %u cores\n", domain,
