@@ -21,11 +21,15 @@
 # may publish Observations carrying any tracker_id (README "### DDS" says what that means).
 #
 # usage: deploy/security/make-pki.sh OUTDIR [--tracker ID]... [--site S] [--days N]
-#            [--domains MIN-MAX]
+#            [--domains MIN-MAX] [--data-protection KIND] [--metadata-protection KIND]
 #   --tracker ID   an ingest identity for tracker ID (repeatable; default: tracker-1)
 #   --site S       the DDS partition (LDST_SITE) the permissions grant; default: none ("")
 #   --days N       validity of certificates and permissions (default 365)
 #   --domains A-B  DDS domain ids governed and granted (default 0-230, the most the 0.10 governance parser takes)
+#   --data-protection KIND      governance data_protection_kind of every topic: ENCRYPT (default),
+#                               SIGN or NONE
+#   --metadata-protection KIND  metadata_protection_kind (RTPS submessages): SIGN (default),
+#                               ENCRYPT, SIGN_WITH_ORIGIN_AUTHENTICATION, ... or NONE
 # Exit 0 on success, 1 when openssl fails, 2 on bad usage. Existing files in OUTDIR are replaced.
 set -euo pipefail
 
@@ -41,12 +45,16 @@ trackers=()
 site=""
 days=365
 domains="0-230"
+data_protection=ENCRYPT
+metadata_protection=SIGN
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --tracker) trackers+=("${2:?--tracker needs an id}"); shift 2 ;;
     --site) site="${2?--site needs a name}"; shift 2 ;;
     --days) days="${2:?--days needs a number}"; shift 2 ;;
     --domains) domains="${2:?--domains needs MIN-MAX}"; shift 2 ;;
+    --data-protection) data_protection="${2:?--data-protection needs a kind}"; shift 2 ;;
+    --metadata-protection) metadata_protection="${2:?--metadata-protection needs a kind}"; shift 2 ;;
     -h|--help) usage ;;
     *) echo "make-pki.sh: unknown argument '$1'" >&2; usage ;;
   esac
@@ -60,6 +68,8 @@ done
 [[ "${domains}" =~ ^([0-9]+)-([0-9]+)$ ]] || { echo "make-pki.sh: --domains '${domains}' is not MIN-MAX" >&2; exit 2; }
 domain_min="${BASH_REMATCH[1]}"
 domain_max="${BASH_REMATCH[2]}"
+[[ "${data_protection}" =~ ^(NONE|SIGN|ENCRYPT)$ ]] || { echo "make-pki.sh: --data-protection '${data_protection}' is not NONE, SIGN or ENCRYPT" >&2; exit 2; }
+[[ "${metadata_protection}" =~ ^(NONE|SIGN|ENCRYPT)(_WITH_ORIGIN_AUTHENTICATION)?$ ]] || { echo "make-pki.sh: --metadata-protection '${metadata_protection}' is not a protection kind" >&2; exit 2; }
 command -v openssl >/dev/null || { echo "make-pki.sh: openssl not found (apt-get install openssl)" >&2; exit 1; }
 
 mkdir -p "${out}/private"
@@ -171,8 +181,8 @@ write_governance() {
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- lds-tracker DDS governance (deploy/security/make-pki.sh; README "### DDS" explains it):
      only authenticated participants whose permissions let them join; discovery and liveliness
-     encrypted; every ldst topic needs a grant to read or write it, its data is encrypted and its
-     RTPS submessages (heartbeats, acknacks, gaps) are signed. -->
+     encrypted; every ldst topic needs a grant to read or write it; its data protection is
+     ${data_protection} and its RTPS submessages' (heartbeats, acknacks, gaps) ${metadata_protection}. -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="https://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
@@ -190,8 +200,8 @@ write_governance() {
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>SIGN</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <metadata_protection_kind>${metadata_protection}</metadata_protection_kind>
+          <data_protection_kind>${data_protection}</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>

@@ -10,8 +10,10 @@ twice with the same arguments on loopback:
            "positioning"
 prints both outputs, then one table of the summary figures side by side with secured/plain.
 
-usage: tests/bench/bus_bench_secure.py [--build-dir build] [-- bus_bench args...]
-  e.g. tests/bench/bus_bench_secure.py -- --duration-s 10 --throughput-rates 100000,30000
+usage: tests/bench/bus_bench_secure.py [--build-dir build] [--pki-args "..."] [-- bus_bench args...]
+  --pki-args   more make-pki.sh arguments, e.g. "--data-protection SIGN --metadata-protection NONE"
+               to measure a lighter governance
+  e.g. tests/bench/bus_bench_secure.py -- --duration-s 10 --throughput-rates 5000,2000
 Exit 0 when both runs printed figures, 1 otherwise, 2 on bad usage.
 """
 
@@ -65,6 +67,7 @@ def run(label, bus_bench, args, env):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build-dir", default=os.path.join(REPO, "build"))
+    parser.add_argument("--pki-args", default="")
     parser.add_argument("bus_bench_args", nargs="*")
     args = parser.parse_args()
     bus_bench = os.path.join(args.build_dir, "tests", "bench", "bus_bench")
@@ -74,9 +77,11 @@ def main():
             print(f"bus_bench_secure: {path} is not built", file=sys.stderr)
             return 2
     with tempfile.TemporaryDirectory(prefix="ldst-bench-pki-") as pki:
-        made = subprocess.run(["bash", f"{REPO}/deploy/security/make-pki.sh", pki, "--days", "2"],
+        made = subprocess.run(["bash", f"{REPO}/deploy/security/make-pki.sh", pki, "--days", "2"]
+                              + args.pki_args.split(),
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                               check=False)
+        print(made.stdout.strip(), "governance:", args.pki_args or "make-pki.sh defaults", flush=True)
         if made.returncode != 0:
             print(f"bus_bench_secure: make-pki.sh failed:\n{made.stdout}", file=sys.stderr)
             return 1
