@@ -24,6 +24,8 @@ packages=(
   python3 python3-grpcio python3-grpc-tools
   # network namespaces for integration tests
   iproute2
+  # DDS Security PKI (deploy/security/make-pki.sh; the plugins come with libddsc0debian)
+  openssl
   # the .clang-format check of deploy/test.sh
   clang-format
   # deploy/check-deploy.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot), the units

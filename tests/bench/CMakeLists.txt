@@ -53,3 +53,17 @@ if(TARGET ldst_gateway AND TARGET ldst-calibration)
   set_tests_properties(grpc_bench_smoke PROPERTIES LABELS integration TIMEOUT 90
                        ENVIRONMENT "CYCLONEDDS_URI=file://${LDST_BUS_LOOPBACK_XML}")
 endif()
+
+# bus_bench secured vs plain (bus_bench_secure.py: a DDS Security PKI at test time, both runs,
+# the comparison table). Run by hand for figures; the smoke run proves the secured path runs.
+if(TARGET bus_bench)
+  if(NOT LDST_PYTHON)
+    set(LDST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with grpcio and grpc_tools")
+  endif()
+  add_test(NAME bus_bench_secure_smoke
+           COMMAND ${LDST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bus_bench_secure.py
+                   --build-dir ${PROJECT_BINARY_DIR} --
+                   --duration-s 1 --throughput-rates 2000 --trackers 2 --rates 500 --latency-s 1
+                   --ddsperf-s 1)
+  set_tests_properties(bus_bench_secure_smoke PROPERTIES LABELS integration TIMEOUT 90)
+endif()

@@ -103,8 +103,8 @@ def main():
     for key in a:
         if key not in b:
             continue
-        ratio = b[key] / a[key] if a[key] else float("nan")
-        print(f"{key[0]:<28} {key[1]:<20} {a[key]:>12.1f} {b[key]:>12.1f} {ratio:>14.2f}")
+        ratio = f"{b[key] / a[key]:.2f}" if a[key] else "-"
+        print(f"{key[0]:<28} {key[1]:<20} {a[key]:>12.1f} {b[key]:>12.1f} {ratio:>14}")
     ok = plain_rc == 0 and secure_rc == 0 and a and b
     return 0 if ok else 1
 
