@@ -25,7 +25,8 @@
 #   --tracker ID   an ingest identity for tracker ID (repeatable; default: tracker-1)
 #   --site S       the DDS partition (LDST_SITE) the permissions grant; default: none ("")
 #   --days N       validity of certificates and permissions (default 365)
-#   --domains A-B  DDS domain ids governed and granted (default 0-230, the most the 0.10 governance parser takes)
+#   --domains A-B  DDS domain ids governed and granted (default 0-230: the most Cyclone 0.10
+#                  parses)
 #   --data-protection KIND      governance data_protection_kind of every topic: ENCRYPT (default),
 #                               SIGN or NONE
 #   --metadata-protection KIND  metadata_protection_kind (RTPS submessages): SIGN (default),
@@ -34,7 +35,7 @@
 set -euo pipefail
 
 usage() {
-  sed -n '2,30p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,33p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
   exit 2
 }
 
