@@ -93,20 +93,23 @@ class DdsSecurityTest : public ::testing::Test {
     return p;
   }
 
-  /// One ddssec_intruder run as `identity` for `seconds`, positions collected meanwhile.
-  IntruderReport Intrude(const std::string& identity, const std::string& label, double seconds,
+  /// One ddssec_intruder run as `identity`, positions collected meanwhile. A positive control
+  /// (`allowed`) first waits for positioning to match it, so a slow handshake on a loaded host
+  /// cannot make it miss; an intruder publishes for 3 s whatever happens.
+  IntruderReport Intrude(const std::string& identity, const std::string& label, bool allowed,
                          const std::string& pki = "") {
     ChildProcess& intruder =
         Start("intruder-" + label + ".log", identity, LDST_DDSSEC_INTRUDER_BINARY,
               {"--tracker", kTracker, "--calibration-id", label, "--target-id", label, "--version",
-               identity == "calibration" ? "1" : "1000", "--seconds", std::to_string(seconds)},
+               allowed ? "1" : "1000", "--seconds", allowed ? "1" : "3", "--match-wait-s",
+               allowed ? "15" : "0"},
               pki);
     WaitUntil(
         [&] {
           positions_->Poll();
           return !intruder.Running();
         },
-        std::chrono::milliseconds(static_cast<long>(seconds * 1000) + 15000), 5ms);
+        kMaxWait, 5ms);
     return {intruder.ExitCode(), intruder.Log()};
   }
 
@@ -248,33 +251,33 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
 TEST_F(DdsSecurityTest, IntrudersChangeNoCalibrationAndInjectNoObservation) {
   ChildProcess& positioning = StartPositioning();
   // Positive control 1: the calibration identity's calibration is applied.
-  const IntruderReport legit = Intrude("calibration", "legit-1", 1.0);
+  const IntruderReport legit = Intrude("calibration", "legit-1", true);
   EXPECT_TRUE(legit.Has("calibration writer created")) << legit.out;
   EXPECT_TRUE(legit.Has("observation writer refused")) << legit.out;
   ASSERT_TRUE(positioning.WaitForLog("\"calibration_id\":\"legit-1\"")) << positioning.Log();
 
   // No certificate: its writers exist, but no secured reader ever matches them.
-  const IntruderReport anonymous = Intrude("", "rogue-nocert", 2.0);
+  const IntruderReport anonymous = Intrude("", "rogue-nocert", false);
   EXPECT_EQ(anonymous.exit_code, 0) << anonymous.out;
   EXPECT_TRUE(anonymous.Has("calibration writer created")) << anonymous.out;
   EXPECT_TRUE(anonymous.Has("observation writer created")) << anonymous.out;
   EXPECT_TRUE(anonymous.Has("matched readers calibration 0 observation 0")) << anonymous.out;
   // A valid certificate whose permissions grant neither topic: no writer at all.
-  const IntruderReport probe = Intrude("probe", "rogue-probe", 1.0);
+  const IntruderReport probe = Intrude("probe", "rogue-probe", false);
   EXPECT_TRUE(probe.Has("participant created")) << probe.out;
   EXPECT_TRUE(probe.Has("calibration writer refused")) << probe.out;
   EXPECT_TRUE(probe.Has("observation writer refused")) << probe.out;
 
   // Forged permissions: its own checks let it write both topics; the others reject the
   // permissions (not signed by their permissions CA), so nothing matches.
-  const IntruderReport forged = Intrude("probe", "rogue-forged", 2.0, ForgedPki());
+  const IntruderReport forged = Intrude("probe", "rogue-forged", false, ForgedPki());
   EXPECT_TRUE(forged.Has("calibration writer created")) << forged.out;
   EXPECT_TRUE(forged.Has("observation writer created")) << forged.out;
   EXPECT_TRUE(forged.Has("matched readers calibration 0 observation 0")) << forged.out;
 
   // Positive control 2: the tracker's own ingest identity gets an observation positioned, with
   // the calibration positioning still holds.
-  const IntruderReport ingest = Intrude("ingest-" + kTracker, "legit-obs", 2.0);
+  const IntruderReport ingest = Intrude("ingest-" + kTracker, "legit-obs", true);
   EXPECT_TRUE(ingest.Has("observation writer created")) << ingest.out;
   EXPECT_TRUE(ingest.Has("calibration writer refused")) << ingest.out;
   ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("legit-obs").empty(); }))

@@ -1,7 +1,8 @@
 // ddssec_intruder: a participant that tries to change a tracker's calibration and inject an
 // observation, for tests/e2e/ddssec. Whatever identity (or none) CYCLONEDDS_URI gives it, it
-// joins --domain, creates a ldst/CalibrationParameters and a ldst/Observation writer, and for
-// --seconds publishes (every 50 ms) a calibration of --tracker (id --calibration-id, version
+// joins --domain, creates a ldst/CalibrationParameters and a ldst/Observation writer, waits up
+// to --match-wait-s for a reader to match either (0: no wait), and for --seconds publishes (every
+// 50 ms) a calibration of --tracker (id --calibration-id, version
 // --version, paper model, psi_u = 10 mrad: it would move every position) and a target sighting
 // of --tracker (target_id --target-id, a real simulated sighting of the paper's condition 12).
 //
@@ -34,6 +35,7 @@ struct IntruderFlags {
   long version = 1000;
   std::string target_id = "intruder";
   double seconds = 2;
+  double match_wait_s = 0;
 };
 
 /// The calibration the intruder publishes: valid, so a positioning service that took it would
@@ -111,6 +113,17 @@ int Run(const IntruderFlags& f) {
     std::printf("cannot make the observation: %s\n", observation.status().ToString().c_str());
     return kExitFailed;
   }
+  const auto matched = [](const auto& writer) -> long {
+    if (!writer) return -1;
+    auto n = writer->MatchedReaders();
+    return n.ok() ? static_cast<long>(*n) : -1;
+  };
+  const auto match_deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(f.match_wait_s);
+  while (matched(calibrations) < 1 && matched(observations) < 1 &&
+         std::chrono::steady_clock::now() < match_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   std::uint64_t calibrations_sent = 0, observations_sent = 0;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(f.seconds);
   while (std::chrono::steady_clock::now() < end) {
@@ -122,11 +135,6 @@ int Run(const IntruderFlags& f) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  const auto matched = [](const auto& writer) -> long {
-    if (!writer) return -1;
-    auto n = writer->MatchedReaders();
-    return n.ok() ? static_cast<long>(*n) : -1;
-  };
   std::printf(
       "published calibrations %llu observations %llu matched readers calibration %ld observation "
       "%ld\n",
@@ -151,6 +159,8 @@ int main(int argc, char** argv) {
   app.add_option("--version", f.version, "calibration version it publishes");
   app.add_option("--target-id", f.target_id, "target_id of the observation it publishes");
   app.add_option("--seconds", f.seconds, "how long it publishes");
+  app.add_option("--match-wait-s", f.match_wait_s,
+                 "before publishing: wait up to this long for a matched reader");
   if (std::optional<int> code = ldst::cli::ParseMain(app, argc, argv)) return *code;
   return ldst::testing::Run(f);
 }
