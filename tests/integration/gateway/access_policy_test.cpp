@@ -56,7 +56,8 @@ class AccessPolicyTest : public ::testing::Test {
 };
 
 TEST(AccessPolicyRules, EveryRpcOfTheProtoHasARoleAndNoRuleIsStale) {
-  const google::protobuf::ServiceDescriptor* service = v1::TrackerApi::descriptor();
+  const google::protobuf::ServiceDescriptor* service =
+      v1::ListTrackersRequest::descriptor()->file()->FindServiceByName("TrackerApi");
   ASSERT_NE(service, nullptr);
   for (int i = 0; i < service->method_count(); ++i) {
     const std::string& name = service->method(i)->name();
@@ -78,7 +79,9 @@ TEST(AccessPolicyRules, EveryRpcOfTheProtoHasARoleAndNoRuleIsStale) {
                         "ActivateCalibration"})
     EXPECT_TRUE(rules.at(m).changes_state) << m;
   for (const auto& [name, rule] : rules) {
-    if (name.rfind("Get", 0) == 0 || name.rfind("List", 0) == 0) EXPECT_FALSE(rule.changes_state);
+    if (name.rfind("Get", 0) == 0 || name.rfind("List", 0) == 0) {
+      EXPECT_FALSE(rule.changes_state) << name;
+    }
   }
 }
 
