@@ -136,6 +136,13 @@ TEST_F(GatewayAccess, TlsTokensAndRolesAllowAndDenyAndPlaintextFails) {
   EXPECT_GRPC_ERROR(List(*tls, nullptr), StatusCode::UNAUTHENTICATED, "ListTrackers needs role");
   EXPECT_GRPC_ERROR(List(*tls, "tok-wrong-000000000000000"), StatusCode::UNAUTHENTICATED,
                     "not a known bearer token");
+  {  // A stream is checked too.
+    auto context = As(nullptr);
+    auto stream = tls->StreamTargetPositions(context.get(), v1::StreamTargetPositionsRequest{});
+    v1::TargetPosition position;
+    EXPECT_FALSE(stream->Read(&position));
+    EXPECT_GRPC_ERROR(stream->Finish(), StatusCode::UNAUTHENTICATED, "StreamTargetPositions");
+  }
   // viewer: reads, no writes.
   EXPECT_TRUE(List(*tls, kViewerToken).ok());
   EXPECT_GRPC_ERROR(Create(*tls, kViewerToken, "R1"), StatusCode::PERMISSION_DENIED,
