@@ -21,7 +21,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from api_e2e_test import (Network, expect_error, fail, generate_client, grpc, log,  # noqa: E402
-                          reserve_domain, wait_listening, wait_serving)
+                          loopback_only, reserve_domain, wait_listening, wait_serving)
 
 TOKENS = {"viewer": "py-viewer-token-4c1f9a0e", "operator": "py-operator-token-9d2e7b13",
           "admin": "py-admin-token-51aa06c7"}
@@ -46,11 +46,7 @@ def main():
     parser.add_argument("--certs-script", required=True, help="deploy/security/make-grpc-certs.sh")
     parser.add_argument("--loopback-xml", required=True, help="deploy/cyclonedds/loopback.xml")
     args = parser.parse_args()
-    os.environ.setdefault("CYCLONEDDS_URI", "file://" + os.path.abspath(args.loopback_xml))
-    if "loopback" not in os.environ["CYCLONEDDS_URI"]:
-        fail(f"CYCLONEDDS_URI={os.environ['CYCLONEDDS_URI']} is not the loopback configuration")
-    for name in ("http_proxy", "https_proxy", "HTTP_PROXY", "HTTPS_PROXY", "grpc_proxy"):
-        os.environ.pop(name, None)
+    loopback_only(args.loopback_xml)
     domain, domain_lock = reserve_domain()
     work_dir = tempfile.mkdtemp(prefix="ldst-api-access-")
     pki = os.path.join(work_dir, "pki")

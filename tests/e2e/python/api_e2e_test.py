@@ -110,6 +110,16 @@ class Network:
         return codes
 
 
+def loopback_only(loopback_xml):
+    """CYCLONEDDS_URI = the loopback configuration for every process started here (never
+    without it), and no proxy for the gRPC clients."""
+    os.environ.setdefault("CYCLONEDDS_URI", "file://" + os.path.abspath(loopback_xml))
+    if "loopback" not in os.environ["CYCLONEDDS_URI"]:
+        fail(f"CYCLONEDDS_URI={os.environ['CYCLONEDDS_URI']} is not the loopback configuration")
+    for name in ("http_proxy", "https_proxy", "HTTP_PROXY", "HTTPS_PROXY", "grpc_proxy"):
+        os.environ.pop(name, None)
+
+
 def reserve_domain():
     """A random DDS domain id in [1, 200] whose lock file no other run holds (the lock is kept,
     by this process and its children, until they end; deploy/run-network.sh uses the same)."""
@@ -209,12 +219,7 @@ def main():
     parser.add_argument("--keep", action="store_true", help="keep the temporary folder")
     args = parser.parse_args()
 
-    # Loopback-only DDS for every process started here (never without it).
-    os.environ.setdefault("CYCLONEDDS_URI", "file://" + os.path.abspath(args.loopback_xml))
-    if "loopback" not in os.environ["CYCLONEDDS_URI"]:
-        fail(f"CYCLONEDDS_URI={os.environ['CYCLONEDDS_URI']} is not the loopback configuration")
-    for name in ("http_proxy", "https_proxy", "HTTP_PROXY", "HTTPS_PROXY", "grpc_proxy"):
-        os.environ.pop(name, None)
+    loopback_only(args.loopback_xml)
     domain, domain_lock = reserve_domain()
     work_dir = tempfile.mkdtemp(prefix="ldst-api-e2e-")
     log(f"work dir {work_dir}, DDS domain {domain}, CYCLONEDDS_URI {os.environ['CYCLONEDDS_URI']}")
