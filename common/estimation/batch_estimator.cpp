@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <fmt/format.h>
 
 #include "estimation/observability.hpp"
 
@@ -230,21 +231,40 @@ EstimationSummary EstimateBatch(const std::vector<ReferenceSighting>& sightings,
   SolveState state;
   state.a = Eigen::VectorXd::Zero(basis.cols());
   Status solved = GaussNewton(problem, options, basis, RobustLoss::kNone, weights, &state, &start);
-  auto theta_of = [&](const SolveState& st) {
-    return Compose(options.prior_mean, options.params, problem.scale.asDiagonal() * (basis * st.a));
+  auto theta_of = [&](const Eigen::MatrixXd& in_basis, const SolveState& st) {
+    return Compose(options.prior_mean, options.params,
+                   problem.scale.asDiagonal() * (in_basis * st.a));
   };
 
-  std::vector<double> chi2 = Chi2At(problem, theta_of(state));
+  std::vector<double> chi2 = Chi2At(problem, theta_of(basis, state));
   const bool suspect =
       std::any_of(chi2.begin(), chi2.end(), [&](double c) { return c > options.outlier_chi2; });
   if (solved.ok() && suspect && options.loss != RobustLoss::kNone) {
     solved = GaussNewton(problem, options, basis, options.loss, weights, &state);
-    chi2 = Chi2At(problem, theta_of(state));
+    chi2 = Chi2At(problem, theta_of(basis, state));
     for (std::size_t i = 0; i < chi2.size(); ++i)
       if (chi2[i] > options.outlier_chi2) weights[i] = 0.0;
     // Refit on the inliers for an honest covariance.
     if (solved.ok())
       solved = GaussNewton(problem, options, basis, RobustLoss::kNone, weights, &state);
+  }
+  // Decide the held directions once more, at this estimate on the inliers, and solve again in
+  // that basis (warm-started): the report's singular values, rank and held list then all
+  // describe one point, the one whose determined subspace the final estimate lives in
+  // (docs/model.md section 3.8).
+  ObservabilityAnalysis decision;
+  SolveState final_state;
+  if (solved.ok()) {
+    Linearisation at_estimate;
+    solved = Linearise(problem, theta_of(basis, state), &at_estimate);
+    if (solved.ok()) {
+      decision = AnalyseObservability(stacked(at_estimate, weights), options.params, problem.scale,
+                                      options.determined_threshold);
+      final_state.a = decision.determined_basis.transpose() * (basis * state.a);
+      solved = GaussNewton(problem, options, decision.determined_basis, RobustLoss::kNone, weights,
+                           &final_state);
+      final_state.iterations += state.iterations;
+    }
   }
   if (!solved.ok()) {
     summary.status = solved;
@@ -252,7 +272,7 @@ EstimationSummary EstimateBatch(const std::vector<ReferenceSighting>& sightings,
     return summary;
   }
 
-  const ParamVector theta = theta_of(state);
+  const ParamVector theta = theta_of(decision.determined_basis, final_state);
   Linearisation final_lin;
   if (Status s = Linearise(problem, theta, &final_lin); !s.ok()) {
     summary.status = s;
@@ -260,29 +280,25 @@ EstimationSummary EstimateBatch(const std::vector<ReferenceSighting>& sightings,
     return summary;
   }
   summary.estimate = theta;
-  summary.iterations = state.iterations;
-  summary.termination = state.converged ? Termination::kConverged : Termination::kMaxIterations;
+  summary.iterations = final_state.iterations;
+  summary.termination =
+      final_state.converged ? Termination::kConverged : Termination::kMaxIterations;
 
   // Covariance: determined part from the final information, undetermined part at the prior.
-  const Eigen::MatrixXd cov_a = state.information.rows() > 0
-                                    ? Eigen::MatrixXd(state.information.inverse())
+  const Eigen::MatrixXd cov_a = final_state.information.rows() > 0
+                                    ? Eigen::MatrixXd(final_state.information.inverse())
                                     : Eigen::MatrixXd(0, 0);
-  const Eigen::MatrixXd& null_basis = start_analysis.undetermined_basis;
+  const Eigen::MatrixXd& final_basis = decision.determined_basis;
+  const Eigen::MatrixXd& null_basis = decision.undetermined_basis;
   Eigen::MatrixXd cov_scaled =
-      basis * cov_a * basis.transpose() + null_basis * null_basis.transpose();
+      final_basis * cov_a * final_basis.transpose() + null_basis * null_basis.transpose();
   const Eigen::MatrixXd cov_selected =
       problem.scale.asDiagonal() * cov_scaled * problem.scale.asDiagonal();
   for (Eigen::Index r = 0; r < k; ++r)
     for (Eigen::Index c = 0; c < k; ++c)
       summary.covariance(Index(options.params[static_cast<std::size_t>(r)]),
                          Index(options.params[static_cast<std::size_t>(c)])) = cov_selected(r, c);
-
-  summary.observability = AnalyseObservability(stacked(final_lin, weights), options.params,
-                                               problem.scale, options.determined_threshold)
-                              .report;
-  // The held directions are those decided at the start.
-  summary.observability.undetermined = start_analysis.report.undetermined;
-  summary.observability.rank = start_analysis.report.rank;
+  summary.observability = std::move(decision.report);
 
   for (std::size_t i = 0; i < sightings.size(); ++i) {
     SightingFit fit;
@@ -300,11 +316,10 @@ EstimationSummary EstimateBatch(const std::vector<ReferenceSighting>& sightings,
     summary.sightings.push_back(std::move(fit));
   }
   summary.sightings_used = static_cast<int>(sightings.size()) - summary.outliers;
-  char text[160];
-  std::snprintf(text, sizeof text, "%s; %d outlier(s) excluded; %d undetermined direction(s)",
-                state.converged ? "step below tolerance" : "iteration limit reached",
-                summary.outliers, static_cast<int>(null_basis.cols()));
-  summary.message = text;
+  summary.message =
+      fmt::format("{}; {} outlier(s) excluded; {} undetermined direction(s)",
+                  final_state.converged ? "step below tolerance" : "iteration limit reached",
+                  summary.outliers, null_basis.cols());
   summary.status = Status::Ok();
   return summary;
 }

@@ -6,8 +6,11 @@
 //
 // Stages: (1) Gauss-Newton without robust weights; (2) if any sighting's chi2 exceeds
 // outlier_chi2, iteratively reweighted least squares with the robust loss, then the sightings
-// still above outlier_chi2 are excluded; (3) Gauss-Newton on the inliers. The covariance is the
-// inverse information of the final solve (plus the prior in the undetermined directions).
+// still above outlier_chi2 are excluded; (3) the held directions are decided again at that
+// estimate on the inliers, and Gauss-Newton on the inliers solves in that determined subspace.
+// The observability report (singular values, rank, held list) is that decision's, so it
+// describes one point. The covariance is the inverse information of the final solve (plus the
+// prior in the undetermined directions).
 // Each sighting's noise covariance is evaluated once, at the start point.
 
 #include <string>

@@ -1,7 +1,8 @@
 #include "estimation/paper_estimator.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <fmt/format.h>
 
 #include "estimation/observability.hpp"
 #include "geodesy/geodesy.hpp"
@@ -73,17 +74,19 @@ EstimationSummary EstimatePaper(const std::vector<ReferenceSighting>& sightings)
     summary.message = summary.status.message();
     return summary;
   }
-  const Eigen::Matrix3d ctc = c.transpose() * c;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(ctc, Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d& eigenvalues = eigen.eigenvalues();  // ascending
-  const double rcond = eigenvalues(2) > 0.0 ? eigenvalues(0) / eigenvalues(2) : 0.0;
-  if (!(rcond > 1e-10)) {
-    summary.status = FailedPrecondition(
-        "C^T C is singular: the sightings cannot separate dphi from alpha (same heading?); " +
-        summary.observability.ToString());
+  // Singular means: the observability analysis above finds fewer than three determined
+  // directions (docs/model.md section 3.8), not a tiny rcond of C^T C. With attitude noise two
+  // sightings on one bearing give a C^T C that is invertible in floating point but carries no
+  // usable information along the third direction.
+  if (summary.observability.rank < 3) {
+    summary.status = FailedPrecondition(fmt::format(
+        "the sightings determine {} of the paper's 3 unknowns (observability rank < 3; all on "
+        "one bearing?): {}",
+        summary.observability.rank, summary.observability.ToString()));
     summary.message = summary.status.message();
     return summary;
   }
+  const Eigen::Matrix3d ctc = c.transpose() * c;
   const Eigen::Matrix3d ctc_inv = ctc.inverse();
   const Eigen::Vector3d x = ctc_inv * c.transpose() * z;
 

@@ -27,8 +27,10 @@ namespace ldst {
 /// d Z / d(dH_gamma), d Z / d(alpha).
 Eigen::Matrix3d PaperObservationMatrix(const Observation& observation);
 
-/// Stacked least squares over the sightings. Fewer than two sightings, or a singular stack
-/// (all on one heading), give FailedPrecondition with the observability report filled in.
+/// Stacked least squares over the sightings. Fewer than two sightings, or a stack whose
+/// observability rank (observability.hpp: singular values >= 10 of the whitened Jacobian, in
+/// units of a 1 deg prior) is below 3, e.g. all on one heading, give FailedPrecondition with
+/// the observability report filled in.
 EstimationSummary EstimatePaper(const std::vector<ReferenceSighting>& sightings);
 
 /// The paper's compensation (eq. 24, 29): the uncorrected target ECEF minus the predicted

@@ -13,6 +13,13 @@
 
 namespace ldst {
 
+void SetGaussMarkov(Param p, const ErrorProcessModel& model, RecursiveOptions* options) {
+  const double tau = model.correlation_time_s;
+  options->gauss_markov_tau_s(Index(p)) = tau;
+  options->random_walk_psd(Index(p)) = tau > 0.0 ? 2.0 * model.sigma * model.sigma / tau : 0.0;
+  options->prior_sigma(Index(p)) = model.sigma;
+}
+
 bool RecursiveOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& text) {
     if (error) *error = text;

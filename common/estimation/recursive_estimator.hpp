@@ -34,6 +34,18 @@ struct RecursiveOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// A stated model of a time-varying error, as an INS data sheet gives it: zero mean, RMS
+/// `sigma` (parameter units) and correlation time `correlation_time_s`. Process noise is chosen
+/// from it, not tuned against the truth of a run (docs/model.md section 4.3).
+struct ErrorProcessModel {
+  double sigma = 0.0;               ///< RMS of the error (rad for angles)
+  double correlation_time_s = 0.0;  ///< > 0
+};
+/// Gives parameter p of `options` the first-order Gauss-Markov process of `model`:
+/// tau = correlation_time_s and psd q = 2 sigma^2 / tau, whose steady-state variance q tau / 2
+/// is sigma^2. The initial sigma becomes `model.sigma` as well (the process's own spread).
+void SetGaussMarkov(Param p, const ErrorProcessModel& model, RecursiveOptions* options);
+
 class RecursiveEstimator {
  public:
   /// Fails with InvalidArgument when the options are not valid.

@@ -25,7 +25,9 @@ Observation ObservationFromIdl(const ldst_Observation& idl);
 /// values, latitude and range in their domains, sigmas >= 0). InvalidArgument naming the field
 /// ("stamp_ns = -5: must be > 0 ..."); `parsed` is filled only when stamp and id pass.
 Status ValidateIncomingObservation(const ldst_Observation& idl, Observation* parsed);
-/// Fills `idl` (stamp_ns from the observation's stamp_s unless stamp_ns >= 0 is given).
+/// Fills `idl` (stamp_ns from the observation's stamp_s unless stamp_ns >= 0 is given); flags
+/// gets OBS_COMMON_TARGET when the observation is a common-target sighting (the only flag the
+/// core Observation carries; ObservationFromIdl reads it back).
 Status ObservationToIdl(const Observation& observation, std::uint64_t sequence,
                         ldst_Observation* idl, std::int64_t stamp_ns = -1);
 

@@ -40,7 +40,11 @@ struct Observation {
   double range_m = 0.0;                     ///< LDS range reading
   std::optional<std::string> reference_id;  ///< set when the sighting is of a reference point
   std::optional<std::string> target_id;     ///< set for target sightings, when known
-  SightingSigmas sigma;                     ///< its noise
+  /// target_id names a common target (LDS tag tgt=, a simulated common target): one that other
+  /// trackers, or this one from elsewhere, sight too (network calibration). On the bus it is
+  /// the Observation flag OBS_COMMON_TARGET.
+  bool common_target = false;
+  SightingSigmas sigma;  ///< its noise
 };
 
 /// A surveyed point with known WGS-84 coordinates.

@@ -87,4 +87,13 @@ ParamVector DefaultPriorSigma() {
   return sigma;
 }
 
+ParamMatrix UncalibratedCovariance(const UncalibratedPrior& prior) {
+  ParamMatrix covariance = ParamMatrix::Zero();
+  for (Param p : {Param::kPsiE, Param::kPsiN, Param::kPsiU})
+    covariance(Index(p), Index(p)) = prior.attitude_sigma_rad * prior.attitude_sigma_rad;
+  for (Param p : {Param::kAlpha, Param::kBeta, Param::kGamma})
+    covariance(Index(p), Index(p)) = prior.installation_sigma_rad * prior.installation_sigma_rad;
+  return covariance;
+}
+
 }  // namespace ldst

@@ -23,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -83,6 +84,20 @@ std::vector<Param> DefaultParams(AttitudeModel model);
 
 /// Default 1-sigma priors: 1 degree for angles, 1 m for the lever arm, 1 m range bias, 1 % scale.
 ParamVector DefaultPriorSigma();
+
+/// What a tracker's positions carry when no calibration is applied (docs/model.md section 7.2):
+/// its prior attitude error (tilt psi_e, psi_n, psi_u) and installation error (alpha, beta,
+/// gamma), 1 sigma per parameter, independent, zero mean. Lever arm and range errors are not in
+/// it (no prior is stated for them; set them by calibrating). The default, 0.2 deg, is the
+/// paper's error magnitudes (0.05 to 0.2 deg), not the estimators' deliberately loose 1 deg
+/// (DefaultPriorSigma): the covariance is first order, and at 1 deg the second-order shortening
+/// d * theta^2 / 2 along the beam (0.6 m at 1 km) is no longer small against the range sigma.
+struct UncalibratedPrior {
+  double attitude_sigma_rad = 0.2 * std::numbers::pi / 180.0;      ///< default 0.2 deg
+  double installation_sigma_rad = 0.2 * std::numbers::pi / 180.0;  ///< default 0.2 deg
+};
+/// The 14x14 covariance of UncalibratedPrior (diagonal; zero outside its six parameters).
+ParamMatrix UncalibratedCovariance(const UncalibratedPrior& prior);
 
 /// A calibration: the estimated parameters a tracker's positions are corrected with.
 struct Calibration {

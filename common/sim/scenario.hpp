@@ -32,6 +32,10 @@ struct ReferenceSpec {
   double azimuth_deg = 0.0;
   double elevation_deg = 0.0;
   double sigma_m = 0.0;  ///< survey 1-sigma per axis (the truth is exact; this is what is told)
+  /// An unsurveyed common target instead (network calibration): sighted on the same schedule,
+  /// but its observations carry target_id = reference_id and common_target, not reference_id,
+  /// and the run's reference catalog does not list it.
+  bool common_target = false;
 };
 
 /// The paper's target swing: heading and elevation sinusoids, range growing linearly.

@@ -21,6 +21,11 @@ Eigen::Vector3d DirectionEnu(double azimuth_deg, double elevation_deg) {
   return geo::BeamDirectionEnu({azimuth_deg * kDeg, elevation_deg * kDeg, 0.0});
 }
 
+double TargetRangeM(const Scenario& s, double t) {
+  const TargetTrack& track = s.target;
+  return track.range_start_m + (track.range_end_m - track.range_start_m) * (t / s.duration_s);
+}
+
 Eigen::Vector3d TargetOffsetEnu(const Scenario& s, double t) {
   const TargetTrack& track = s.target;
   const double az =
@@ -33,9 +38,7 @@ Eigen::Vector3d TargetOffsetEnu(const Scenario& s, double t) {
       (track.elevation_period_s > 0
            ? track.elevation_amplitude_deg * std::sin(2 * geo::kPi * t / track.elevation_period_s)
            : 0.0);
-  const double range =
-      track.range_start_m + (track.range_end_m - track.range_start_m) * (t / s.duration_s);
-  return range * DirectionEnu(az, el);
+  return TargetRangeM(s, t) * DirectionEnu(az, el);
 }
 
 std::vector<Event> Schedule(const Scenario& s) {
@@ -74,7 +77,8 @@ Result<SimulatedRun> Simulate(const Scenario& s, std::uint64_t seed) {
   for (const ReferenceSpec& r : s.references) {
     const Eigen::Vector3d offset = r.range_m * DirectionEnu(r.azimuth_deg, r.elevation_deg);
     reference_offsets.push_back(offset);
-    run.references.push_back({r.reference_id, observer_frame.GeodeticFromEnu(offset), r.sigma_m});
+    if (!r.common_target)
+      run.references.push_back({r.reference_id, observer_frame.GeodeticFromEnu(offset), r.sigma_m});
   }
 
   ParamVector random_walk = ParamVector::Zero();
@@ -110,7 +114,13 @@ Result<SimulatedRun> Simulate(const Scenario& s, std::uint64_t seed) {
     reading.roll_rad += errors(Index(Param::kDeltaRoll)) + s.noise.roll_sigma_rad * normal(rng);
 
     const double d = pointing->range_m;
-    const bool beyond = d > s.noise.linearity_threshold_m;
+    // Beyond the linearity threshold or not is decided on the range the scenario specifies
+    // (a reference's range_m, the target track's range at t), not on PointAt's d, which differs
+    // from it by round-off: a reference specified at exactly 300 m is never beyond 300 m.
+    const double specified_range_m =
+        is_target ? TargetRangeM(s, t)
+                  : s.references[static_cast<std::size_t>(event.reference_index)].range_m;
+    const bool beyond = specified_range_m > s.noise.linearity_threshold_m;
     double range_reading = (1.0 + errors(Index(Param::kRangeScale))) * d +
                            errors(Index(Param::kRangeBias)) + s.noise.range_sigma_m * normal(rng);
     if (beyond) range_reading += s.noise.range_linearity * d;
@@ -141,11 +151,15 @@ Result<SimulatedRun> Simulate(const Scenario& s, std::uint64_t seed) {
     if (is_target) {
       o.target_id = s.target.target_id;
       truth.target_id = s.target.target_id;
+    } else if (const ReferenceSpec& spec =
+                   s.references[static_cast<std::size_t>(event.reference_index)];
+               spec.common_target) {
+      o.target_id = spec.reference_id;
+      o.common_target = true;
+      truth.target_id = spec.reference_id;
     } else {
-      const std::string& id =
-          s.references[static_cast<std::size_t>(event.reference_index)].reference_id;
-      o.reference_id = id;
-      truth.reference_id = id;
+      o.reference_id = spec.reference_id;
+      truth.reference_id = spec.reference_id;
     }
     run.observations.push_back(std::move(o));
     run.truth.push_back(std::move(truth));

@@ -96,7 +96,10 @@ const char* CalibrationConfigHelp() {
          "counters: observations_seen, sightings_received, sightings_stored, rejected_invalid,\n"
          "  sequence_gaps, catalog_updates, requests, requests_repeated, runs_ok, runs_failed, "
          "calibrations_published,\n"
-         "  calibrations_republished, continuous_updates, continuous_rejected, store_errors.\n";
+         "  calibrations_republished, continuous_updates, continuous_rejected, store_errors,\n"
+         "  common_target_sightings_received, common_target_sightings_stored (OBS_COMMON_TARGET\n"
+         "  sightings, kept in the store's common_target_sightings table for network "
+         "calibration).\n";
 }
 
 }  // namespace ldst::calibration

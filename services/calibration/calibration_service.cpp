@@ -77,7 +77,8 @@ CalibrationService::CalibrationService(const CalibrationConfig& config, service:
        {"observations_seen", "sightings_received", "sightings_stored", "rejected_invalid",
         "sequence_gaps", "catalog_updates", "requests", "requests_repeated", "runs_ok",
         "runs_failed", "calibrations_published", "calibrations_republished", "continuous_updates",
-        "continuous_rejected", "store_errors"}) {
+        "continuous_rejected", "store_errors", "common_target_sightings_received",
+        "common_target_sightings_stored"}) {
     counters_.Get(name);
   }
 }
@@ -253,15 +254,18 @@ Status CalibrationService::DrainObservations() {
     if (!taken.ok()) return taken.status();
     if (taken->empty()) return Status::Ok();
     counters_.Increment("observations_seen", taken->size());
-    std::vector<StoredSighting> sightings;
+    std::vector<StoredSighting> sightings, common;
     for (const ldst_Observation& idl : *taken) {
       const std::string tracker = bus::FromFixed(idl.tracker_id);
       std::uint64_t& last = last_sequence_[tracker];
       if (last != 0 && idl.sequence > last + 1)
         counters_.Increment("sequence_gaps", idl.sequence - last - 1);
       last = idl.sequence;
-      if (bus::ViewFixed(idl.reference_id).empty()) continue;
-      counters_.Increment("sightings_received");
+      const bool reference = !bus::ViewFixed(idl.reference_id).empty();
+      const bool common_target = !reference && (idl.flags & ldst_OBS_COMMON_TARGET) != 0 &&
+                                 !bus::ViewFixed(idl.target_id).empty();
+      if (!reference && !common_target) continue;
+      counters_.Increment(reference ? "sightings_received" : "common_target_sightings_received");
       StoredSighting s;
       if (Status valid = msg::ValidateIncomingObservation(idl, &s.observation); !valid.ok()) {
         counters_.Increment("rejected_invalid");
@@ -273,8 +277,9 @@ Status CalibrationService::DrainObservations() {
       }
       s.stamp_ns = idl.stamp_ns;
       s.sequence = idl.sequence;
-      sightings.push_back(std::move(s));
+      (reference ? sightings : common).push_back(std::move(s));
     }
+    StoreCommonTargetSightings(common);
     if (!sightings.empty()) {
       Result<std::int64_t> added = store_.AddSightings(sightings, msg::NowNs());
       if (added.ok())
@@ -285,6 +290,18 @@ Status CalibrationService::DrainObservations() {
       CheckCollecting(false);
     }
   }
+}
+
+// Common-target sightings are stored for network calibration (issue 13); no single-tracker
+// run uses them.
+void CalibrationService::StoreCommonTargetSightings(const std::vector<StoredSighting>& common) {
+  if (common.empty()) return;
+  Result<std::int64_t> added =
+      store_.AddSightings(common, msg::NowNs(), SightingKind::kCommonTarget);
+  if (added.ok())
+    counters_.Increment("common_target_sightings_stored", static_cast<std::uint64_t>(*added));
+  else
+    NoteStoreError(added.status());
 }
 
 void CalibrationService::Feed(const StoredSighting& s) {

@@ -111,6 +111,7 @@ class CalibrationService {
   void StartWorker(ActiveRun& run, std::vector<Observation> sightings);
   void CheckCollecting(bool stopping);
   void FinishRuns();
+  void StoreCommonTargetSightings(const std::vector<StoredSighting>& common);
   void Feed(const StoredSighting& sighting);
   void FeedContinuous(const StoredSighting& sighting);
   /// Stores `calibration` as its tracker's current set under the next version, with `report`

@@ -30,6 +30,30 @@ CREATE TABLE IF NOT EXISTS reference_sightings (
 );
 CREATE INDEX IF NOT EXISTS reference_sightings_by_time
   ON reference_sightings (tracker_id, stamp_ns);
+CREATE TABLE IF NOT EXISTS common_target_sightings (
+  id                INTEGER PRIMARY KEY,
+  tracker_id        TEXT    NOT NULL,
+  stamp_ns          INTEGER NOT NULL,  -- UTC ns since the Unix epoch (Observation.stamp_ns)
+  sequence          INTEGER NOT NULL,  -- Observation.sequence
+  reference_id      TEXT    NOT NULL,  -- always '' (kept for one row layout with the above)
+  target_id         TEXT    NOT NULL,  -- the common target (OBS_COMMON_TARGET)
+  lat_deg           REAL    NOT NULL,
+  lon_deg           REAL    NOT NULL,
+  height_m          REAL    NOT NULL,
+  heading_rad       REAL    NOT NULL,
+  pitch_rad         REAL    NOT NULL,
+  roll_rad          REAL    NOT NULL,
+  range_m           REAL    NOT NULL,
+  sigma_position_m  REAL    NOT NULL,
+  sigma_heading_rad REAL    NOT NULL,
+  sigma_pitch_rad   REAL    NOT NULL,
+  sigma_roll_rad    REAL    NOT NULL,
+  sigma_range_m     REAL    NOT NULL,
+  received_ns       INTEGER NOT NULL,
+  UNIQUE (tracker_id, stamp_ns, target_id, sequence)
+);
+CREATE INDEX IF NOT EXISTS common_target_sightings_by_time
+  ON common_target_sightings (tracker_id, stamp_ns);
 CREATE TABLE IF NOT EXISTS reference_points (
   reference_id TEXT PRIMARY KEY,
   lat_deg      REAL    NOT NULL,
@@ -67,7 +91,13 @@ CREATE TABLE IF NOT EXISTS current_calibrations (
 );
 )sql";
 
+// Version 1 still: the common-target table was added with CREATE TABLE IF NOT EXISTS, which a
+// version-1 file gets on its next open.
 constexpr int kSchemaVersion = 1;
+
+std::string TableOf(SightingKind kind) {
+  return kind == SightingKind::kCommonTarget ? "common_target_sightings" : "reference_sightings";
+}
 
 }  // namespace
 
@@ -81,12 +111,13 @@ Result<CalibrationStore> CalibrationStore::Open(const std::string& path) {
 }
 
 Result<std::int64_t> CalibrationStore::AddSightings(const std::vector<StoredSighting>& sightings,
-                                                    std::int64_t received_ns) {
+                                                    std::int64_t received_ns, SightingKind kind) {
   if (sightings.empty()) return std::int64_t{0};
   Result<sqlite::Transaction> tx = sqlite::Transaction::Begin(db_);
   if (!tx.ok()) return tx.status();
   Result<sqlite::Statement> insert = db_.Prepare(
-      "INSERT OR IGNORE INTO reference_sightings (tracker_id, stamp_ns, sequence, reference_id, "
+      "INSERT OR IGNORE INTO " + TableOf(kind) +
+      " (tracker_id, stamp_ns, sequence, reference_id, "
       "target_id, lat_deg, lon_deg, height_m, heading_rad, pitch_rad, roll_rad, range_m, "
       "sigma_position_m, sigma_heading_rad, sigma_pitch_rad, sigma_roll_rad, sigma_range_m, "
       "received_ns) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
@@ -122,13 +153,15 @@ Result<std::int64_t> CalibrationStore::AddSightings(const std::vector<StoredSigh
 Result<std::vector<StoredSighting>> CalibrationStore::Sightings(const std::string& tracker_id,
                                                                 std::int64_t start_ns,
                                                                 std::int64_t end_ns,
-                                                                std::int64_t limit) {
+                                                                std::int64_t limit,
+                                                                SightingKind kind) {
   Result<sqlite::Statement> query = db_.Prepare(
       "SELECT stamp_ns, sequence, reference_id, target_id, lat_deg, lon_deg, height_m, "
       "heading_rad, "
       "pitch_rad, roll_rad, range_m, sigma_position_m, sigma_heading_rad, sigma_pitch_rad, "
-      "sigma_roll_rad, sigma_range_m FROM reference_sightings "
-      "WHERE tracker_id = ? AND stamp_ns >= ? AND stamp_ns < ? ORDER BY stamp_ns, sequence LIMIT "
+      "sigma_roll_rad, sigma_range_m FROM " +
+      TableOf(kind) +
+      " WHERE tracker_id = ? AND stamp_ns >= ? AND stamp_ns < ? ORDER BY stamp_ns, sequence LIMIT "
       "?");
   if (!query.ok()) return query.status();
   query->Bind(1, tracker_id).Bind(2, start_ns).Bind(3, end_ns).Bind(4, limit);
@@ -140,7 +173,8 @@ Result<std::vector<StoredSighting>> CalibrationStore::Sightings(const std::strin
         Observation& o = s.observation;
         o.stamp_s = static_cast<double>(s.stamp_ns) * 1e-9;
         o.tracker_id = tracker_id;
-        o.reference_id = r.ColumnText(2);
+        if (std::string ref = r.ColumnText(2); !ref.empty()) o.reference_id = std::move(ref);
+        o.common_target = kind == SightingKind::kCommonTarget;
         if (std::string target = r.ColumnText(3); !target.empty()) o.target_id = std::move(target);
         o.observer = {r.ColumnDouble(4), r.ColumnDouble(5), r.ColumnDouble(6)};
         o.attitude = {r.ColumnDouble(7), r.ColumnDouble(8), r.ColumnDouble(9)};
@@ -155,11 +189,11 @@ Result<std::vector<StoredSighting>> CalibrationStore::Sightings(const std::strin
   return out;
 }
 
-Result<std::int64_t> CalibrationStore::CountSightings(const std::string& tracker_id) {
+Result<std::int64_t> CalibrationStore::CountSightings(const std::string& tracker_id,
+                                                      SightingKind kind) {
+  const std::string count = "SELECT count(*) FROM " + TableOf(kind);
   Result<sqlite::Statement> query =
-      tracker_id.empty()
-          ? db_.Prepare("SELECT count(*) FROM reference_sightings")
-          : db_.Prepare("SELECT count(*) FROM reference_sightings WHERE tracker_id = ?");
+      tracker_id.empty() ? db_.Prepare(count) : db_.Prepare(count + " WHERE tracker_id = ?");
   if (!query.ok()) return query.status();
   if (!tracker_id.empty()) query->Bind(1, tracker_id);
   Result<bool> row = query->Step();

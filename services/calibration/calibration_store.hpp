@@ -4,6 +4,8 @@
 //
 //   reference_sightings   every reference sighting received (all Observation fields, stamp_ns
 //                         exact, reference_id), per tracker
+//   common_target_sightings  every common-target sighting received (OBS_COMMON_TARGET: the
+//                         same columns, target_id set), per tracker, for network calibration
 //   reference_points      the copy of the ReferencePoint catalog (deleted entries kept, flagged)
 //   calibrations          every calibration ever made current, all versions, with the report
 //                         JSON of its reply; key (tracker_id, version)
@@ -23,7 +25,14 @@
 
 namespace ldst::calibration {
 
-/// A reference sighting as received: the core observation plus what the topic adds.
+/// Which table a sighting belongs in.
+enum class SightingKind {
+  kReference,     ///< reference_id set: a surveyed reference point
+  kCommonTarget,  ///< target_id set with OBS_COMMON_TARGET: an unsurveyed common target
+};
+
+/// A reference (or common-target) sighting as received: the core observation plus what the
+/// topic adds.
 struct StoredSighting {
   Observation observation;     ///< stamp_s = stamp_ns * 1e-9 (UTC s); tracker_id, reference_id set
   std::int64_t stamp_ns = 0;   ///< UTC ns, exact
@@ -43,16 +52,19 @@ class CalibrationStore {
   /// Opens or creates the database file (":memory:" for tests) and its schema.
   static Result<CalibrationStore> Open(const std::string& path);
 
-  /// Inserts sightings in one transaction; a sighting already stored (same tracker, stamp_ns,
-  /// reference_id and sequence) is skipped. Returns how many were new.
+  /// Inserts sightings of one kind in one transaction; a sighting already stored (same tracker,
+  /// stamp_ns, reference_id or target_id, and sequence) is skipped. Returns how many were new.
   Result<std::int64_t> AddSightings(const std::vector<StoredSighting>& sightings,
-                                    std::int64_t received_ns);
+                                    std::int64_t received_ns,
+                                    SightingKind kind = SightingKind::kReference);
   /// The tracker's sightings with stamp_ns in [start_ns, end_ns), oldest first, at most `limit`.
   Result<std::vector<StoredSighting>> Sightings(const std::string& tracker_id,
                                                 std::int64_t start_ns, std::int64_t end_ns,
-                                                std::int64_t limit);
+                                                std::int64_t limit,
+                                                SightingKind kind = SightingKind::kReference);
   /// Stored sightings of one tracker ("" = all).
-  Result<std::int64_t> CountSightings(const std::string& tracker_id);
+  Result<std::int64_t> CountSightings(const std::string& tracker_id,
+                                      SightingKind kind = SightingKind::kReference);
 
   /// Inserts or replaces a catalog entry.
   Status PutReference(const ReferencePoint& point, bool deleted, std::int64_t updated_ns);

@@ -45,32 +45,51 @@ std::optional<double> Number(std::string_view field, const char* name, int index
   return parsed.value;
 }
 
-// "ref=ID" -> ID, or an error.
-std::optional<std::string> Tag(std::string_view field, int index, std::string* error) {
+// A line's tag field.
+struct LdsTag {
+  enum Kind { kReference, kCommonTarget } kind = kReference;
+  std::string id;
+};
+
+// "ref=ID" or "tgt=ID" -> the tag, or an error.
+std::optional<LdsTag> Tag(std::string_view field, int index, std::string* error) {
   const std::string where = "field " + std::to_string(index) + " (tag): ";
-  constexpr std::string_view kRef = "ref=";
-  if (field.substr(0, kRef.size()) != kRef) {
-    *error = where + Quoted(field) + " is neither a number nor ref=<reference_id>";
+  constexpr std::string_view kRef = "ref=", kTgt = "tgt=";
+  LdsTag tag;
+  std::string_view id;
+  if (field.substr(0, kRef.size()) == kRef) {
+    tag.kind = LdsTag::kReference;
+    id = field.substr(kRef.size());
+  } else if (field.substr(0, kTgt.size()) == kTgt) {
+    tag.kind = LdsTag::kCommonTarget;
+    id = field.substr(kTgt.size());
+  } else {
+    *error =
+        where + Quoted(field) + " is neither a number nor ref=<reference_id> or tgt=<target_id>";
     return std::nullopt;
   }
-  const std::string_view id = field.substr(kRef.size());
+  const std::string name = tag.kind == LdsTag::kReference ? "reference_id" : "target_id";
   if (id.empty()) {
-    *error = where + "ref= has an empty reference_id";
+    *error = where + std::string(field.substr(0, 4)) + " has an empty " + name;
     return std::nullopt;
   }
   if (id.size() > kMaxReferenceIdLength) {
-    *error = where + "reference_id is " + std::to_string(id.size()) + " characters, at most " +
+    *error = where + name + " is " + std::to_string(id.size()) + " characters, at most " +
              std::to_string(kMaxReferenceIdLength) + " allowed";
     return std::nullopt;
   }
   for (char c : id) {
     if (!IsIdChar(c)) {
-      *error =
-          where + "reference_id " + Quoted(id) + " has a character outside A-Z a-z 0-9 _ . : -";
+      *error = where + name + " " + Quoted(id) + " has a character outside A-Z a-z 0-9 _ . : -";
       return std::nullopt;
     }
   }
-  return std::string(id);
+  tag.id = std::string(id);
+  return tag;
+}
+
+void ApplyTag(LdsTag tag, LdsReading* reading) {
+  (tag.kind == LdsTag::kReference ? reading->reference_id : reading->target_id) = std::move(tag.id);
 }
 
 bool LooksLikeTag(std::string_view field) { return field.find('=') != std::string_view::npos; }
@@ -98,8 +117,9 @@ LdsParseOutcome ParseLdsLine(std::string_view line) {
     start = comma + 1;
   }
   if (fields.size() > 3) {
-    return Malformed(std::to_string(fields.size()) +
-                     " fields; expected range_m[,signal_strength[,ref=<reference_id>]]");
+    return Malformed(
+        std::to_string(fields.size()) +
+        " fields; expected range_m[,signal_strength[,ref=<reference_id> | tgt=<target_id>]]");
   }
   std::string error;
   LdsReading reading;
@@ -116,9 +136,9 @@ LdsParseOutcome ParseLdsLine(std::string_view line) {
       if (fields.size() == 3) {
         return Malformed("field 2: the tag must be the last field");
       }
-      std::optional<std::string> id = Tag(second, 2, &error);
-      if (!id) return Malformed(error);
-      reading.reference_id = std::move(*id);
+      std::optional<LdsTag> tag = Tag(second, 2, &error);
+      if (!tag) return Malformed(error);
+      ApplyTag(std::move(*tag), &reading);
       tag_seen = true;
     } else if (!second.empty()) {
       const std::optional<double> strength = Number(second, "signal_strength", 2, &error);
@@ -129,9 +149,9 @@ LdsParseOutcome ParseLdsLine(std::string_view line) {
     }
   }
   if (fields.size() == 3 && !tag_seen) {
-    std::optional<std::string> id = Tag(fields[2], 3, &error);
-    if (!id) return Malformed(error);
-    reading.reference_id = std::move(*id);
+    std::optional<LdsTag> tag = Tag(fields[2], 3, &error);
+    if (!tag) return Malformed(error);
+    ApplyTag(std::move(*tag), &reading);
   }
   LdsParseOutcome outcome;
   outcome.kind = LdsLineKind::kReading;

@@ -75,6 +75,7 @@ struct RangeReading {
   double signal_strength = -1.0;  ///< device units; negative = not reported
   double sigma_range_m = -1.0;
   std::string reference_id;  ///< set for an operator-marked reference sighting
+  std::string target_id;     ///< set for a sighting tagged tgt= (a common target)
 };
 
 /// The two streams' parts of a combined pose, and a pose from them (stamp `stamp_ns`).

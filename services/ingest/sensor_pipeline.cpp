@@ -193,6 +193,7 @@ void SensorPipeline::OnLdsLine(std::string_view line, const LdsParseOutcome& out
   range.signal_strength = outcome.reading->signal_strength.value_or(-1.0);
   range.sigma_range_m = tracker_.range.sigma_range_m;
   range.reference_id = outcome.reading->reference_id;
+  range.target_id = outcome.reading->target_id;
   RangeReading corrected = range;
   corrected.stamp_ns = aligner_.CorrectedRangeStampNs(range.stamp_ns);
   sink_->OnRange(corrected);
@@ -259,8 +260,12 @@ void SensorPipeline::Publish(const std::vector<AlignedSighting>& sightings) {
     o.observer = s.pose.position;
     o.attitude = s.pose.attitude;
     o.range_m = s.range.range_m;
+    ObservationFlags flags;
     if (!s.range.reference_id.empty()) {
       o.reference_id = s.range.reference_id;
+    } else if (!s.range.target_id.empty()) {
+      o.target_id = s.range.target_id;
+      o.common_target = true;
     } else if (!tracker_.target_id.empty()) {
       o.target_id = tracker_.target_id;
     }
@@ -269,7 +274,6 @@ void SensorPipeline::Publish(const std::vector<AlignedSighting>& sightings) {
     o.sigma.pitch_rad = sigma(s.pose.sigma_pitch_rad, d.pitch_rad);
     o.sigma.roll_rad = sigma(s.pose.sigma_roll_rad, d.roll_rad);
     o.sigma.range_m = sigma(s.range.sigma_range_m, d.range_m);
-    ObservationFlags flags;
     flags.pose_extrapolated = s.extrapolated;
     flags.weak_signal = IsWeak(s.range.signal_strength, tracker_.range.weak_signal_below);
     ++observations_;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <tuple>
 
 #include <Eigen/Cholesky>
 #include <fmt/format.h>
@@ -13,6 +14,7 @@
 #include "io/csv.hpp"
 #include "io/file_io.hpp"
 #include "plot/plot.hpp"
+#include "reproduce_nees.hpp"
 #include "reproduce_runs.hpp"
 #include "sim/simulator.hpp"
 
@@ -21,12 +23,6 @@ namespace {
 
 using io::JsonValue;
 constexpr double kRadToDeg = 180.0 / geo::kPi;
-
-// Wilson-Hilferty chi-square quantile at standard-normal quantile z.
-double ChiSquareQuantile(double dof, double z) {
-  const double a = 2.0 / (9.0 * dof);
-  return dof * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
-}
 
 // fmt, not printf: the decimal point does not depend on the locale.
 std::string Fixed(double value, int decimals) { return fmt::format("{:.{}f}", value, decimals); }
@@ -370,6 +366,38 @@ void CheckCalibration(const Findings& f, Checks* checks) {
 
 // ---- Consistency: NEES over Monte Carlo runs -----------------------------------------------
 
+// The headline configuration's NEES (reproduce_nees.hpp): parameters, calibrated and
+// uncalibrated positions, each with its check.
+Result<JsonValue> ReproduceHeadlineNees(const ReproduceOptions& options, Checks* checks,
+                                        std::ostream& log) {
+  Result<HeadlineNees> h = RunHeadlineNees(options.consistency_runs, 200000 + options.seed);
+  if (!h.ok()) return h.status();
+  JsonValue out;
+  out.Set("runs", h->runs);
+  for (const auto& [key, label, figure] :
+       {std::tuple{"batch_4_parameters_map", "batch (4 parameters, MAP, gamma + psi_u held)",
+                   &h->parameters},
+        std::tuple{"calibrated_position_1km", "calibrated position at 1 km",
+                   &h->calibrated_position},
+        std::tuple{"uncalibrated_position_1km", "uncalibrated position at 1 km (prior propagated)",
+                   &h->uncalibrated_position}}) {
+    JsonValue f;
+    f.Set("dimension", figure->dimension);
+    f.Set("mean", figure->mean);
+    f.Set("band_95_low", figure->band_low);
+    f.Set("band_95_high", figure->band_high);
+    out.Set(key, std::move(f));
+    checks->Add(std::string("consistency: ") + label + " NEES inside its 95 % chi-square band",
+                figure->Inside(),
+                Fixed(figure->mean, 3) + " in [" + Fixed(figure->band_low, 3) + ", " +
+                    Fixed(figure->band_high, 3) + "] (dimension " +
+                    std::to_string(figure->dimension) + ", " + std::to_string(h->runs) + " runs)");
+    log << "consistency: NEES " << label << " " << Fixed(figure->mean, 3) << ", 95 % band ["
+        << Fixed(figure->band_low, 3) << ", " << Fixed(figure->band_high, 3) << "]\n";
+  }
+  return out;
+}
+
 Result<JsonValue> ReproduceConsistency(const ReproduceOptions& options, Checks* checks,
                                        std::ostream& log) {
   sim::Scenario scenario = sim::PaperScenario(5).value();
@@ -418,6 +446,9 @@ Result<JsonValue> ReproduceConsistency(const ReproduceOptions& options, Checks* 
               p >= lo && p <= hi, Fixed(p, 3) + " in [" + Fixed(lo, 3) + ", " + Fixed(hi, 3) + "]");
   log << "consistency: NEES batch " << Fixed(b, 3) << ", paper " << Fixed(p, 3) << ", 95 % band ["
       << Fixed(lo, 3) << ", " << Fixed(hi, 3) << "]\n";
+  Result<JsonValue> headline = ReproduceHeadlineNees(options, checks, log);
+  if (!headline.ok()) return headline.status();
+  nees.Set("headline", *headline);
   return nees;
 }
 
@@ -481,7 +512,20 @@ std::string SummaryMarkdown(const ReproduceOptions& options, const Findings& f,
      << Fixed(nees.Find("batch_mean")->AsNumber(), 3) << ", paper "
      << Fixed(nees.Find("paper_mean")->AsNumber(), 3) << "; 95 % band ["
      << Fixed(nees.Find("band_95_low")->AsNumber(), 3) << ", "
-     << Fixed(nees.Find("band_95_high")->AsNumber(), 3) << "].\n\n## Files\n\n";
+     << Fixed(nees.Find("band_95_high")->AsNumber(), 3) << "].\n\n"
+     << "Headline configuration (condition 12 geometry, true errors drawn from the priors: 1 deg "
+        "for the estimate, 0.2 deg UncalibratedPrior for the uncalibrated row, "
+     << options.consistency_runs << " runs):\n\n| NEES of | dimension | mean | 95 % band |\n"
+     << "|---|---|---|---|\n";
+  for (const char* key :
+       {"batch_4_parameters_map", "calibrated_position_1km", "uncalibrated_position_1km"}) {
+    const JsonValue* row = nees.Find("headline")->Find(key);
+    md << "| " << key << " | " << row->Find("dimension")->AsNumber() << " | "
+       << Fixed(row->Find("mean")->AsNumber(), 3) << " | ["
+       << Fixed(row->Find("band_95_low")->AsNumber(), 3) << ", "
+       << Fixed(row->Find("band_95_high")->AsNumber(), 3) << "] |\n";
+  }
+  md << "\n## Files\n\n";
   for (const std::string& file : files) md << "- " << file << "\n";
   md << "- summary.json\n";
   return md.str();

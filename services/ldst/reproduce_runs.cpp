@@ -63,14 +63,21 @@ std::vector<std::vector<ReferenceSighting>> Epochs(
   return epochs;
 }
 
-RecursiveOptions FilterOptions(bool time_varying) {
+// The filter's process noise comes from the scenario's stated error model, not from a sweep
+// against the truth: an attitude error stated as amplitude * sin(2 pi t / T) is a zero-mean
+// error of RMS amplitude / sqrt(2) whose autocorrelation cos(2 pi tau / T) has fallen to
+// cos(1) = 0.54 at tau = T / (2 pi): a first-order Gauss-Markov process with that sigma and
+// correlation time (docs/model.md section 4.3). Constant errors stay constant.
+RecursiveOptions FilterOptions(const sim::Scenario& scenario, bool time_varying) {
   RecursiveOptions options;
   options.params = {Param::kPsiE, Param::kPsiU, Param::kAlpha};
-  if (time_varying) {
-    // Random walk on the attitude errors; 1e-7 rad^2/s tracks the paper's 50 s sinusoids best
-    // (tested 1e-8 .. 1e-5 in the unit tests).
-    options.random_walk_psd(Index(Param::kPsiE)) = 1e-7;
-    options.random_walk_psd(Index(Param::kPsiU)) = 1e-7;
+  if (!time_varying) return options;
+  for (Param p : {Param::kPsiE, Param::kPsiU}) {
+    const sim::ErrorSignal& stated = scenario.errors[static_cast<std::size_t>(Index(p))];
+    if (stated.period_s > 0.0 && stated.amplitude != 0.0)
+      SetGaussMarkov(
+          p, {std::abs(stated.amplitude) / std::sqrt(2.0), stated.period_s / (2.0 * geo::kPi)},
+          &options);
   }
   return options;
 }
@@ -102,7 +109,8 @@ Result<CalibratedRun> RunCalibrated(const sim::Scenario& scenario, std::uint64_t
   for (const EstimationSummary* e : {&out.paper_pair, &out.paper_all, &out.batch})
     if (!e->status.ok()) return e->status;
 
-  RecursiveEstimator filter = RecursiveEstimator::Create(FilterOptions(time_varying)).value();
+  RecursiveEstimator filter =
+      RecursiveEstimator::Create(FilterOptions(scenario, time_varying)).value();
   for (const auto& epoch : epochs) {
     for (const ReferenceSighting& s : epoch) {
       if (Status st = filter.Update(s).status(); !st.ok()) return st;

@@ -52,7 +52,7 @@ struct CalibratedRun {
 
 /// Simulates `scenario` with `seed` and calibrates it: the paper's estimator on the first
 /// epoch's pair and on all sightings, the batch estimator, the recursive filter epoch by epoch
-/// (random-walk attitude errors when `time_varying`).
+/// (Gauss-Markov attitude errors from the scenario's stated error model when `time_varying`).
 Result<CalibratedRun> RunCalibrated(const sim::Scenario& scenario, std::uint64_t seed,
                                     bool time_varying);
 

@@ -46,7 +46,8 @@ Result<sim::Scenario> ScenarioFromJson(const JsonValue& json) {
       r.String("reference_id", &spec.reference_id).Number("range_m", &spec.range_m);
       r.Number("azimuth_deg", &spec.azimuth_deg)
           .Number("elevation_deg", &spec.elevation_deg)
-          .Number("sigma_m", &spec.sigma_m);
+          .Number("sigma_m", &spec.sigma_m)
+          .Bool("common_target", &spec.common_target);
       if (Status st = r.Finish(); !st.ok()) return st;
       s.references.push_back(spec);
     }

@@ -8,7 +8,9 @@
 //               "azimuth_period_s": 7, "elevation_mean_deg": 2, "elevation_amplitude_deg": 1,
 //               "elevation_period_s": 7, "range_start_m": 1, "range_end_m": 1000},
 //    "references": [{"reference_id": "R1", "range_m": 300, "azimuth_deg": 20,
-//                    "elevation_deg": 1, "sigma_m": 0}],
+//                    "elevation_deg": 1, "sigma_m": 0, "common_target": false}],
+//      ("common_target": true makes the point an unsurveyed common target: sighted as
+//       target_id = reference_id with OBS_COMMON_TARGET, not listed in the catalog)
 //    "errors": {"psi_e_rad": {"constant": 0.0017, "amplitude": 0, "period_s": 0,
 //                             "phase_rad": 0, "random_walk_psd": 0}, "alpha_rad": 0.001, ...},
 //    "noise": {"gnss_sigma_m": 0.2, "range_sigma_m": 0.005, "range_linearity": 0.0015,

@@ -134,8 +134,9 @@ Outcome PositionEngine::Process(const ldst_Observation& idl, ldst_TargetPosition
     return Outcome::kSkippedReference;
   }
   LocateOptions options;
-  options.calibration_covariance =
-      state.calibration != nullptr ? &state.calibration->calibration.covariance : nullptr;
+  options.calibration_covariance = state.calibration != nullptr
+                                       ? &state.calibration->calibration.covariance
+                                       : &options_.uncalibrated_covariance;
   Result<TargetFix> fix = LocateTarget(observation, state.locator, options);
   Status converted = fix.ok()
                          ? msg::TargetPositionToIdl(*fix, idl, state.calibration.get(), 0, position)

@@ -5,7 +5,8 @@
 //
 // Frames and units are those of the topics (idl/ldst.idl): WGS-84 geodetic in degrees and metres,
 // ECEF in metres, the position covariance in the ENU frame at the target (m^2), which includes
-// the calibration's covariance propagated through the model when a calibration is applied.
+// the calibration's covariance propagated through the model when a calibration is applied, and
+// the tracker's prior attitude and installation uncertainty (EngineOptions) when none is.
 
 #include <cstdint>
 #include <memory>
@@ -24,6 +25,9 @@ namespace ldst::positioning {
 struct EngineOptions {
   bool include_references = false;   ///< also position reference sightings (reference_id set)
   bool per_tracker_counters = true;  ///< "<tracker_id>/<counter>" beside the totals
+  /// Propagated into a position's covariance while its tracker has no calibration: the prior
+  /// attitude and installation uncertainty (UncalibratedCovariance); zero = sensor noise only.
+  ParamMatrix uncalibrated_covariance = ParamMatrix::Zero();
 };
 
 /// What happened to one Observation.

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <utility>
 
+#include <fmt/format.h>
+
 #include "base/status_macros.hpp"
 #include "bus/bus.hpp"
 #include "service/config.hpp"
@@ -30,7 +32,9 @@ Status ReadPositioningConfig(const io::JsonValue& json, PositioningConfig* confi
       .Integer("take_batch", &config->take_batch)
       .Bool("write_batch", &config->write_batch)
       .Integer("status_period_ms", &config->status_period_ms)
-      .Integer("reject_log_per_s", &config->reject_log_per_s);
+      .Integer("reject_log_per_s", &config->reject_log_per_s)
+      .Number("uncalibrated_attitude_sigma_deg", &config->uncalibrated_attitude_sigma_deg)
+      .Number("uncalibrated_installation_sigma_deg", &config->uncalibrated_installation_sigma_deg);
   return reader.Finish();
 }
 
@@ -49,6 +53,13 @@ Status ValidatePositioningConfig(const PositioningConfig& c) {
   }
   if (c.reject_log_per_s < 0) return InvalidArgument("positioning.reject_log_per_s: must be >= 0");
   if (c.process_id.size() > 63) return InvalidArgument("positioning.process_id: at most 63 bytes");
+  for (const auto& [name, value] :
+       {std::pair{"uncalibrated_attitude_sigma_deg", c.uncalibrated_attitude_sigma_deg},
+        std::pair{"uncalibrated_installation_sigma_deg", c.uncalibrated_installation_sigma_deg}}) {
+    if (!(value >= 0.0 && value <= 90.0))
+      return InvalidArgument(
+          fmt::format("positioning.{}: must be in [0, 90], not {}", name, value));
+  }
   return Status::Ok();
 }
 
@@ -64,7 +75,11 @@ const char* PositioningConfigHelp() {
          "    \"take_batch\": 1024,           Observations taken per read, 1..65536\n"
          "    \"write_batch\": true,          send a taken batch's positions packed, at its end\n"
          "    \"status_period_ms\": 1000,     ProcessStatus heartbeat period, 100..60000\n"
-         "    \"reject_log_per_s\": 10        log lines per second for rejected observations\n"
+         "    \"reject_log_per_s\": 10,       log lines per second for rejected observations\n"
+         "    \"uncalibrated_attitude_sigma_deg\": 0.2,      prior tilt error, 1 sigma per axis, "
+         "in\n"
+         "    \"uncalibrated_installation_sigma_deg\": 0.2   prior alpha/beta/gamma error: the\n"
+         "                                   covariance of positions made with no calibration\n"
          "  }\n"
          "counters: observations_in, positions_out, rejected_invalid, references_skipped,\n"
          "  sequence_gaps, sequence_restarts, calibrations_applied, calibrations_ignored,\n"
@@ -92,7 +107,11 @@ struct PositioningService::Bus {
 PositioningService::PositioningService(const PositioningConfig& config, service::Logger* logger)
     : config_(config),
       logger_(logger),
-      engine_(EngineOptions{config.include_references, config.per_tracker_counters}, &counters_) {
+      engine_(EngineOptions{config.include_references, config.per_tracker_counters,
+                            UncalibratedCovariance(UncalibratedPrior{
+                                geo::DegToRad(config.uncalibrated_attitude_sigma_deg),
+                                geo::DegToRad(config.uncalibrated_installation_sigma_deg)})},
+              &counters_) {
   counters_.Get("write_failed");
   take_batches_ = &counters_.Get("take_batches");
 }

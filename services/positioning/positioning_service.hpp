@@ -36,7 +36,8 @@ namespace ldst::positioning {
 ///   {"domain": 0, "log_level": "info", "process_id": "",
 ///    "include_references": false, "per_tracker_counters": true,
 ///    "take_batch": 1024, "write_batch": true,
-///    "status_period_ms": 1000, "reject_log_per_s": 10}
+///    "status_period_ms": 1000, "reject_log_per_s": 10,
+///    "uncalibrated_attitude_sigma_deg": 0.2, "uncalibrated_installation_sigma_deg": 0.2}
 struct PositioningConfig {
   std::int64_t domain = 0;           ///< DDS domain id
   std::string log_level = "info";    ///< debug | info | warn | error
@@ -50,6 +51,11 @@ struct PositioningConfig {
   bool write_batch = true;
   std::int64_t status_period_ms = 1000;  ///< ProcessStatus period, [100, 60000]
   std::int64_t reject_log_per_s = 10;    ///< rejection log lines per second at most (rest counted)
+  /// A tracker's prior attitude (tilt) and installation uncertainty, 1 sigma per parameter in
+  /// degrees, carried into the covariance of every position made while no calibration is
+  /// applied (model/parameters.hpp UncalibratedPrior); 0 = sensor noise only.
+  double uncalibrated_attitude_sigma_deg = 0.2;
+  double uncalibrated_installation_sigma_deg = 0.2;
 };
 
 /// Reads the config object; InvalidArgument naming the member ("positioning.take_batch: ...").

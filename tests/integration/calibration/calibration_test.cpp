@@ -192,6 +192,19 @@ class CalibrationTest : public ::testing::Test {
     return CounterValue(status_log_->samples(), "calibration", name);
   }
 
+  /// The first column of the first row of `sql` on the service's SQLite file (-1 on failure).
+  std::int64_t StoreInteger(const std::string& sql) {
+    auto db = sqlite::Database::Open(dir_.File("calibration.db"));
+    EXPECT_TRUE(db.ok()) << db.status().ToString();
+    if (!db.ok()) return -1;
+    auto statement = db->Prepare(sql);
+    EXPECT_TRUE(statement.ok()) << statement.status().ToString();
+    if (!statement.ok()) return -1;
+    auto row = statement->Step();
+    EXPECT_TRUE(row.ok() && *row) << sql;
+    return row.ok() && *row ? statement->ColumnInt(0) : -1;
+  }
+
   std::int64_t StampOf(std::size_t reference_index) const {
     return references_sent_.at(reference_index).stamp_ns;
   }
@@ -443,15 +456,7 @@ TEST_F(CalibrationTest, RestartKeepsSightingsCatalogAndRepublishesTheCurrentCali
 
   // The SQLite file holds every sighting and catalog entry, and the current version.
   {
-    auto db = sqlite::Database::Open(dir_.File("calibration.db"));
-    ASSERT_TRUE(db.ok()) << db.status().ToString();
-    auto count = [&](const std::string& sql) {
-      auto statement = db->Prepare(sql);
-      EXPECT_TRUE(statement.ok()) << statement.status().ToString();
-      auto row = statement->Step();
-      EXPECT_TRUE(row.ok() && *row);
-      return statement->ColumnInt(0);
-    };
+    const auto count = [&](const std::string& sql) { return StoreInteger(sql); };
     EXPECT_EQ(count("SELECT count(*) FROM reference_sightings"), 120);
     EXPECT_EQ(count("SELECT count(*) FROM reference_points WHERE deleted = 0"), 2);
     EXPECT_EQ(
@@ -554,6 +559,42 @@ TEST_F(CalibrationTest, ContinuousModePublishesEveryNUpdates) {
   EXPECT_LT((truth - PaperUnknownsOf(v3->calibration.values)).cwiseAbs().maxCoeff(),
             0.02 * geo::kPi / 180);
   ASSERT_TRUE(WaitUntil([&] { return Counter("continuous_updates") == 65u; }, 5000ms));
+}
+
+TEST_F(CalibrationTest, CommonTargetSightingsOfEveryTrackerAreStoredApartFromReferences) {
+  StartService();
+  // Ten target sightings flagged OBS_COMMON_TARGET (as ingest makes them from tgt= lines), of
+  // two trackers, and ten plain target sightings that the service ignores.
+  const std::string other = tracker_ + "-b";
+  std::size_t flagged = 0;
+  for (std::size_t i = 0; i < 20; ++i) {
+    ldst_Observation idl = targets_sent_.at(i);
+    if (i % 2 == 0) {
+      ASSERT_TRUE(bus::CopyToFixed(idl.target_id, "mast-3").ok());
+      idl.flags |= ldst_OBS_COMMON_TARGET;
+      if (i % 4 == 0) {
+        ASSERT_TRUE(bus::CopyToFixed(idl.tracker_id, other).ok());
+      }
+      ++flagged;
+    }
+    ASSERT_TRUE(observations_->writer.Write(idl).ok());
+  }
+  ASSERT_TRUE(observations_->writer.WaitForAcks(kMaxWait).ok());
+  ASSERT_TRUE(
+      WaitUntil([&] { return Counter("common_target_sightings_stored") == flagged; }, 5000ms))
+      << service_->Log();
+  EXPECT_EQ(Counter("common_target_sightings_received"), flagged);
+  EXPECT_EQ(Counter("sightings_received"), 0u);
+  ASSERT_EQ(service_->Terminate(), 0) << service_->Log();
+  service_.reset();
+
+  const auto count = [&](const std::string& sql) { return StoreInteger(sql); };
+  EXPECT_EQ(count("SELECT count(*) FROM reference_sightings"), 0);
+  EXPECT_EQ(count("SELECT count(*) FROM common_target_sightings WHERE target_id = 'mast-3'"),
+            static_cast<std::int64_t>(flagged));
+  EXPECT_EQ(
+      count("SELECT count(*) FROM common_target_sightings WHERE tracker_id = '" + other + "'"), 5);
+  EXPECT_EQ(count("SELECT count(DISTINCT tracker_id) FROM common_target_sightings"), 2);
 }
 
 TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {

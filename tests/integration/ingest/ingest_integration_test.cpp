@@ -527,8 +527,9 @@ TEST(IngestIntegration, LiveNmeaAndLdsGiveObservationsWithInterpolatedPoses) {
       << ingest.Stderr();
 
   // LDS ranges over the next second (stamped on arrival, inside the track).
-  const std::vector<std::string> lines = {"150.0,90", "150.5,91", "151.0,88,ref=R1", "151.5",
-                                          "152.0,80"};
+  // The last line marks a common-target sighting (tgt=): target_id from the tag, not the config.
+  const std::vector<std::string> lines = {"150.0,90", "150.5,91", "151.0,88,ref=R1",
+                                          "151.5",    "152.0,80", "152.5,tgt=mast-3"};
   for (const std::string& line : lines) {
     ASSERT_TRUE(server.Send(line + "\r\n"));
     std::this_thread::sleep_for(150ms);
@@ -542,10 +543,12 @@ TEST(IngestIntegration, LiveNmeaAndLdsGiveObservationsWithInterpolatedPoses) {
     EXPECT_EQ(o.sequence, i + 1);
     EXPECT_DOUBLE_EQ(o.range_m, 150.0 + 0.5 * static_cast<double>(i));
     EXPECT_EQ(bus::FromFixed(o.reference_id), i == 2 ? "R1" : "");
-    EXPECT_EQ(bus::FromFixed(o.target_id), i == 2 ? "" : "T9");
+    EXPECT_EQ(bus::FromFixed(o.target_id), i == 2 ? "" : i == 5 ? "mast-3" : "T9");
     EXPECT_DOUBLE_EQ(o.sigma_range_m, 0.004);
     // Strength 88 and 80 are under 89; a line without a strength is never weak.
-    EXPECT_EQ(o.flags, i == 2 || i == 4 ? ldst_OBS_WEAK_SIGNAL : 0u);
+    EXPECT_EQ(o.flags, i == 2 || i == 4 ? ldst_OBS_WEAK_SIGNAL
+                       : i == 5         ? ldst_OBS_COMMON_TARGET
+                                        : 0u);
     // PASHR's 0.05 deg, grown over the 0.1 s span (attitude.sigma_accel_rad_s2 0.5: at most
     // 0.5 * 0.1^2 / 8 rad at the midpoint).
     EXPECT_GE(o.sigma_heading_rad, geo::DegToRad(0.05));

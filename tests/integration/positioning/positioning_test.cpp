@@ -131,8 +131,12 @@ class PositioningTest : public ::testing::Test {
     const Observation o = msg::ObservationFromIdl(sent);
     const TargetLocator locator(calibration ? calibration->calibration.values
                                             : ParamVector::Zero());
+    // Uncalibrated positions carry the tracker's prior attitude and installation uncertainty
+    // (the service's default uncalibrated_*_sigma_deg, 0.2 deg), not sensor noise alone.
+    static const ParamMatrix kUncalibrated = UncalibratedCovariance(UncalibratedPrior{});
     LocateOptions options;
-    options.calibration_covariance = calibration ? &calibration->calibration.covariance : nullptr;
+    options.calibration_covariance =
+        calibration ? &calibration->calibration.covariance : &kUncalibrated;
     auto fix = LocateTarget(o, locator, options);
     ASSERT_TRUE(fix.ok());
     const Eigen::Vector3d ecef(got.ecef_x_m, got.ecef_y_m, got.ecef_z_m);
@@ -431,6 +435,14 @@ TEST(PositioningProcess, HelpBadFlagsBadConfigAndSigterm) {
                      dir.File("range.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("positioning.take_batch"), std::string::npos) << bad.Log();
+  }
+  WriteFile(dir.File("prior.json"), R"({"uncalibrated_attitude_sigma_deg": -0.5})");
+  {
+    ChildProcess bad(LDST_POSITIONING_BINARY, {"--config", dir.File("prior.json")},
+                     dir.File("prior.log"));
+    EXPECT_EQ(bad.ExitCode(), 2);
+    EXPECT_NE(bad.Log().find("positioning.uncalibrated_attitude_sigma_deg"), std::string::npos)
+        << bad.Log();
   }
   {
     ChildProcess bad(LDST_POSITIONING_BINARY, {"--config", dir.File("missing.json")},

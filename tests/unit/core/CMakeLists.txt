@@ -1,4 +1,4 @@
 ldst_add_test(core_test LABEL unit
   SOURCES geodesy_test.cpp rotation_test.cpp positioning_test.cpp estimation_test.cpp sim_test.cpp
-          one_home_test.cpp
+          one_home_test.cpp single_tracker_fixes_test.cpp
   DEPS ldst_estimation ldst_sim)

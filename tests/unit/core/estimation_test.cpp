@@ -139,7 +139,11 @@ TEST(Observability, EulerPitchBiasAndAlphaAreTheSameAtZeroRoll) {
 }
 
 TEST(Observability, HeadingsNeededToSeparateTiltFromAlpha) {
+  // The scenario's gamma and psi_u are not in these sets, so every sighting misfits by metres:
+  // without a robust loss none is excluded, and the report (taken at the estimate, on the
+  // inliers) shows the geometry's rank.
   BatchOptions three;
+  three.loss = RobustLoss::kNone;
   three.params = {Param::kPsiE, Param::kPsiN, Param::kAlpha};
   BatchOptions two = three;
   two.params = {Param::kPsiE, Param::kAlpha};

@@ -53,6 +53,22 @@ TEST(LdsLine, ReferenceTagMarksAReferenceSighting) {
   EXPECT_EQ(Ok("1,2,ref=" + std::string(63, 'x')).reference_id.size(), 63u);
 }
 
+TEST(LdsLine, CommonTargetTagMarksACommonTargetSighting) {
+  LdsReading r = Ok("412.8,90,tgt=mast-3");
+  EXPECT_EQ(r.target_id, "mast-3");
+  EXPECT_TRUE(r.reference_id.empty());
+  EXPECT_EQ(r.signal_strength, 90.0);
+  r = Ok("99.5,tgt=T_2.a");
+  EXPECT_EQ(r.target_id, "T_2.a");
+  EXPECT_FALSE(r.signal_strength.has_value());
+  EXPECT_TRUE(Ok("123.456,87").target_id.empty());
+  EXPECT_NE(Error("12.5,87,tgt=").find("empty target_id"), std::string::npos);
+  EXPECT_NE(Error("12.5,87,tgt=a b").find("target_id"), std::string::npos);
+  EXPECT_NE(Error("12.5,87,tgt=" + std::string(64, 'x')).find("at most 63"), std::string::npos);
+  EXPECT_NE(Error("12.5,87,tag=x").find("tgt=<target_id>"), std::string::npos);
+  EXPECT_NE(Error("12.5,tgt=x,87").find("last field"), std::string::npos);
+}
+
 TEST(LdsLine, EmptyAndCommentLinesAreIgnored) {
   for (const char* line : {"", "   ", "\r\n", "# LDS started", "  # note"}) {
     const LdsParseOutcome o = ParseLdsLine(line);
