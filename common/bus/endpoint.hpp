@@ -30,7 +30,7 @@ class Topic {
   static Result<Topic> Create(const Participant& participant, std::string name,
                               QosProfile profile = TopicTraits<T>::kProfile) {
     if (name.empty()) return InvalidArgument("topic name must not be empty");
-    QosPtr qos = MakeQos(profile, QosTarget::kTopic);
+    QosPtr qos = MakeQos(profile, QosTarget::kTopic, participant.replay_window());
     const dds_entity_t h = dds_create_topic(participant.handle(), TopicTraits<T>::Descriptor(),
                                             name.c_str(), qos.get(), nullptr);
     if (h < 0) return FromDds(h, "dds_create_topic(" + name + ")");
@@ -59,7 +59,7 @@ class Writer {
   }
   static Result<Writer> Create(const Participant& participant, const Topic<T>& topic,
                                QosProfile profile) {
-    QosPtr qos = MakeQos(profile, QosTarget::kWriter);
+    QosPtr qos = MakeQos(profile, QosTarget::kWriter, participant.replay_window());
     const dds_entity_t h =
         dds_create_writer(participant.publisher(), topic.handle(), qos.get(), nullptr);
     if (h < 0) return FromDds(h, "dds_create_writer(" + topic.name() + ")");
@@ -123,7 +123,17 @@ class Reader {
   }
   static Result<Reader> Create(const Participant& participant, const Topic<T>& topic,
                                QosProfile profile) {
-    QosPtr qos = MakeQos(profile, QosTarget::kReader);
+    return Create(participant, topic, profile, QosTarget::kReader);
+  }
+  /// A reader that receives the writers' replay window (the site's, participant.
+  /// replay_window()) when it (re)joins: transient-local with that depth per instance. Only
+  /// differs from Create for kObservations and kTargetPositions.
+  static Result<Reader> CreateReplay(const Participant& participant, const Topic<T>& topic) {
+    return Create(participant, topic, topic.profile(), QosTarget::kReplayReader);
+  }
+  static Result<Reader> Create(const Participant& participant, const Topic<T>& topic,
+                               QosProfile profile, QosTarget target) {
+    QosPtr qos = MakeQos(profile, target, participant.replay_window());
     const dds_entity_t h =
         dds_create_reader(participant.subscriber(), topic.handle(), qos.get(), nullptr);
     if (h < 0) return FromDds(h, "dds_create_reader(" + topic.name() + ")");

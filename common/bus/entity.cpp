@@ -62,7 +62,15 @@ Result<Participant> Participant::Create(dds_domainid_t domain) {
 }
 
 Result<Participant> Participant::Create(dds_domainid_t domain, std::string site) {
+  Result<ReplayWindow> replay = ReplayWindowFromEnvironment();
+  if (!replay.ok()) return replay.status();
+  return Create(domain, std::move(site), *replay);
+}
+
+Result<Participant> Participant::Create(dds_domainid_t domain, std::string site,
+                                        ReplayWindow replay) {
   if (Status s = ValidateSite(site); !s.ok()) return s;
+  if (Status s = ValidateReplayWindow(replay); !s.ok()) return s;
   const dds_entity_t handle = dds_create_participant(domain, nullptr, nullptr);
   if (handle < 0) {
     return FromDds(
@@ -70,7 +78,7 @@ Result<Participant> Participant::Create(dds_domainid_t domain, std::string site)
         "dds_create_participant(domain " +
             (domain == DDS_DOMAIN_DEFAULT ? std::string("default") : std::to_string(domain)) + ")");
   }
-  Participant participant(handle, std::move(site));
+  Participant participant(handle, std::move(site), replay);
   QosPtr qos(dds_create_qos());
   if (!participant.site_.empty()) dds_qset_partition1(qos.get(), participant.site_.c_str());
   participant.publisher_ = Entity(dds_create_publisher(handle, qos.get(), nullptr));

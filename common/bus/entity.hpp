@@ -10,6 +10,7 @@
 #include <dds/dds.h>
 
 #include "base/result.hpp"
+#include "bus/replay_window.hpp"
 
 namespace ldst::bus {
 
@@ -67,8 +68,12 @@ class Participant {
   /// Fails (non-ok Status) e.g. for a domain id the port mapping cannot represent, a
   /// configuration that does not parse, or an invalid LDST_SITE.
   static Result<Participant> Create(dds_domainid_t domain = DDS_DOMAIN_DEFAULT);
-  /// Joins `domain` in `site` ("" = no site), whatever LDST_SITE says.
+  /// Joins `domain` in `site` ("" = no site), whatever LDST_SITE says. Both forms take the
+  /// site's replay window from the environment (ReplayWindowFromEnvironment(); an invalid
+  /// LDST_REPLAY_* variable fails the creation).
   static Result<Participant> Create(dds_domainid_t domain, std::string site);
+  /// Joins `domain` in `site` with the replay window `replay`, whatever the environment says.
+  static Result<Participant> Create(dds_domainid_t domain, std::string site, ReplayWindow replay);
 
   dds_entity_t handle() const { return entity_.handle(); }
   /// The publisher (partition = site) that Writers are created under.
@@ -77,15 +82,20 @@ class Participant {
   dds_entity_t subscriber() const { return subscriber_.handle(); }
   /// The site ("" = none).
   const std::string& site() const { return site_; }
+  /// The site's replay window: sizes the kObservations / kTargetPositions topics, writers and
+  /// replay readers created on this participant.
+  const ReplayWindow& replay_window() const { return replay_; }
   /// The domain id actually joined.
   Result<dds_domainid_t> domain_id() const;
 
  private:
-  Participant(dds_entity_t handle, std::string site) : entity_(handle), site_(std::move(site)) {}
+  Participant(dds_entity_t handle, std::string site, ReplayWindow replay)
+      : entity_(handle), site_(std::move(site)), replay_(replay) {}
   Entity entity_;  // first: destroyed last, after the publisher and subscriber
   Entity publisher_;
   Entity subscriber_;
   std::string site_;
+  ReplayWindow replay_;
 };
 
 namespace detail {

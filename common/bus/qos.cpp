@@ -23,13 +23,28 @@ void Reliable(dds_qos_t* qos) {
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, Ns(qos_params::kMaxBlockingTime));
 }
 
-// Cyclone keeps a transient-local writer's samples for late joiners up to the durability
-// service's history depth (KEEP_LAST 1 by default), not the writer's own history: a replay
-// window needs both.
-void ReplayWindow(dds_qos_t* qos, bool topic_or_writer, int32_t depth) {
-  if (!topic_or_writer) return;
-  dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED,
-                              DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+// The replay window of kObservations / kTargetPositions. Cyclone keeps a transient-local
+// writer's samples for late joiners up to the durability service's history depth (KEEP_LAST 1
+// by default), not the writer's own history: the window needs both. The resource limits bound
+// the window in count (Depth() per tracker, max_trackers trackers); a live reader is VOLATILE
+// and keeps kLiveDepth per tracker, so it pays nothing for the window.
+void Windowed(dds_qos_t* qos, QosTarget target, const ReplayWindow& replay) {
+  Reliable(qos);
+  if (target == QosTarget::kReader) {
+    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, qos_params::kLiveDepth);
+    // Explicit, or the topic's limits (the window's) would be merged in.
+    dds_qset_resource_limits(qos, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+    return;
+  }
+  const int32_t depth = replay.Depth();
+  const auto max_samples = static_cast<int32_t>(replay.MaxSamples());
+  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, depth);
+  dds_qset_resource_limits(qos, max_samples, replay.max_trackers, depth);
+  if (target == QosTarget::kReplayReader) return;
+  dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, depth, max_samples,
+                              replay.max_trackers, depth);
 }
 
 }  // namespace
@@ -48,11 +63,11 @@ Result<QosProfile> QosProfileFromName(std::string_view name) {
   return NotFound("no QoS profile named '" + std::string(name) + "'");
 }
 
-QosPtr MakeQos(QosProfile profile, QosTarget target) {
+QosPtr MakeQos(QosProfile profile, QosTarget target, const ReplayWindow& replay) {
   QosPtr qos(dds_create_qos());
   dds_qos_t* q = qos.get();
   const bool writer = target == QosTarget::kWriter;
-  const bool topic_or_writer = target != QosTarget::kReader;
+  const bool topic_or_writer = target == QosTarget::kTopic || target == QosTarget::kWriter;
   switch (profile) {
     case QosProfile::kSensorData:
       // 10 kHz raw streams, one process on the same host consuming them. RELIABLE + KEEP_LAST
@@ -67,25 +82,19 @@ QosPtr MakeQos(QosProfile profile, QosTarget target) {
       break;
     case QosProfile::kObservations:
       // The calibration input: no loss wanted, but positioning must not be throttled by a busy
-      // estimator either; 1000 per tracker bridges 100 ms of stall at 10 kHz. TRANSIENT_LOCAL:
-      // the writer's last 1000 per tracker are replayed to a reader that (re)joins, so a
-      // restarted calibration service collects the reference sightings of its outage
-      // (positioning recomputes the replayed ones; the gateway stores each position once).
-      Reliable(q);
-      dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
-      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos_params::kObservationsDepth);
-      ReplayWindow(q, topic_or_writer, qos_params::kObservationsDepth);
+      // estimator either. The ingest writer keeps the site's replay window per tracker; the
+      // calibration service's reader is the replay reader, so a restarted calibration service
+      // collects the reference sightings of its outage. Positioning and the gateway read it
+      // live (VOLATILE): they do not want the past replayed.
+      Windowed(q, target, replay);
       break;
     case QosProfile::kTargetPositions:
-      // Output for the gateway; instances are (tracker, target). TRANSIENT_LOCAL with
-      // kTargetPositionsDepth per target: the positioning writer's replay window, delivered to
-      // a gateway that restarts, which stores each position once (idempotent) and records a
-      // gap past the window. The reader has the same depth so the replay burst is not
-      // overwritten before the gateway takes it.
-      Reliable(q);
-      dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
-      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos_params::kTargetPositionsDepth);
-      ReplayWindow(q, topic_or_writer, qos_params::kTargetPositionsDepth);
+      // Output for the gateway; instances are trackers. The positioning writer keeps the
+      // site's replay window per tracker; the gateway's reader is the replay reader with the
+      // same depth (so the replay burst is not overwritten before the gateway takes it), it
+      // stores each position once (idempotent) and records a gap past the window. Other
+      // readers (bench, monitors) are live.
+      Windowed(q, target, replay);
       break;
     case QosProfile::kCalibration:
       // The current parameter set per tracker, delivered to processes started later (the

@@ -5,10 +5,11 @@
 //
 //   profile           reliability  durability       history (per instance)   other
 //   kSensorData       RELIABLE     VOLATILE         KEEP_LAST 1000           -
-//   kObservations     RELIABLE     TRANSIENT_LOCAL  KEEP_LAST 1000           durability service
-//                                                                            KEEP_LAST 1000
-//   kTargetPositions  RELIABLE     TRANSIENT_LOCAL  KEEP_LAST 10000          durability service
-//                                                                            KEEP_LAST 10000
+//   kObservations     RELIABLE     TRANSIENT_LOCAL  writer, replay reader:   replay window
+//   kTargetPositions  RELIABLE     (reader:         KEEP_LAST Depth() of     (bus/replay_window
+//                                  VOLATILE unless  the site's window;       .hpp): durability
+//                                  a replay reader) live reader: KEEP_LAST   service and resource
+//                                                   kLiveDepth               limits too
 //   kCalibration      RELIABLE     TRANSIENT_LOCAL  KEEP_LAST 1              durability service
 //                                                                            KEEP_LAST 1; writer
 //                                                                            does not autodispose
@@ -18,6 +19,11 @@
 //   kStatus           RELIABLE     TRANSIENT_LOCAL  KEEP_LAST 1              liveliness AUTOMATIC
 //                                                                            lease 5 s, deadline 3
 //                                                                            s
+//
+// Instances of kObservations and kTargetPositions are trackers (key tracker_id), so their
+// replay window is per tracker. A VOLATILE reader matches a TRANSIENT_LOCAL writer and gets no
+// history: only the readers that need the replay (the calibration service's Observation
+// reader, the gateway's TargetPosition reader) are created as kReplayReader and pay for it.
 //
 // All RELIABLE profiles use max_blocking_time 100 ms. With KEEP_LAST, Cyclone never blocks a
 // writer because of a slow reader (its write-history watermarks only throttle KEEP_ALL
@@ -32,6 +38,7 @@
 #include <dds/dds.h>
 
 #include "base/result.hpp"
+#include "bus/replay_window.hpp"
 
 namespace ldst::bus {
 
@@ -46,8 +53,10 @@ enum class QosProfile {
 };
 
 /// Which entity a QoS object is for: writer-only policies (writer data lifecycle) are only
-/// added for kWriter, durability service only for kTopic and kWriter.
-enum class QosTarget { kTopic, kWriter, kReader };
+/// added for kWriter, durability service only for kTopic and kWriter. kReplayReader is a reader
+/// that receives the writers' replay window when it (re)joins (transient-local; only differs
+/// from kReader for kObservations and kTargetPositions).
+enum class QosTarget { kTopic, kWriter, kReader, kReplayReader };
 
 /// The profile's name, exactly as spelled in code: "kSensorData", ...
 std::string_view QosProfileName(QosProfile profile);
@@ -57,13 +66,10 @@ Result<QosProfile> QosProfileFromName(std::string_view name);
 /// The numbers behind the profiles (also used by tests and documentation).
 namespace qos_params {
 inline constexpr int32_t kSensorDataDepth = 1000;  ///< 100 ms of a 10 kHz stream per tracker
-/// Per tracker: 100 ms at 10 kHz, 100 s of the simulator's 10 Hz; also the replay window a
-/// (re)joining reader receives (transient-local).
-inline constexpr int32_t kObservationsDepth = 1000;
-/// Per (tracker, target): the replay window of positions a (re)joining gateway receives, 1 s
-/// at 10 kHz per target, 1000 s at the simulator's 10 Hz (about 4 MB per target kept by the
-/// positioning writer).
-inline constexpr int32_t kTargetPositionsDepth = 10000;
+/// History per tracker of a live (VOLATILE) Observation or TargetPosition reader: 100 ms at
+/// 10 kHz, the stall a reader may have before it loses the oldest samples. The writers' and
+/// replay readers' depth is the site's ReplayWindow::Depth() instead.
+inline constexpr int32_t kLiveDepth = 1000;
 inline constexpr int32_t kRequestsDepth = 8;  ///< per request_id
 inline constexpr std::chrono::milliseconds kMaxBlockingTime{100};
 inline constexpr std::chrono::seconds kStatusPeriod{1};    ///< expected ProcessStatus period
@@ -76,7 +82,9 @@ struct QosDeleter {
 };
 using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 
-/// A new QoS object for `profile`, owned by the caller.
-QosPtr MakeQos(QosProfile profile, QosTarget target = QosTarget::kTopic);
+/// A new QoS object for `profile`, owned by the caller. `replay` sizes the history of
+/// kObservations / kTargetPositions topics, writers and replay readers (ignored otherwise).
+QosPtr MakeQos(QosProfile profile, QosTarget target = QosTarget::kTopic,
+               const ReplayWindow& replay = ReplayWindow{});
 
 }  // namespace ldst::bus

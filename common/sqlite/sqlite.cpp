@@ -1,7 +1,13 @@
 #include "sqlite/sqlite.hpp"
 
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 #include <utility>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace ldst::sqlite {
 namespace {
@@ -159,6 +165,10 @@ Result<Statement> Database::Prepare(const std::string& sql) {
   return Statement(stmt, db_, sql);
 }
 
+bool Database::LastErrorWasFull() const {
+  return (sqlite3_extended_errcode(db_) & 0xff) == SQLITE_FULL;
+}
+
 std::int64_t Database::LastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }
 std::int64_t Database::Changes() const { return sqlite3_changes64(db_); }
 Status Database::Begin() { return Exec("BEGIN IMMEDIATE"); }
@@ -186,7 +196,7 @@ bool Statement::ColumnDoubles(int column, double* out, std::size_t count) const 
   return true;
 }
 
-Status Database::ApplySchema(std::string_view schema, int version) {
+Status Database::ApplySchema(std::string_view schema, int version, std::int32_t application_id) {
   std::int64_t found = 0;
   {
     Result<Statement> pragma = Prepare("PRAGMA user_version");
@@ -200,8 +210,91 @@ Status Database::ApplySchema(std::string_view schema, int version) {
                               " is not this build's " + std::to_string(version) +
                               " (no migration exists)");
   }
-  return Exec("BEGIN IMMEDIATE;" + std::string(schema) +
+  const std::string stamp = application_id == 0
+                                ? std::string()
+                                : ";PRAGMA application_id = " + std::to_string(application_id);
+  return Exec("BEGIN IMMEDIATE;" + std::string(schema) + stamp +
               ";PRAGMA user_version = " + std::to_string(version) + "; COMMIT;");
+}
+
+namespace {
+
+struct FileFacts {
+  std::int64_t application_id = 0;
+  std::int64_t user_version = 0;
+  std::vector<std::string> tables;
+};
+
+Result<std::int64_t> Pragma(sqlite3* db, const char* sql) {
+  sqlite3_stmt* stmt = nullptr;
+  int rc = sqlite3_prepare_v2(db, sql, -1, &stmt, nullptr);
+  std::int64_t value = 0;
+  if (rc == SQLITE_OK) rc = sqlite3_step(stmt);
+  if (rc == SQLITE_ROW) value = sqlite3_column_int64(stmt, 0);
+  sqlite3_finalize(stmt);
+  if (rc != SQLITE_ROW) return Error(db, rc, sql);
+  return value;
+}
+
+// Read-only: the connection is opened with SQLITE_OPEN_READONLY and only reads.
+Result<FileFacts> ReadFacts(const std::string& path) {
+  sqlite3* db = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+  if (rc != SQLITE_OK) {
+    Status error = Error(db, rc, "open " + path);
+    sqlite3_close(db);
+    return error;
+  }
+  FileFacts facts;
+  sqlite3_stmt* stmt = nullptr;
+  rc = sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name",
+                          -1, &stmt, nullptr);
+  if (rc == SQLITE_OK) {
+    while ((rc = sqlite3_step(stmt)) == SQLITE_ROW)
+      facts.tables.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0)));
+  }
+  sqlite3_finalize(stmt);
+  Status status = rc == SQLITE_DONE ? Status::Ok() : Error(db, rc, "read the schema");
+  if (status.ok()) {
+    Result<std::int64_t> id = Pragma(db, "PRAGMA application_id");
+    Result<std::int64_t> version = Pragma(db, "PRAGMA user_version");
+    status = !id.ok() ? id.status() : !version.ok() ? version.status() : Status::Ok();
+    if (status.ok()) {
+      facts.application_id = *id;
+      facts.user_version = *version;
+    }
+  }
+  sqlite3_close(db);
+  if (!status.ok()) return status;
+  return facts;
+}
+
+}  // namespace
+
+Status CheckStoreFile(const std::string& path, const StoreIdentity& identity) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size == 0) return Status::Ok();  // missing (created) or empty (initialised)
+  Result<FileFacts> facts = ReadFacts(path);
+  if (!facts.ok()) {
+    return FailedPrecondition(fmt::format(
+        "not a usable SQLite database ({}); refusing to open it as the {} (the file is left as it "
+        "is)",
+        facts.status().message(), identity.what));
+  }
+  const bool empty = facts->tables.empty() && facts->user_version == 0;
+  const bool version_ok = std::find(identity.versions.begin(), identity.versions.end(),
+                                    facts->user_version) != identity.versions.end();
+  const bool marked = std::find(facts->tables.begin(), facts->tables.end(),
+                                identity.marker_table) != facts->tables.end();
+  if (empty || (facts->application_id == identity.application_id && version_ok) ||
+      (facts->application_id == 0 && version_ok && marked))
+    return Status::Ok();
+  return FailedPrecondition(fmt::format(
+      "not a {} (application_id {}, user_version {}, tables [{}]; a {} has application_id {} and "
+      "user_version {}); refusing to open it (the file is left as it is)",
+      identity.what, facts->application_id, facts->user_version, fmt::join(facts->tables, ", "),
+      identity.what, identity.application_id, fmt::join(identity.versions, " or ")));
 }
 
 }  // namespace ldst::sqlite

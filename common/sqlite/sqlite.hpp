@@ -104,12 +104,16 @@ class Database {
   Status Exec(const std::string& sql);
   Result<Statement> Prepare(const std::string& sql);
   std::int64_t LastInsertRowId() const;
+  /// True when the connection's most recent call failed because the disk (or file-size limit)
+  /// is full (SQLITE_FULL): ask right after the failed call, before any other on it.
+  bool LastErrorWasFull() const;
   std::int64_t Changes() const;
 
   /// Creates what `schema` (CREATE ... IF NOT EXISTS statements) describes and stamps the file
-  /// with `version` (PRAGMA user_version), in one transaction. A file stamped with another
-  /// version is refused with FailedPrecondition naming both: there are no migrations yet.
-  Status ApplySchema(std::string_view schema, int version);
+  /// with `version` (PRAGMA user_version) and, when not 0, `application_id` (PRAGMA
+  /// application_id), in one transaction. A file stamped with another version is refused with
+  /// FailedPrecondition naming both: there are no migrations yet.
+  Status ApplySchema(std::string_view schema, int version, std::int32_t application_id = 0);
 
   /// BEGIN IMMEDIATE / COMMIT / ROLLBACK.
   Status Begin();
@@ -123,6 +127,22 @@ class Database {
   sqlite3* db_ = nullptr;
   std::string path_;
 };
+
+/// What a store's file must look like to be opened as that store (CheckStoreFile).
+struct StoreIdentity {
+  std::string_view what;          ///< "gateway store", for messages
+  std::int32_t application_id;    ///< PRAGMA application_id the store stamps its files with
+  std::vector<int> versions;      ///< PRAGMA user_version values it opens (migrations incl.)
+  std::string_view marker_table;  ///< a table only this store has (files from before the id)
+};
+
+/// Checks, without writing anything (read-only connection, no journal-mode change), that `path`
+/// is missing, empty, an empty SQLite database, or a database of `identity`: its
+/// application_id, or application_id 0 with an accepted user_version and the marker table.
+/// Anything else (not SQLite, corrupt header, another application's or another store's
+/// database) is FailedPrecondition saying what was found (callers add the path); file untouched.
+/// Call it before Database::Open, which switches the file to WAL.
+Status CheckStoreFile(const std::string& path, const StoreIdentity& identity);
 
 /// A transaction that rolls back unless committed.
 class Transaction {

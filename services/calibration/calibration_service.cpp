@@ -106,8 +106,8 @@ Result<std::unique_ptr<CalibrationService>> CalibrationService::Create(
   LDST_ASSIGN_OR_RETURN(auto reply_topic, bus::Topic<ldst_CalibrationReply>::Create(participant));
   LDST_ASSIGN_OR_RETURN(auto calibration_topic,
                         bus::Topic<ldst_CalibrationParameters>::Create(participant));
-  LDST_ASSIGN_OR_RETURN(auto observations,
-                        bus::Reader<ldst_Observation>::Create(participant, observation_topic));
+  LDST_ASSIGN_OR_RETURN(auto observations, bus::Reader<ldst_Observation>::CreateReplay(
+                                               participant, observation_topic));
   LDST_ASSIGN_OR_RETURN(auto catalog,
                         bus::Reader<ldst_ReferencePoint>::Create(participant, catalog_topic));
   LDST_ASSIGN_OR_RETURN(auto requests,

@@ -74,9 +74,14 @@ constexpr int kSchemaVersion = 1;
 const char* CalibrationStore::Schema() { return kSchema; }
 
 Result<CalibrationStore> CalibrationStore::Open(const std::string& path) {
+  // PRAGMA application_id 'LDSC'; files from before the id are known by reference_sightings.
+  const sqlite::StoreIdentity identity{
+      "calibration store", 0x4C445343, {kSchemaVersion}, "reference_sightings"};
+  if (Status s = sqlite::CheckStoreFile(path, identity); !s.ok()) return s;
   Result<sqlite::Database> db = sqlite::Database::Open(path, /*durable=*/true);
   if (!db.ok()) return db.status();
-  if (Status s = db->ApplySchema(kSchema, kSchemaVersion); !s.ok()) return s;
+  if (Status s = db->ApplySchema(kSchema, kSchemaVersion, identity.application_id); !s.ok())
+    return s;
   return CalibrationStore(std::move(db).value());
 }
 

@@ -61,6 +61,11 @@ class Core {
 
   /// Publishes a catalog entry (deleted: then disposes the instance).
   Status PublishReferencePoint(const ReferencePointRow& row, bool deleted);
+  /// A store write of an API call (`what`, e.g. "CreateReferencePoint") failed: logged
+  /// (store_write_failed, with the gRPC code) and counted (store_write_failed). Returns the
+  /// answer: RESOURCE_EXHAUSTED when the store's disk is full (Store::disk_full()), otherwise
+  /// `status` as ToGrpc maps it.
+  grpc::Status StoreWriteFailed(std::string_view what, const Status& status);
   /// kUnavailable when no calibration service reads CalibrationRequest.
   Status CheckCalibrationService() const;
   /// Reserves the tracker, commits the PENDING run, starts tracking it and publishes its

@@ -67,7 +67,8 @@ Core::~Core() { Shutdown(); }
 Status Core::Start() {
   if (Status s = ValidateOptions(options_); !s.ok()) return s;
   Result<std::unique_ptr<Store>> store = Store::Open(options_.store, &counters_, logger_);
-  if (!store.ok()) return store.status();
+  if (!store.ok())
+    return Status(store.status().code(), options_.store.path + ": " + store.status().message());
   store_ = std::move(store).value();
   if (Status s = CreateBus(); !s.ok()) return s;
   Result<std::vector<TrackerRow>> trackers = store_->LoadTrackers();
@@ -101,7 +102,7 @@ Status Core::CreateBus() {
   LDST_EMPLACE_OR_RETURN(reference_topic_, bus::Topic<ldst_ReferencePoint>::Create(p));
   LDST_EMPLACE_OR_RETURN(status_topic_, bus::Topic<ldst_ProcessStatus>::Create(p));
   LDST_EMPLACE_OR_RETURN(position_reader_,
-                         bus::Reader<ldst_TargetPosition>::Create(p, *position_topic_));
+                         bus::Reader<ldst_TargetPosition>::CreateReplay(p, *position_topic_));
   LDST_EMPLACE_OR_RETURN(observation_reader_,
                          bus::Reader<ldst_Observation>::Create(p, *observation_topic_));
   LDST_EMPLACE_OR_RETURN(calibration_reader_,
@@ -242,6 +243,19 @@ void Core::Shutdown() {
 }
 
 // ---- Core: publishing ------------------------------------------------------------------------
+
+grpc::Status Core::StoreWriteFailed(std::string_view what, const Status& status) {
+  const grpc::Status answer = store_->disk_full()
+                                  ? grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                                                 "store disk full: " + status.message())
+                                  : ToGrpc(status);
+  counters_.Increment("store_write_failed");
+  logger_->Error("store_write_failed", {{"call", std::string(what)},
+                                        {"grpc_code", static_cast<double>(answer.error_code())},
+                                        {"disk_full", store_->disk_full()},
+                                        {"reason", status.ToString()}});
+  return answer;
+}
 
 Status Core::PublishReferencePoint(const ReferencePointRow& row, bool deleted) {
   ReferencePoint point{row.reference_id, {row.lat_deg, row.lon_deg, row.height_m}, row.sigma_m};

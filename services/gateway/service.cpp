@@ -127,7 +127,8 @@ ServerUnaryReactor* TrackerApiService::CreateReferencePoint(
                         p.sigma_m(),
                         msg::NowNs()};
   Result<bool> inserted = core_->store().InsertReferencePoint(row);
-  if (!inserted.ok()) return Done(context, inserted.status());
+  if (!inserted.ok())
+    return Done(context, core_->StoreWriteFailed("CreateReferencePoint", inserted.status()));
   if (!*inserted)
     return Done(context,
                 grpc::Status(grpc::StatusCode::ALREADY_EXISTS,
@@ -185,7 +186,8 @@ ServerUnaryReactor* TrackerApiService::DeleteReferencePoint(
   Result<std::optional<ReferencePointRow>> row = core_->store().GetReferencePoint(*id);
   if (!row.ok()) return Done(context, row.status());
   Result<bool> deleted = core_->store().DeleteReferencePoint(*id);
-  if (!deleted.ok()) return Done(context, deleted.status());
+  if (!deleted.ok())
+    return Done(context, core_->StoreWriteFailed("DeleteReferencePoint", deleted.status()));
   if (!*deleted || !row->has_value())
     return Done(context, Missing(ReferencePointName(*id) + " does not exist"));
   if (Status s = core_->PublishReferencePoint(**row, /*deleted=*/true); !s.ok()) {

@@ -217,6 +217,10 @@ RunRow RunFrom(const sqlite::Statement& s) {
   return row;
 }
 
+// PRAGMA application_id 'LDSG'; files of schema 1 (before the id) are known by target_positions.
+const sqlite::StoreIdentity kIdentity{
+    "gateway store", 0x4C445347, {1, kSchemaVersion}, "target_positions"};
+
 Status MigrateFromVersion1(sqlite::Database& db) {
   Result<sqlite::Statement> pragma = db.Prepare("PRAGMA user_version");
   if (!pragma.ok()) return pragma.status();
@@ -278,10 +282,12 @@ Result<std::unique_ptr<Store>> Store::Open(const StoreOptions& options, service:
   if (options.retention.prune_interval_ms <= 0)
     return InvalidArgument("retention.prune_interval_ms must be > 0");
 
+  if (Status s = sqlite::CheckStoreFile(options.path, kIdentity); !s.ok()) return s;
   Result<sqlite::Database> writer = sqlite::Database::Open(options.path, /*durable=*/true);
   if (!writer.ok()) return writer.status();
   if (Status s = MigrateFromVersion1(*writer); !s.ok()) return s;
-  if (Status s = writer->ApplySchema(kSchema, kSchemaVersion); !s.ok()) return s;
+  if (Status s = writer->ApplySchema(kSchema, kSchemaVersion, kIdentity.application_id); !s.ok())
+    return s;
   Result<sqlite::Database> reader = sqlite::Database::Open(options.path, /*durable=*/true);
   if (!reader.ok()) return reader.status();
 
@@ -346,6 +352,11 @@ void Store::Close() {
 
 // ---- Reference points ------------------------------------------------------------------------
 
+Status Store::NoteWrite(Status status) {
+  disk_full_.store(!status.ok() && writer_.LastErrorWasFull());
+  return status;
+}
+
 Result<bool> Store::InsertReferencePoint(const ReferencePointRow& row) {
   std::lock_guard<std::mutex> lock(write_mutex_);
   Result<sqlite::Statement> s = writer_.Prepare(
@@ -354,7 +365,7 @@ Result<bool> Store::InsertReferencePoint(const ReferencePointRow& row) {
   if (!s.ok()) return s.status();
   s->Bind(1, row.reference_id).Bind(2, row.lat_deg).Bind(3, row.lon_deg).Bind(4, row.height_m);
   s->Bind(5, row.sigma_m).Bind(6, row.create_ns);
-  if (Status st = s->Run(); !st.ok()) return st;  // autocommit: committed (FULL) on return
+  if (Status st = NoteWrite(s->Run()); !st.ok()) return st;  // autocommit: committed on return
   return writer_.Changes() == 1;
 }
 
@@ -393,7 +404,7 @@ Result<bool> Store::DeleteReferencePoint(const std::string& id) {
       writer_.Prepare("DELETE FROM reference_points WHERE reference_id = ?1");
   if (!s.ok()) return s.status();
   s->Bind(1, id);
-  if (Status st = s->Run(); !st.ok()) return st;
+  if (Status st = NoteWrite(s->Run()); !st.ok()) return st;
   return writer_.Changes() == 1;
 }
 
@@ -527,7 +538,7 @@ Status Store::InsertRun(RunRow* row) {
   s->Bind(11, static_cast<std::int64_t>(row->sightings_needed)).Bind(12, row->calibration_id);
   s->Bind(13, static_cast<std::int64_t>(row->error_code)).Bind(14, row->error_message);
   s->Bind(15, row->result_json).Bind(16, row->create_ns).Bind(17, row->update_ns);
-  if (Status st = s->Run(); !st.ok()) return st;
+  if (Status st = NoteWrite(s->Run()); !st.ok()) return st;
   row->seq = writer_.LastInsertRowId();
   return Status::Ok();
 }
@@ -723,7 +734,7 @@ Status Store::WriteBatch(std::vector<PositionRecord>* batch,
       s.BindDoubles(10, cov, 9).Bind(11, p.calibration_id);
       s.Bind(12, p.calibration_version).Bind(13, static_cast<std::int64_t>(p.flags));
       s.Bind(14, static_cast<std::int64_t>(p.observation_sequence));
-      if (Status st = s.Run(); !st.ok()) return st;
+      if (Status st = NoteWrite(s.Run()); !st.ok()) return st;
       if (writer_.Changes() == 0) continue;  // stored before (a replay): ignored
       ++added[p.tracker_id];
       ++stored;
@@ -732,7 +743,7 @@ Status Store::WriteBatch(std::vector<PositionRecord>* batch,
       upsert_seen_.Bind(1, tracker).Bind(2, ns);
       if (Status st = upsert_seen_.Run(); !st.ok()) return st;
     }
-    if (Status st = tx->Commit(); !st.ok()) return st;
+    if (Status st = NoteWrite(tx->Commit()); !st.ok()) return st;
   }
   std::lock_guard<std::mutex> lock(counts_mutex_);
   for (const auto& [tracker, n] : added) per_tracker_[tracker] += n;

@@ -153,6 +153,9 @@ class Store {
 
   /// Writes what is queued and stops the writer thread. Idempotent.
   void Close();
+  /// True while the store's last write failed because its disk (or file-size limit) is full;
+  /// the next successful write clears it. The API answers such failures RESOURCE_EXHAUSTED.
+  bool disk_full() const { return disk_full_.load(); }
 
   // ---- Reference points (committed on return) ---------------------------------------------
   /// false when a point with that id already exists (nothing changed).
@@ -239,6 +242,9 @@ class Store {
   Status Prepare();
   void WriterLoop();
   Status WriteBatch(std::vector<PositionRecord>* batch, std::map<std::string, std::int64_t>* seen);
+  /// Records whether the write that returned `status` failed on a full disk (disk_full());
+  /// call with write_mutex_ held, right after the write. Returns `status`.
+  Status NoteWrite(Status status);
   Result<std::int64_t> Prune();
   Status LoadCounts();
 
@@ -270,6 +276,7 @@ class Store {
   std::map<std::string, std::uint64_t> per_tracker_;  // committed positions per tracker
   std::map<std::string, std::uint64_t> gaps_;         // gap records per tracker
   std::atomic<std::int64_t> total_positions_{0};
+  std::atomic<bool> disk_full_{false};  // the last write failed with SQLITE_FULL
 
   std::thread writer_thread_;
 };

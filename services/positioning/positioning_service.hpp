@@ -9,12 +9,13 @@
 // throughput. A ProcessStatus heartbeat with the counters goes out every status_period_ms.
 //
 // Replay window: the TargetPosition writer is transient-local (bus/qos.hpp kTargetPositions):
-// it keeps the last kTargetPositionsDepth positions per (tracker, target), and a gateway that
-// (re)joins receives them, so a gateway restart shorter than that loses nothing. Each position
-// names its tracker's previous one (previous_observation_sequence) so that the gateway can
-// record a gap past the window. The Observation reader is transient-local too: after a
-// restart of this process the writer's last kObservationsDepth observations per tracker are
-// positioned again (the gateway stores each position once).
+// it keeps the site's replay window, ReplayWindow::Depth() positions per tracker
+// (bus/replay_window.hpp, LDST_REPLAY_*), and a gateway that (re)joins receives them, so a
+// gateway outage shorter than the window loses nothing. Each position names its tracker's
+// previous one (previous_observation_sequence) so that the gateway can record a gap past the
+// window. The Observation reader is volatile: this process takes live observations only (a
+// restart of positioning loses the observations of its own outage; the gateway records that
+// gap too).
 
 #include <atomic>
 #include <cstdint>

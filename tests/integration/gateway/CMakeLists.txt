@@ -50,3 +50,18 @@ if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
   add_dependencies(gateway_restart_test ldst-gateway ldst-calibration ldst-positioning ldst-ingest)
   ldst_bus_test_env(gateway_restart_test)
 endif()
+
+# The replay window overrun end to end (site window LDST_REPLAY_WINDOW_S=1 at 4 Hz): a 5 s
+# gateway outage leaves a gap record, listed by ListPositionGaps and counted; prints
+# "gap_figures: published=... stored=... missing=... gaps=...".
+if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
+  ldst_add_test(gateway_gap_test LABEL integration SOURCES gateway_gap_test.cpp
+    DEPS ldst_proto ldst_bus ldst_messages ldst_sim TIMEOUT 120)
+  target_compile_definitions(gateway_gap_test PRIVATE
+    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>"
+    LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>"
+    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
+    LDST_INGEST_BINARY="$<TARGET_FILE:ldst-ingest>")
+  add_dependencies(gateway_gap_test ldst-gateway ldst-positioning ldst-ingest)
+  ldst_bus_test_env(gateway_gap_test)
+endif()

@@ -168,6 +168,26 @@ class GatewayFlow : public ::testing::Test {
     return calibration;
   }
 
+  /// Every stored position of `tracker`, all pages (stamps up to an hour ahead: the simulator's
+  /// run ahead of the wall clock at --speed > 1).
+  std::vector<v1::TargetPosition> StoredPositions(const std::string& tracker) {
+    std::vector<v1::TargetPosition> out;
+    v1::QueryTargetPositionsRequest q;
+    q.set_tracker("trackers/" + tracker);
+    q.set_page_size(1000);
+    *q.mutable_end_time() = TimeOf(NowNs() + 3600'000'000'000LL);
+    for (;;) {
+      v1::QueryTargetPositionsResponse page;
+      const grpc::Status status = api().QueryTargetPositions(Ctx().get(), q, &page);
+      EXPECT_TRUE(status.ok()) << status.error_message();
+      if (!status.ok()) break;
+      out.insert(out.end(), page.target_positions().begin(), page.target_positions().end());
+      if (page.next_page_token().empty()) break;
+      q.set_page_token(page.next_page_token());
+    }
+    return out;
+  }
+
   /// Waits for the calibration service to have stored the whole session's reference sightings.
   void FeedWholeSession() {
     ChildProcess& ingest = StartIngest("max");

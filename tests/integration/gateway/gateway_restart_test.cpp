@@ -25,7 +25,7 @@ double MsSince(Clock::time_point t0) {
 
 class GatewayRestart : public GatewayFlow {
  protected:
-  /// What the bus carried, seen by this test's own readers (transient-local, alive throughout).
+  /// What the bus carried, seen by this test's own live readers (alive throughout).
   struct BusLog {
     std::set<std::uint64_t> positions;   // observation_sequence of every TargetPosition
     std::set<std::uint64_t> targets;     // sequences of target Observations
@@ -65,19 +65,7 @@ class GatewayRestart : public GatewayFlow {
   /// Every stored position of tracker-1: observation_sequence -> rows.
   std::map<std::uint64_t, int> StoredBySequence() {
     std::map<std::uint64_t, int> rows;
-    v1::QueryTargetPositionsRequest q;
-    q.set_tracker("trackers/tracker-1");
-    q.set_page_size(1000);
-    *q.mutable_end_time() = TimeOf(NowNs() + 3600'000'000'000LL);  // stamps run ahead at speed 3
-    for (;;) {
-      v1::QueryTargetPositionsResponse page;
-      const grpc::Status status = api().QueryTargetPositions(Ctx().get(), q, &page);
-      EXPECT_TRUE(status.ok()) << status.error_message();
-      if (!status.ok()) break;
-      for (const auto& p : page.target_positions()) ++rows[p.observation_sequence()];
-      if (page.next_page_token().empty()) break;
-      q.set_page_token(page.next_page_token());
-    }
+    for (const auto& p : StoredPositions("tracker-1")) ++rows[p.observation_sequence()];
     return rows;
   }
   /// Sequences of the reference sightings in the calibration service's store.

@@ -75,7 +75,8 @@ class PositioningTest : public ::testing::Test {
   }
 
   /// Publishes in chunks of 50 and waits for each chunk's positions before the next, so the
-  /// keep-last-100 history of this reader (kTargetPositions, per target) can never overflow.
+  /// live keep-last history of this reader (kTargetPositions, kLiveDepth per tracker) can never
+  /// overflow.
   /// `include_references`: reference sightings are positioned too.
   void Publish(const std::vector<ldst_Observation>& samples, bool include_references = false) {
     std::size_t expected = OwnPositions();

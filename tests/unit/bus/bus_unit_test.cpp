@@ -394,7 +394,8 @@ TEST(BusPubSub, EveryTopicTypeRoundTrips) {
     auto r = Reader<ldst_TargetPosition>::Create(participant, *target_t);
     auto w = Writer<ldst_TargetPosition>::Create(participant, *target_t);
     ASSERT_TRUE(r.ok() && w.ok() && w->WaitForReaders(1, 5s).ok());
-    // Two targets of one tracker are two instances (tracker_id + target_id key).
+    // Two targets of one tracker are one instance (key tracker_id: the replay window is per
+    // tracker).
     for (const char* target : {"T1", "T2"}) {
       ldst_TargetPosition t{};
       ASSERT_TRUE(CopyToFixed(t.tracker_id, "trk").ok());
@@ -407,7 +408,7 @@ TEST(BusPubSub, EveryTopicTypeRoundTrips) {
     auto got = r->TakeWithInfo();
     ASSERT_TRUE(got.ok());
     ASSERT_EQ(got->size(), 2u);
-    EXPECT_NE((*got)[0].info.instance_handle, (*got)[1].info.instance_handle);
+    EXPECT_EQ((*got)[0].info.instance_handle, (*got)[1].info.instance_handle);
     EXPECT_DOUBLE_EQ((*got)[1].data.cov_enu_m2[8], 0.25);
   }
   {

@@ -1,0 +1,171 @@
+// The site's replay window (bus/replay_window.hpp) and what it does to the kObservations /
+// kTargetPositions QoS: writers and replay readers keep Depth() per tracker (the key is
+// tracker_id, so all targets of a tracker share one window), live readers are volatile and
+// receive no history.
+
+#include <chrono>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "bus/bus.hpp"
+#include "bus_test_env.hpp"
+
+namespace ldst::bus {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::UniqueTopic;
+
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) { ::setenv(name, value, 1); }
+  ~ScopedEnv() { ::unsetenv(name_); }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+};
+
+TEST(ReplayWindow, DepthIsTimeTimesRateRoundedUp) {
+  ReplayWindow w;
+  EXPECT_EQ(w.Depth(), 6000);  // 60 s at 100 Hz
+  w.window_s = 0.25;
+  w.rate_hz = 10;
+  EXPECT_EQ(w.Depth(), 3);
+  w.window_s = 1e-6;
+  EXPECT_EQ(w.Depth(), 1);
+  EXPECT_EQ(w.MaxSamples(), 64);
+}
+
+TEST(ReplayWindow, EnvironmentIsParsedAndBounded) {
+  {
+    ScopedEnv a(kReplayWindowVariable, "2.5");
+    ScopedEnv b(kReplayRateVariable, "40");
+    ScopedEnv c(kReplayMaxTrackersVariable, "3");
+    Result<ReplayWindow> w = ReplayWindowFromEnvironment();
+    ASSERT_TRUE(w.ok()) << w.status().ToString();
+    EXPECT_EQ(w->Depth(), 100);
+    EXPECT_EQ(w->max_trackers, 3);
+  }
+  for (const char* bad : {"0", "-1", "abc", "1e9", "nan", "5s"}) {
+    ScopedEnv a(kReplayWindowVariable, bad);
+    Result<ReplayWindow> w = ReplayWindowFromEnvironment();
+    ASSERT_FALSE(w.ok()) << bad;
+    EXPECT_EQ(w.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(w.status().message().find(kReplayWindowVariable), std::string::npos)
+        << w.status().message();
+  }
+  {
+    ScopedEnv a(kReplayMaxTrackersVariable, "2.5");
+    EXPECT_FALSE(ReplayWindowFromEnvironment().ok());
+  }
+  {
+    // 3600 s at 10 kHz for 64 trackers: far beyond kMaxReplaySamples.
+    ScopedEnv a(kReplayWindowVariable, "3600");
+    ScopedEnv b(kReplayRateVariable, "10000");
+    Result<ReplayWindow> w = ReplayWindowFromEnvironment();
+    ASSERT_FALSE(w.ok());
+    EXPECT_NE(w.status().message().find("MiB"), std::string::npos) << w.status().message();
+    // ... and a participant is not created with it.
+    EXPECT_FALSE(Participant::Create(DDS_DOMAIN_DEFAULT, "").ok());
+  }
+}
+
+TEST(ReplayWindow, QosOfWritersReplayReadersAndLiveReaders) {
+  ReplayWindow w;
+  w.window_s = 2;
+  w.rate_hz = 50;
+  w.max_trackers = 8;
+  for (QosProfile p : {QosProfile::kObservations, QosProfile::kTargetPositions}) {
+    for (QosTarget t :
+         {QosTarget::kTopic, QosTarget::kWriter, QosTarget::kReplayReader, QosTarget::kReader}) {
+      QosPtr q = MakeQos(p, t, w);
+      const bool live = t == QosTarget::kReader;
+      dds_durability_kind_t dur{};
+      ASSERT_TRUE(dds_qget_durability(q.get(), &dur));
+      EXPECT_EQ(dur, live ? DDS_DURABILITY_VOLATILE : DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_history_kind_t hist{};
+      int32_t depth = 0;
+      ASSERT_TRUE(dds_qget_history(q.get(), &hist, &depth));
+      EXPECT_EQ(depth, live ? qos_params::kLiveDepth : 100);
+      int32_t ms = 0, mi = 0, mspi = 0;
+      ASSERT_TRUE(dds_qget_resource_limits(q.get(), &ms, &mi, &mspi));
+      EXPECT_EQ(ms, live ? DDS_LENGTH_UNLIMITED : 800);
+      EXPECT_EQ(mi, live ? DDS_LENGTH_UNLIMITED : 8);
+      EXPECT_EQ(mspi, live ? DDS_LENGTH_UNLIMITED : 100);
+      dds_duration_t cleanup = 0;
+      dds_history_kind_t ds_kind{};
+      int32_t ds_depth = 0;
+      const bool has_ds =
+          dds_qget_durability_service(q.get(), &cleanup, &ds_kind, &ds_depth, &ms, &mi, &mspi);
+      EXPECT_EQ(has_ds, t == QosTarget::kTopic || t == QosTarget::kWriter);
+      if (has_ds) {
+        EXPECT_EQ(ds_depth, 100);
+      }
+    }
+  }
+}
+
+ldst_TargetPosition Position(const std::string& tracker, const std::string& target,
+                             std::uint64_t sequence) {
+  ldst_TargetPosition p{};
+  EXPECT_TRUE(CopyToFixed(p.tracker_id, tracker).ok());
+  EXPECT_TRUE(CopyToFixed(p.target_id, target).ok());
+  p.observation_sequence = sequence;
+  p.stamp_ns = 1'700'000'000'000'000'000 + static_cast<std::int64_t>(sequence);
+  return p;
+}
+
+std::vector<std::uint64_t> TakeSequences(Reader<ldst_TargetPosition>& reader,
+                                         std::size_t expected) {
+  std::vector<std::uint64_t> out;
+  for (int i = 0; i < 150 && out.size() < expected; ++i) {
+    Result<std::vector<ldst_TargetPosition>> taken = reader.Take();
+    EXPECT_TRUE(taken.ok());
+    if (!taken.ok()) break;
+    for (const auto& p : *taken) out.push_back(p.observation_sequence);
+    if (out.size() < expected) std::this_thread::sleep_for(20ms);
+  }
+  std::this_thread::sleep_for(100ms);  // and nothing more
+  Result<std::vector<ldst_TargetPosition>> more = reader.Take();
+  if (more.ok())
+    for (const auto& p : *more) out.push_back(p.observation_sequence);
+  return out;
+}
+
+TEST(ReplayWindow, AJoiningReplayReaderGetsTheLastDepthPerTrackerALiveReaderNothing) {
+  ReplayWindow w;
+  w.window_s = 1;
+  w.rate_hz = 5;  // 5 per tracker
+  w.max_trackers = 4;
+  Result<Participant> p = Participant::Create(DDS_DOMAIN_DEFAULT, "", w);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  auto topic = Topic<ldst_TargetPosition>::Create(*p, UniqueTopic("ReplayPositions"));
+  ASSERT_TRUE(topic.ok());
+  auto writer = Writer<ldst_TargetPosition>::Create(*p, *topic);
+  ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+  // 20 positions of one tracker over 4 targets: one window of 5, not 5 per target.
+  for (std::uint64_t s = 1; s <= 20; ++s)
+    ASSERT_TRUE(writer->Write(Position("trk-a", "T" + std::to_string(s % 4), s)).ok());
+
+  auto replay = Reader<ldst_TargetPosition>::CreateReplay(*p, *topic);
+  auto live = Reader<ldst_TargetPosition>::Create(*p, *topic);
+  ASSERT_TRUE(replay.ok() && live.ok());
+  ASSERT_TRUE(replay->WaitForWriters(1, 5s).ok());
+  ASSERT_TRUE(live->WaitForWriters(1, 5s).ok());
+  EXPECT_EQ(TakeSequences(*replay, 5), (std::vector<std::uint64_t>{16, 17, 18, 19, 20}));
+  EXPECT_TRUE(TakeSequences(*live, 0).empty()) << "a live reader gets no history";
+
+  // Both get what is written after they joined.
+  ASSERT_TRUE(writer->Write(Position("trk-a", "T9", 21)).ok());
+  EXPECT_EQ(TakeSequences(*replay, 1), (std::vector<std::uint64_t>{21}));
+  EXPECT_EQ(TakeSequences(*live, 1), (std::vector<std::uint64_t>{21}));
+}
+
+}  // namespace
+}  // namespace ldst::bus
