@@ -135,7 +135,8 @@ ServerUnaryReactor* TrackerApiService::CreateReferencePoint(
                         p.sigma_m(),
                         msg::NowNs()};
   Result<bool> inserted = core_->store().InsertReferencePoint(row);
-  if (!inserted.ok()) return call.Done(inserted.status());
+  if (!inserted.ok())
+    return call.Done(core_->StoreWriteFailed("CreateReferencePoint", inserted.status()));
   if (!*inserted)
     return Done(context,
                 grpc::Status(grpc::StatusCode::ALREADY_EXISTS,
@@ -199,7 +200,8 @@ ServerUnaryReactor* TrackerApiService::DeleteReferencePoint(
   Result<std::optional<ReferencePointRow>> row = core_->store().GetReferencePoint(*id);
   if (!row.ok()) return call.Done(row.status());
   Result<bool> deleted = core_->store().DeleteReferencePoint(*id);
-  if (!deleted.ok()) return call.Done(deleted.status());
+  if (!deleted.ok())
+    return call.Done(core_->StoreWriteFailed("DeleteReferencePoint", deleted.status()));
   if (!*deleted || !row->has_value())
     return call.Done(Missing(ReferencePointName(*id) + " does not exist"));
   if (Status s = core_->PublishReferencePoint(**row, /*deleted=*/true); !s.ok()) {
