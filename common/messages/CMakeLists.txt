@@ -1,2 +1,2 @@
 #Core types <->DDS topic types.
-ldst_add_library(ldst_messages SOURCES messages.cpp DEPS ldst_bus ldst_model)
+ldst_add_library(ldst_messages SOURCES messages.cpp observation_screen.cpp DEPS ldst_bus ldst_model fmt::fmt)

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstring>
 
+#include <fmt/format.h>
+
 #include "bus/strings.hpp"
+#include "geodesy/geodesy.hpp"
 #include "messages/row_major.hpp"
 
 namespace ldst::msg {
@@ -58,11 +61,21 @@ Status ValidateIncomingObservation(const ldst_Observation& idl, Observation* par
   if (bus::ViewFixed(idl.tracker_id).empty())
     return InvalidArgument("tracker_id: must not be empty");
   if (idl.stamp_ns <= 0) {
-    return InvalidArgument("stamp_ns = " + std::to_string(idl.stamp_ns) +
-                           ": must be > 0 (UTC ns since the Unix epoch)");
+    return InvalidArgument(
+        fmt::format("stamp_ns = {}: must be > 0 (UTC ns since the Unix epoch)", idl.stamp_ns));
   }
   *parsed = ObservationFromIdl(idl);
-  return ValidateObservation(*parsed);
+  if (Status valid = ValidateObservation(*parsed); !valid.ok()) return valid;
+  // Domains a reading from the bus must be in (the core accepts any finite longitude and angle).
+  auto bad = [](const char* field, double value, const char* rule) {
+    return InvalidArgument(fmt::format("{} = {}: {}", field, value, rule));
+  };
+  if (std::abs(idl.lon_deg) > 180.0) return bad("lon_deg", idl.lon_deg, "must be in [-180, 180]");
+  if (std::abs(idl.heading_rad) > 2.0 * geo::kPi)
+    return bad("heading_rad", idl.heading_rad, "must be in [-2 pi, 2 pi]");
+  if (std::abs(idl.roll_rad) > geo::kPi)
+    return bad("roll_rad", idl.roll_rad, "must be in [-pi, pi]");
+  return Status::Ok();
 }
 
 Status ObservationToIdl(const Observation& o, std::uint64_t sequence, ldst_Observation* idl,

@@ -21,9 +21,12 @@ namespace ldst::msg {
 // ---- Observations --------------------------------------------------------------------------
 Observation ObservationFromIdl(const ldst_Observation& idl);
 /// An incoming Observation checked, then converted into `parsed`: tracker_id not empty,
-/// stamp_ns > 0, and the reading itself (model/positioning.hpp ValidateObservation: finite
-/// values, latitude and range in their domains, sigmas >= 0). InvalidArgument naming the field
-/// ("stamp_ns = -5: must be > 0 ..."); `parsed` is filled only when stamp and id pass.
+/// stamp_ns > 0, the reading itself (model/positioning.hpp ValidateObservation: finite
+/// values, latitude in [-90, 90] deg, pitch in [-pi/2, pi/2] rad, height within 1000 km, range in
+/// (0, 1e6] m, sigmas >= 0), and the domains of a reading on the bus: longitude in [-180, 180]
+/// deg, heading in [-2 pi, 2 pi] rad, roll in [-pi, pi] rad. InvalidArgument naming the field
+/// ("stamp_ns = -5: must be > 0 ..."); `parsed` is filled only when stamp and id pass. Stateless:
+/// ObservationScreen (observation_screen.hpp) adds the allow-list, clock and order checks.
 Status ValidateIncomingObservation(const ldst_Observation& idl, Observation* parsed);
 /// Fills `idl` (stamp_ns from the observation's stamp_s unless stamp_ns >= 0 is given).
 Status ObservationToIdl(const Observation& observation, std::uint64_t sequence,

@@ -3,6 +3,7 @@
 #include "calibration_service.hpp"
 #include "model/param_set.hpp"
 #include "service/config.hpp"
+#include "service/screen_config.hpp"
 
 namespace ldst::calibration {
 
@@ -26,6 +27,8 @@ Status ReadCalibrationConfig(const io::JsonValue& json, CalibrationConfig* confi
         .Integer("publish_every", &config->continuous.publish_every);
     if (Status s = c.Finish(); !s.ok()) return s;
   }
+  if (Status s = service::ReadScreenConfig(reader, "calibration", &config->observations); !s.ok())
+    return s;
   return reader.Finish();
 }
 
@@ -64,39 +67,46 @@ Status ValidateCalibrationConfig(const CalibrationConfig& c) {
   }
   if (c.continuous.publish_every < 1)
     return InvalidArgument("calibration.continuous.publish_every: must be >= 1");
-  return Status::Ok();
+  return service::ValidateScreenConfig(c.observations, "calibration");
 }
 
 const char* CalibrationConfigHelp() {
-  return "config file (--config FILE): a JSON object, every member optional; flags override it:\n"
-         "  {\n"
-         "    \"domain\": 0,                     DDS domain id (as --domain)\n"
-         "    \"log_level\": \"info\",             debug | info | warn | error (as --log-level)\n"
-         "    \"process_id\": \"\",                ProcessStatus key; \"\" = "
-         "calibration@<host>/<pid>\n"
-         "    \"database\": \"ldst-calibration.db\", SQLite store (as --db); created when missing\n"
-         "    \"min_sightings\": 2,              fewer usable reference sightings: "
-         "FAILED_PRECONDITION\n"
-         "    \"default_timeout_ms\": 60000,     collect-mode timeout when a request says 0\n"
-         "    \"progress_interval_ms\": 250,     at most one progress reply per interval\n"
-         "    \"status_period_ms\": 1000,        ProcessStatus heartbeat period, 100..60000\n"
-         "    \"max_window_sightings\": 100000,  window runs use at most this many sightings\n"
-         "    \"continuous\": {                  recursive estimator on every reference sighting\n"
-         "      \"enabled\": false,\n"
-         "      \"model\": \"tilt\",               paper | tilt | euler\n"
-         "      \"params\": [],                  [] = the model's set, or names / +name / -name\n"
-         "      \"random_walk_psd\": 0,          attitude-error random walk, rad^2/s\n"
-         "      \"publish_every\": 50            applied updates between published calibrations\n"
-         "    }\n"
-         "  }\n"
-         "request params (CalibrationRequest.params, JSON, every member optional):\n"
-         "  {\"params\": [\"+range_bias_m\"], \"estimator\": \"auto|paper|batch|recursive\",\n"
-         "   \"loss\": \"cauchy|huber|none\", \"random_walk_psd\": 0}\n"
-         "activation: CalibrationRequest kind CALIBRATION_REQUEST_ACTIVATE with calibration_id\n"
-         "counters: observations_seen, sightings_received, sightings_stored, rejected_invalid,\n"
-         "  sequence_gaps, catalog_updates, requests, requests_repeated, runs_ok, runs_failed, "
-         "calibrations_published,\n"
-         "  calibrations_republished, continuous_updates, continuous_rejected, store_errors.\n";
+  static const std::string text =
+      std::string(
+          "config file (--config FILE): a JSON object, every member optional; flags override it:\n"
+          "  {\n"
+          "    \"domain\": 0,                     DDS domain id (as --domain)\n"
+          "    \"log_level\": \"info\",             debug | info | warn | error (as --log-level)\n"
+          "    \"process_id\": \"\",                ProcessStatus key; \"\" = "
+          "calibration@<host>/<pid>\n"
+          "    \"database\": \"ldst-calibration.db\", SQLite store (as --db); created when "
+          "missing\n"
+          "    \"min_sightings\": 2,              fewer usable reference sightings: "
+          "FAILED_PRECONDITION\n"
+          "    \"default_timeout_ms\": 60000,     collect-mode timeout when a request says 0\n"
+          "    \"progress_interval_ms\": 250,     at most one progress reply per interval\n"
+          "    \"status_period_ms\": 1000,        ProcessStatus heartbeat period, 100..60000\n"
+          "    \"max_window_sightings\": 100000,  window runs use at most this many sightings\n"
+          "    \"continuous\": {                  recursive estimator on every reference sighting\n"
+          "      \"enabled\": false,\n"
+          "      \"model\": \"tilt\",               paper | tilt | euler\n"
+          "      \"params\": [],                  [] = the model's set, or names / +name / -name\n"
+          "      \"random_walk_psd\": 0,          attitude-error random walk, rad^2/s\n"
+          "      \"publish_every\": 50            applied updates between published calibrations\n"
+          "    },\n") +
+      service::ScreenConfigHelp() +
+      "  }\n"
+      "request params (CalibrationRequest.params, JSON, every member optional):\n"
+      "  {\"params\": [\"+range_bias_m\"], \"estimator\": \"auto|paper|batch|recursive\",\n"
+      "   \"loss\": \"cauchy|huber|none\", \"random_walk_psd\": 0}\n"
+      "activation: CalibrationRequest kind CALIBRATION_REQUEST_ACTIVATE with calibration_id\n"
+      "counters: observations_seen, sightings_received, sightings_stored, rejected_invalid,\n"
+      "  rejected.<field> (every Observation is checked; rejected reference sightings are "
+      "logged),\n"
+      "  sequence_gaps, catalog_updates, requests, requests_repeated, runs_ok, runs_failed, "
+      "calibrations_published,\n"
+      "  calibrations_republished, continuous_updates, continuous_rejected, store_errors.\n";
+  return text.c_str();
 }
 
 }  // namespace ldst::calibration

@@ -48,10 +48,6 @@ Status ValidateReferencePoint(const ReferencePoint& p) {
   return Status::Ok();
 }
 
-std::string FieldOf(const std::string& message) {
-  return message.substr(0, message.find_first_of(" :"));
-}
-
 }  // namespace
 
 StoredCalibration detail::NewCalibration(const Calibration& calibration,
@@ -72,7 +68,7 @@ StoredCalibration detail::NewCalibration(const Calibration& calibration,
 
 CalibrationService::CalibrationService(const CalibrationConfig& config, service::Logger* logger,
                                        CalibrationStore store)
-    : config_(config), logger_(logger), store_(std::move(store)) {
+    : config_(config), logger_(logger), store_(std::move(store)), screen_(config.observations) {
   for (const char* name :
        {"observations_seen", "sightings_received", "sightings_stored", "rejected_invalid",
         "sequence_gaps", "catalog_updates", "requests", "requests_repeated", "runs_ok",
@@ -230,7 +226,7 @@ Status CalibrationService::DrainCatalog() {
       if (Status valid = ValidateReferencePoint(point); !valid.ok()) {
         counters_.Increment("rejected_invalid");
         logger_->Warn("reference_point_rejected", {{"reference_id", point.reference_id},
-                                                   {"field", FieldOf(valid.message())},
+                                                   {"field", msg::FieldOfMessage(valid.message())},
                                                    {"reason", valid.message()}});
         continue;
       }
@@ -255,22 +251,25 @@ Status CalibrationService::DrainObservations() {
     counters_.Increment("observations_seen", taken->size());
     std::vector<StoredSighting> sightings;
     for (const ldst_Observation& idl : *taken) {
-      const std::string tracker = bus::FromFixed(idl.tracker_id);
-      std::uint64_t& last = last_sequence_[tracker];
-      if (last != 0 && idl.sequence > last + 1)
-        counters_.Increment("sequence_gaps", idl.sequence - last - 1);
-      last = idl.sequence;
-      if (bus::ViewFixed(idl.reference_id).empty()) continue;
-      counters_.Increment("sightings_received");
+      const bool reference = !bus::ViewFixed(idl.reference_id).empty();
+      if (reference) counters_.Increment("sightings_received");
       StoredSighting s;
-      if (Status valid = msg::ValidateIncomingObservation(idl, &s.observation); !valid.ok()) {
+      const msg::Screening screening = screen_.Check(idl, &s.observation, msg::NowNs());
+      if (screening.skipped > 0) counters_.Increment("sequence_gaps", screening.skipped);
+      if (!screening.ok()) {
         counters_.Increment("rejected_invalid");
-        logger_->Warn("sighting_rejected", {{"tracker_id", tracker},
-                                            {"sequence", static_cast<double>(idl.sequence)},
-                                            {"field", FieldOf(valid.message())},
-                                            {"reason", valid.message()}});
+        counters_.Increment("rejected." + screening.field);
+        // Target sightings are positioning's to log; a rejected reference sighting is this
+        // service's loss.
+        if (reference) {
+          logger_->Warn("sighting_rejected", {{"tracker_id", bus::FromFixed(idl.tracker_id)},
+                                              {"sequence", static_cast<double>(idl.sequence)},
+                                              {"field", screening.field},
+                                              {"reason", screening.status.message()}});
+        }
         continue;
       }
+      if (!reference) continue;
       s.stamp_ns = idl.stamp_ns;
       s.sequence = idl.sequence;
       sightings.push_back(std::move(s));

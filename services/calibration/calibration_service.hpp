@@ -36,6 +36,7 @@
 #include "calibration_run.hpp"
 #include "calibration_store.hpp"
 #include "io/json.hpp"
+#include "messages/observation_screen.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
 #include "service/matched_writers.hpp"
@@ -55,7 +56,8 @@ struct ContinuousConfig {
 ///    "min_sightings": 2, "default_timeout_ms": 60000, "progress_interval_ms": 250,
 ///    "status_period_ms": 1000, "max_window_sightings": 100000,
 ///    "continuous": {"enabled": false, "model": "tilt", "params": [], "random_walk_psd": 0,
-///                   "publish_every": 50}}
+///                   "publish_every": 50},
+///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096}}
 struct CalibrationConfig {
   std::int64_t domain = 0;
   std::string log_level = "info";
@@ -67,6 +69,7 @@ struct CalibrationConfig {
   std::int64_t status_period_ms = 1000;
   std::int64_t max_window_sightings = 100000;  ///< window runs use at most this many
   ContinuousConfig continuous;
+  msg::ScreenOptions observations;  ///< allow-list and clock limit (service/screen_config.hpp)
 };
 
 Status ReadCalibrationConfig(const io::JsonValue& json, CalibrationConfig* config);
@@ -134,7 +137,7 @@ class CalibrationService {
   std::unique_ptr<Bus> bus_;
   std::map<std::string, ReferencePoint> catalog_;           ///< not deleted, by reference_id
   std::map<std::string, std::unique_ptr<ActiveRun>> runs_;  ///< by tracker_id
-  std::map<std::string, std::uint64_t> last_sequence_;      ///< by tracker_id
+  msg::ObservationScreen screen_;  ///< every received Observation passes it
   std::map<std::string, std::unique_ptr<Continuous>> continuous_;
   /// Request ids seen (the last kRecentRequests), with their final reply once sent.
   std::map<std::string, std::optional<FinalReply>> recent_requests_;

@@ -224,10 +224,14 @@ std::string EncodePageToken(std::string_view kind, std::string_view filter,
   plain += kind;
   plain += kSeparator;
   plain += Digest(kind, filter);
+  std::string joined;
   for (const std::string& key : keys) {
-    plain += kSeparator;
-    plain += key;
+    joined += kSeparator;
+    joined += key;
   }
+  plain += kSeparator;
+  plain += Digest("keys", joined);
+  plain += joined;
   return Base64UrlEncode(plain);
 }
 
@@ -237,23 +241,30 @@ Result<std::vector<std::string>> DecodePageToken(std::string_view token, std::st
   std::string plain;
   if (!Base64UrlDecode(token, &plain))
     return Bad("page_token", "is not a token this server issued");
-  // "v1", kind, digest, then the keys; the last key takes the rest (it may hold anything).
+  // "v1", kind, filter digest, keys digest, then the keys; the last key takes the rest (it may
+  // hold anything).
+  constexpr std::size_t kHead = 4;
   std::vector<std::string> parts;
   std::size_t start = 0;
+  std::size_t keys_at = std::string::npos;  // where the separator before the first key is
   for (;;) {
     const std::size_t sep =
-        parts.size() + 1 >= 3 + key_count ? std::string::npos : plain.find(kSeparator, start);
+        parts.size() + 1 >= kHead + key_count ? std::string::npos : plain.find(kSeparator, start);
+    if (parts.size() == kHead - 1) keys_at = start + 16;  // a digest is 16 hex digits
     parts.push_back(
         plain.substr(start, sep == std::string::npos ? std::string::npos : sep - start));
     if (sep == std::string::npos) break;
     start = sep + 1;
   }
-  if (parts.size() != 3 + key_count || parts[0] != "v1" || parts[1] != kind)
+  if (parts.size() != kHead + key_count || parts[0] != "v1" || parts[1] != kind)
     return Bad("page_token", "is not a token this server issued for this list");
   if (parts[2] != Digest(kind, filter))
     return Bad("page_token",
                "was issued for a request with other filters; repeat the same filters");
-  return std::vector<std::string>(parts.begin() + 3, parts.end());
+  // A changed, cut or lengthened token fails the keys digest.
+  if (keys_at > plain.size() || parts[3] != Digest("keys", plain.substr(keys_at)))
+    return Bad("page_token", "is corrupt");
+  return std::vector<std::string>(parts.begin() + kHead, parts.end());
 }
 
 Result<std::int64_t> TokenInt(const std::string& key) {

@@ -54,9 +54,11 @@ std::string ReferencePointName(std::string_view id);
 /// page_size: < 0 is an error; 0 = kDefaultPageSize; capped at kMaxPageSize.
 Result<int> PageSize(std::int32_t page_size);
 
-/// Opaque page tokens: base64url text of the list kind, a digest of the request's filters and
-/// the keyset of the last item returned. A token from another list or other filters, or one
-/// that does not decode, is INVALID_ARGUMENT naming page_token.
+/// Opaque page tokens: base64url text of the list kind, a digest of the request's filters, a
+/// digest of the keys and the keyset of the last item returned. A token from another list or
+/// other filters, one that does not decode, or one changed, cut or lengthened (the keys digest
+/// fails) is INVALID_ARGUMENT naming page_token. The digests catch mistakes and tampering by
+/// accident, not an attacker (FNV-1a, no secret).
 std::string EncodePageToken(std::string_view kind, std::string_view filter,
                             const std::vector<std::string>& keys);
 /// An empty token gives an empty key list.

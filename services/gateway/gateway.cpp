@@ -13,6 +13,7 @@
 #include "gateway/service.hpp"
 #include "io/json.hpp"
 #include "messages/messages.hpp"
+#include "service/screen_config.hpp"
 
 namespace ldst::gateway {
 namespace {
@@ -45,6 +46,9 @@ Status ValidateOptions(const GatewayOptions& o) {
   if (o.run_persist_interval_ms < 0)
     return InvalidArgument("calibration.run_persist_interval_ms: must be >= 0");
   if (o.shutdown_grace_ms < 0) return InvalidArgument("shutdown_grace_ms: must be >= 0");
+  if (o.max_receive_message_bytes < 1024 || o.max_receive_message_bytes > 64 * 1024 * 1024)
+    return InvalidArgument("max_receive_message_bytes: must be in [1024, 67108864]");
+  if (Status s = service::ValidateScreenConfig(o.observations, "gateway"); !s.ok()) return s;
   if (o.store.flush_interval_ms <= 0)
     return InvalidArgument("store.flush_interval_ms: must be > 0");
   if (o.store.flush_rows <= 0) return InvalidArgument("store.flush_rows: must be > 0");
@@ -60,7 +64,10 @@ Status ValidateOptions(const GatewayOptions& o) {
 // ---- Core: lifecycle -------------------------------------------------------------------------
 
 Core::Core(GatewayOptions options, service::Logger* logger)
-    : options_(std::move(options)), logger_(logger), hub_(&counters_) {}
+    : options_(std::move(options)),
+      logger_(logger),
+      observation_screen_(options_.observations),
+      hub_(&counters_) {}
 
 Core::~Core() { Shutdown(); }
 
@@ -162,6 +169,7 @@ Status Core::StartServer() {
   service_ = std::make_unique<TrackerApiService>(this);
   grpc::ServerBuilder builder;
   builder.AddListeningPort(options_.listen, grpc::InsecureServerCredentials(), &port_);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(options_.max_receive_message_bytes));
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
   if (server_ == nullptr || port_ == 0) {
@@ -350,8 +358,15 @@ void Core::DrainObservations() {
     Result<std::vector<ldst_Observation>> samples = observation_reader_->Take(kTakeMax);
     if (!samples.ok()) return;
     const std::int64_t now = msg::NowNs();
-    for (const ldst_Observation& o : *samples)
+    for (const ldst_Observation& o : *samples) {
+      Observation parsed;
+      if (msg::Screening screening = observation_screen_.Check(o, &parsed, now); !screening.ok()) {
+        counters_.Increment("observations_rejected");
+        counters_.Increment("observations_rejected." + screening.field);
+        continue;
+      }
       seen[std::string(bus::ViewFixed(o.tracker_id))] = now;
+    }
     counters_.Increment("observations_seen", samples->size());
     if (samples->size() < kTakeMax) break;
   }

@@ -29,6 +29,7 @@
 #include "bus/entity.hpp"
 #include "bus/waitset.hpp"
 #include "gateway/store.hpp"
+#include "messages/observation_screen.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
 
@@ -46,6 +47,12 @@ struct GatewayOptions {
   std::int64_t run_persist_interval_ms =
       500;                                ///< progress updates of a run written at most this often
   std::int64_t shutdown_grace_ms = 2000;  ///< grpc Server::Shutdown deadline
+  /// Largest request message accepted (bytes); a larger one fails with RESOURCE_EXHAUSTED before
+  /// any handler runs. [1024, 64 MiB]; gRPC's own default is 4 MiB.
+  std::int64_t max_receive_message_bytes = 4 * 1024 * 1024;
+  /// Checks of received Observations before a tracker is recorded as seen
+  /// (service/screen_config.hpp; the "observations" member).
+  msg::ScreenOptions observations;
 };
 
 /// Checks the options (InvalidArgument naming the member, as in the config file).

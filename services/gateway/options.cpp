@@ -3,6 +3,7 @@
 #include "base/exit_codes.hpp"
 #include "cli/command_line.hpp"
 #include "service/config.hpp"
+#include "service/screen_config.hpp"
 
 namespace ldst::gateway {
 namespace {
@@ -34,7 +35,13 @@ flags given on the command line win):
       "run_reply_grace_ms": 30000,      collect run: its timeout + this without a reply -> FAILED
       "run_persist_interval_ms": 500    progress of a run is written at most this often
     },
-    "shutdown_grace_ms": 2000           SIGTERM: open calls get this long before being cancelled
+    "shutdown_grace_ms": 2000,          SIGTERM: open calls get this long before being cancelled
+    "max_receive_message_bytes": 4194304, larger requests fail with RESOURCE_EXHAUSTED
+    "observations": {                   checks of received Observations (tracker last seen):
+      "trackers": [],                   allow-list of tracker ids ([] = any id)
+      "max_future_s": 86400,            stamps further ahead of this clock are rejected
+      "max_trackers": 4096              distinct ids kept when trackers is []
+    }
   }
 
 The process needs CYCLONEDDS_URI (source deploy/env.sh: loopback-only DDS). On start-up it prints
@@ -49,6 +56,8 @@ Status ReadConfig(const io::JsonValue& json, CommandLine* cl) {
   root.String("listen", &o.listen).Integer("domain", &o.domain).String("db", &o.store.path);
   root.String("log_level", &log_level).String("process_id", &o.process_id);
   root.Integer("shutdown_grace_ms", &o.shutdown_grace_ms);
+  root.Integer("max_receive_message_bytes", &o.max_receive_message_bytes);
+  if (Status s = service::ReadScreenConfig(root, "gateway", &o.observations); !s.ok()) return s;
   if (const io::JsonValue* store = root.Child("store")) {
     service::ConfigReader r(*store, "gateway.store");
     r.Integer("flush_interval_ms", &o.store.flush_interval_ms)

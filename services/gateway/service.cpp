@@ -33,6 +33,18 @@ grpc::Status Invalid(const std::string& message) {
   return {grpc::StatusCode::INVALID_ARGUMENT, message};
 }
 grpc::Status Missing(const std::string& message) { return {grpc::StatusCode::NOT_FOUND, message}; }
+/// A state-changing call whose deadline passed (or that was cancelled) before its handler ran
+/// changes nothing: its client has already given up. gRPC keeps server deadlines to 1 ms, so a
+/// call with a shorter deadline may still run, and one that runs out of time after this check
+/// may have changed the store: for the client DEADLINE_EXCEEDED means "outcome unknown", and a
+/// retry tells (creates answer ALREADY_EXISTS, deletes NOT_FOUND).
+bool TooLate(const CallbackServerContext* context) {
+  return context->IsCancelled() || context->deadline() <= std::chrono::system_clock::now();
+}
+grpc::Status TooLateStatus() {
+  return {grpc::StatusCode::DEADLINE_EXCEEDED,
+          "the deadline passed before the request was handled: nothing was changed"};
+}
 
 /// A server stream that only reports an error.
 template <typename T>
@@ -109,6 +121,7 @@ ServerUnaryReactor* TrackerApiService::GetTracker(CallbackServerContext* context
 ServerUnaryReactor* TrackerApiService::CreateReferencePoint(
     CallbackServerContext* context, const v1::CreateReferencePointRequest* request,
     v1::ReferencePoint* response) {
+  if (TooLate(context)) return Done(context, TooLateStatus());
   if (Status s = CheckReferencePointId("reference_point_id", request->reference_point_id());
       !s.ok())
     return Done(context, s);
@@ -180,6 +193,7 @@ ServerUnaryReactor* TrackerApiService::ListReferencePoints(
 ServerUnaryReactor* TrackerApiService::DeleteReferencePoint(
     CallbackServerContext* context, const v1::DeleteReferencePointRequest* request,
     v1::DeleteReferencePointResponse*) {
+  if (TooLate(context)) return Done(context, TooLateStatus());
   Result<std::string> id = ParseReferencePointName("name", request->name());
   if (!id.ok()) return Done(context, id.status());
   Result<std::optional<ReferencePointRow>> row = core_->store().GetReferencePoint(*id);
@@ -202,6 +216,7 @@ ServerUnaryReactor* TrackerApiService::DeleteReferencePoint(
 ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
     CallbackServerContext* context, const v1::CreateCalibrationRunRequest* request,
     v1::CalibrationRun* response) {
+  if (TooLate(context)) return Done(context, TooLateStatus());
   Result<std::string> tracker = ParseTrackerName("parent", request->parent());
   if (!tracker.ok()) return Done(context, tracker.status());
   if (!request->has_calibration_run()) return Done(context, Invalid("calibration_run: required"));
@@ -436,6 +451,7 @@ ServerUnaryReactor* TrackerApiService::ListCalibrations(CallbackServerContext* c
 ServerUnaryReactor* TrackerApiService::ActivateCalibration(
     CallbackServerContext* context, const v1::ActivateCalibrationRequest* request,
     v1::Calibration* response) {
+  if (TooLate(context)) return Done(context, TooLateStatus());
   Result<ChildName> name = ParseTrackerChild("name", request->name(), "calibrations");
   if (!name.ok()) return Done(context, name.status());
   if (name->child == "current")

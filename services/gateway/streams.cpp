@@ -17,6 +17,7 @@ PositionStream::PositionStream(grpc::CallbackServerContext* context, PositionHub
       target_id_(std::move(target_id)),
       queue_depth_(std::max<std::size_t>(1, queue_depth)),
       counters_(counters) {
+  if (counters_ != nullptr) counters_->Increment("streams_opened");
   // Send the initial metadata now so a client sees the stream open before the first position.
   StartSendInitialMetadata();
   if (!hub_->Add(this)) {
@@ -47,6 +48,9 @@ void PositionStream::BeforeFinishLocked() {
 
 void PositionStream::OnDone() {
   hub_->Remove(this);  // after this, the hub never touches the stream again
+  // streams_opened - streams_closed = streams open now (a client that vanished is closed once
+  // gRPC notices, i.e. when its connection or call is gone).
+  if (counters_ != nullptr) counters_->Increment("streams_closed");
   delete this;
 }
 

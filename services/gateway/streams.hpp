@@ -7,6 +7,7 @@
 //    a client reads too slowly the queue drops its oldest positions (counted per stream, in the
 //    trailing metadata "ldst-dropped-positions", and in the gateway counter
 //    stream_positions_dropped), so a slow client never blocks the DDS loop or other clients.
+//    Counters streams_opened and streams_closed: their difference is the streams open now.
 //  * RunRegistry + RunWatch (WatchCalibrationRun, and the state of runs in progress): the
 //    registry holds the runs not yet terminal; each state change is pushed to the run's
 //    watchers, which write every change in order and finish (OK) after the terminal state.

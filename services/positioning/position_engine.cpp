@@ -32,7 +32,7 @@ Status ValidateCalibration(const msg::PublishedCalibration& p) {
 }
 
 PositionEngine::PositionEngine(EngineOptions options, service::Counters* counters)
-    : options_(options), counters_(counters) {
+    : options_(options), counters_(counters), screen_(options_.screen) {
   observations_in_ = Register("observations_in");
   positions_out_ = Register("positions_out");
   rejected_invalid_ = Register("rejected_invalid");
@@ -107,27 +107,29 @@ Outcome PositionEngine::Process(const ldst_Observation& idl, ldst_TargetPosition
                                 Status* why) {
   Add(observations_in_);
   Observation observation;
-  Status valid = msg::ValidateIncomingObservation(idl, &observation);
-  if (!valid.ok()) {
+  msg::Screening screening = screen_.Check(idl, &observation, msg::NowNs());
+  if (!screening.ok()) {
     Add(rejected_invalid_);
-    if (!bus::ViewFixed(idl.tracker_id).empty()) {
-      TrackerState& state = Tracker(bus::ViewFixed(idl.tracker_id));
+    if (counters_ != nullptr) Add(&counters_->Get("rejected." + screening.field));
+    // Per-tracker counts for a tracker id the screen accepted (the rejection is about another
+    // field), and never for more ids than the screen remembers: made-up ids grow nothing.
+    const std::string_view tracker = bus::ViewFixed(idl.tracker_id);
+    if (screening.field != "tracker_id" &&
+        (trackers_.contains(tracker) || trackers_.size() < options_.screen.max_trackers)) {
+      TrackerState& state = Tracker(tracker);
       Add(state.counters.observations_in);
       Add(state.counters.rejected_invalid);
     }
-    if (why != nullptr) *why = std::move(valid);
+    if (why != nullptr) *why = std::move(screening.status);
     return Outcome::kRejectedInvalid;
   }
   TrackerState& state = Tracker(bus::ViewFixed(idl.tracker_id));
   Add(state.counters.observations_in);
-  // Sequence numbers count per tracker from 1: a jump is loss upstream, a step back a restart.
-  if (state.last_sequence != 0 && idl.sequence > state.last_sequence + 1) {
-    Add(sequence_gaps_, idl.sequence - state.last_sequence - 1);
-    Add(state.counters.sequence_gaps, idl.sequence - state.last_sequence - 1);
-  } else if (state.last_sequence != 0 && idl.sequence <= state.last_sequence) {
-    Add(sequence_restarts_);
+  if (screening.skipped > 0) {
+    Add(sequence_gaps_, screening.skipped);
+    Add(state.counters.sequence_gaps, screening.skipped);
   }
-  state.last_sequence = idl.sequence;
+  if (screening.restarted) Add(sequence_restarts_);
 
   if (observation.reference_id && !options_.include_references) {
     Add(references_skipped_);

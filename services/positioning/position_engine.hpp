@@ -16,6 +16,7 @@
 #include "base/result.hpp"
 #include "bus/topics.hpp"
 #include "messages/messages.hpp"
+#include "messages/observation_screen.hpp"
 #include "model/positioning.hpp"
 #include "service/counters.hpp"
 
@@ -24,6 +25,7 @@ namespace ldst::positioning {
 struct EngineOptions {
   bool include_references = false;   ///< also position reference sightings (reference_id set)
   bool per_tracker_counters = true;  ///< "<tracker_id>/<counter>" beside the totals
+  msg::ScreenOptions screen;         ///< the checks every received Observation passes
 };
 
 /// What happened to one Observation.
@@ -47,9 +49,10 @@ enum class CalibrationOutcome {
 /// Not thread-safe: one thread (the service loop) owns it.
 class PositionEngine {
  public:
-  /// Counters (may be null) get: observations_in, positions_out, rejected_invalid,
-  /// references_skipped, sequence_gaps, sequence_restarts, calibrations_applied,
-  /// calibrations_ignored, and the first four and sequence_gaps per tracker.
+  /// Counters (may be null) get: observations_in, positions_out, rejected_invalid (and
+  /// rejected.<field> per field named), references_skipped, sequence_gaps, sequence_restarts,
+  /// calibrations_applied, calibrations_ignored, and the first four and sequence_gaps per tracker
+  /// (not for a sample rejected for its tracker_id; at most screen.max_trackers trackers).
   PositionEngine(EngineOptions options, service::Counters* counters);
 
   /// Installs `calibration` as its tracker's current set when its version is newer, or when its
@@ -75,7 +78,6 @@ class PositionEngine {
   struct TrackerState {
     std::unique_ptr<msg::PublishedCalibration> calibration;  ///< null: uncalibrated
     TargetLocator locator;                                   ///< for `calibration`
-    std::uint64_t last_sequence = 0;
     TrackerCounters counters;
   };
   struct Hash {
@@ -100,10 +102,11 @@ class PositionEngine {
   Counter* sequence_restarts_;
   Counter* calibrations_applied_;
   Counter* calibrations_ignored_;
+  msg::ObservationScreen screen_;
   std::unordered_map<std::string, TrackerState, Hash, std::equal_to<>> trackers_;
 };
 
-/// Received Observations are checked by msg::ValidateIncomingObservation (common/messages).
+/// Received Observations pass msg::ObservationScreen (common/messages/observation_screen.hpp).
 
 /// Checks a received calibration: tracker_id and calibration_id non-empty, version >= 1, finite
 /// values and covariance. The message names the field.

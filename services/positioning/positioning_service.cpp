@@ -6,6 +6,7 @@
 #include "base/status_macros.hpp"
 #include "bus/bus.hpp"
 #include "service/config.hpp"
+#include "service/screen_config.hpp"
 #include "service/status.hpp"
 
 namespace ldst::positioning {
@@ -31,6 +32,8 @@ Status ReadPositioningConfig(const io::JsonValue& json, PositioningConfig* confi
       .Bool("write_batch", &config->write_batch)
       .Integer("status_period_ms", &config->status_period_ms)
       .Integer("reject_log_per_s", &config->reject_log_per_s);
+  if (Status s = service::ReadScreenConfig(reader, "positioning", &config->observations); !s.ok())
+    return s;
   return reader.Finish();
 }
 
@@ -49,28 +52,33 @@ Status ValidatePositioningConfig(const PositioningConfig& c) {
   }
   if (c.reject_log_per_s < 0) return InvalidArgument("positioning.reject_log_per_s: must be >= 0");
   if (c.process_id.size() > 63) return InvalidArgument("positioning.process_id: at most 63 bytes");
-  return Status::Ok();
+  return service::ValidateScreenConfig(c.observations, "positioning");
 }
 
 const char* PositioningConfigHelp() {
-  return "config file (--config FILE): a JSON object, every member optional; flags override it:\n"
-         "  {\n"
-         "    \"domain\": 0,                  DDS domain id (as --domain)\n"
-         "    \"log_level\": \"info\",          debug | info | warn | error (as --log-level)\n"
-         "    \"process_id\": \"\",             ProcessStatus key; \"\" = "
-         "positioning@<host>/<pid>\n"
-         "    \"include_references\": false,  also publish positions of reference sightings\n"
-         "    \"per_tracker_counters\": true, counters \"<tracker_id>/<name>\" beside the totals\n"
-         "    \"take_batch\": 1024,           Observations taken per read, 1..65536\n"
-         "    \"write_batch\": true,          send a taken batch's positions packed, at its end\n"
-         "    \"status_period_ms\": 1000,     ProcessStatus heartbeat period, 100..60000\n"
-         "    \"reject_log_per_s\": 10        log lines per second for rejected observations\n"
-         "  }\n"
-         "counters: observations_in, positions_out, rejected_invalid, references_skipped,\n"
-         "  sequence_gaps, sequence_restarts, calibrations_applied, calibrations_ignored,\n"
-         "  write_failed, take_batches (non-empty takes); per tracker: <id>/observations_in, "
-         "<id>/positions_out,\n"
-         "  <id>/rejected_invalid, <id>/sequence_gaps.\n";
+  static const std::string text =
+      std::string(
+          "config file (--config FILE): a JSON object, every member optional; flags override it:\n"
+          "  {\n"
+          "    \"domain\": 0,                  DDS domain id (as --domain)\n"
+          "    \"log_level\": \"info\",          debug | info | warn | error (as --log-level)\n"
+          "    \"process_id\": \"\",             ProcessStatus key; \"\" = "
+          "positioning@<host>/<pid>\n"
+          "    \"include_references\": false,  also publish positions of reference sightings\n"
+          "    \"per_tracker_counters\": true, counters \"<tracker_id>/<name>\" beside the totals\n"
+          "    \"take_batch\": 1024,           Observations taken per read, 1..65536\n"
+          "    \"write_batch\": true,          send a taken batch's positions packed, at its end\n"
+          "    \"status_period_ms\": 1000,     ProcessStatus heartbeat period, 100..60000\n"
+          "    \"reject_log_per_s\": 10,       log lines per second for rejected observations\n") +
+      service::ScreenConfigHelp() +
+      "  }\n"
+      "counters: observations_in, positions_out, rejected_invalid, rejected.<field>,\n"
+      "  references_skipped,\n"
+      "  sequence_gaps, sequence_restarts, calibrations_applied, calibrations_ignored,\n"
+      "  write_failed, take_batches (non-empty takes); per tracker: <id>/observations_in, "
+      "<id>/positions_out,\n"
+      "  <id>/rejected_invalid, <id>/sequence_gaps.\n";
+  return text.c_str();
 }
 
 struct PositioningService::Bus {
@@ -92,7 +100,9 @@ struct PositioningService::Bus {
 PositioningService::PositioningService(const PositioningConfig& config, service::Logger* logger)
     : config_(config),
       logger_(logger),
-      engine_(EngineOptions{config.include_references, config.per_tracker_counters}, &counters_) {
+      engine_(EngineOptions{config.include_references, config.per_tracker_counters,
+                            config.observations},
+              &counters_) {
   counters_.Get("write_failed");
   take_batches_ = &counters_.Get("take_batches");
 }
@@ -292,7 +302,7 @@ void PositioningService::LogRejection(const ldst_Observation& observation, const
   ++reject_logged_in_window_;
   // The core's messages start with the field name: "range_m = nan: must be finite ...".
   const std::string& message = why.message();
-  const std::string field = message.substr(0, message.find_first_of(" :"));
+  const std::string field = msg::FieldOfMessage(message);
   logger_->Warn("observation_rejected", {{"tracker_id", bus::FromFixed(observation.tracker_id)},
                                          {"sequence", static_cast<double>(observation.sequence)},
                                          {"stamp_ns", static_cast<double>(observation.stamp_ns)},

@@ -36,7 +36,9 @@ namespace ldst::positioning {
 ///   {"domain": 0, "log_level": "info", "process_id": "",
 ///    "include_references": false, "per_tracker_counters": true,
 ///    "take_batch": 1024, "write_batch": true,
-///    "status_period_ms": 1000, "reject_log_per_s": 10}
+///    "status_period_ms": 1000, "reject_log_per_s": 10,
+///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096}}
+///    (service/screen_config.hpp)
 struct PositioningConfig {
   std::int64_t domain = 0;           ///< DDS domain id
   std::string log_level = "info";    ///< debug | info | warn | error
@@ -50,6 +52,7 @@ struct PositioningConfig {
   bool write_batch = true;
   std::int64_t status_period_ms = 1000;  ///< ProcessStatus period, [100, 60000]
   std::int64_t reject_log_per_s = 10;    ///< rejection log lines per second at most (rest counted)
+  msg::ScreenOptions observations;       ///< allow-list and clock limit of received Observations
 };
 
 /// Reads the config object; InvalidArgument naming the member ("positioning.take_batch: ...").

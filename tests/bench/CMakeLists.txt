@@ -53,3 +53,29 @@ if(TARGET ldst_gateway AND TARGET ldst-calibration)
   set_tests_properties(grpc_bench_smoke PROPERTIES LABELS integration TIMEOUT 90
                        ENVIRONMENT "CYCLONEDDS_URI=file://${LDST_BUS_LOOPBACK_XML}")
 endif()
+
+# load_bench (issue 11, "Load"): a 10x burst (burst) or a long run (soak) through the real
+# ldst-positioning and ldst-gateway with a stream client and periodic queries; every queue's
+# drops, VmRSS before/peak/after, the latency's recovery. Run by hand:
+#   ./load_bench burst            (1 kHz, 10 kHz for 10 s, 1 kHz)
+#   ./load_bench soak --minutes 30
+if(TARGET ldst-positioning AND TARGET ldst-gateway)
+  include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+  add_executable(load_bench load_bench.cpp)
+  target_link_libraries(load_bench PRIVATE ldst_messages ldst_bus ldst_flags ldst_proto fmt::fmt)
+  target_include_directories(load_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus
+                                                ${PROJECT_SOURCE_DIR}/tests/integration/positioning)
+  target_compile_definitions(load_bench PRIVATE
+    LDST_BUS_LOOPBACK_URI="file://${LDST_BUS_LOOPBACK_XML}"
+    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
+    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>")
+  add_dependencies(load_bench ldst-positioning ldst-gateway)
+  ldst_target_warnings(load_bench)
+  # CI variant (bounded, ~20 s): a 10x burst of 3 s at 500 Hz; fails if a drop of any queue is
+  # not counted (an observation neither received nor counted) or a query fails.
+  add_test(NAME load_bench_burst_short
+           COMMAND load_bench burst --base-hz 500 --factor 10 --before-s 2 --burst-s 3 --after-s 5
+                   --query-period-s 1)
+  set_tests_properties(load_bench_burst_short PROPERTIES LABELS integration TIMEOUT 90
+                       ENVIRONMENT "CYCLONEDDS_URI=file://${LDST_BUS_LOOPBACK_XML}")
+endif()
