@@ -386,12 +386,26 @@ struct Accounts {
         "gateway store queue", "store.queue_max_rows", gw_store_dropped, "positions_store_dropped",
         gw_received == gw_rejected + gw_stored + gw_duplicate + gw_store_dropped + gw_store_failed);
     line("gateway stream queue (this client)", "streams.queue_depth", stream_dropped,
-         "trailer ldst-dropped-positions, stream_positions_dropped",
-         stream_received + stream_dropped == gw_received - gw_rejected &&
-             stream_dropped <= stream_dropped_counter);
+         "stream_positions_dropped (and the trailer ldst-dropped-positions)",
+         stream_received + stream_dropped == gw_received - gw_rejected);
     return silent;
   }
 };
+
+/// Waits (at most 10 s) until the stream client has read nothing new for 1 s: what the gateway
+/// still had queued for it is then delivered, so received + dropped is the whole count.
+void DrainStream(const StreamClient& stream) {
+  std::uint64_t last = stream.received();
+  auto changed = Clock::now();
+  const auto deadline = Clock::now() + 10s;
+  while (Clock::now() < deadline && Clock::now() - changed < 1s) {
+    std::this_thread::sleep_for(50ms);
+    if (stream.received() != last) {
+      last = stream.received();
+      changed = Clock::now();
+    }
+  }
+}
 
 Accounts Collect(Pipeline& pipe, const StreamClient& stream) {
   StatusBoard& b = pipe.board();
@@ -412,7 +426,9 @@ Accounts Collect(Pipeline& pipe, const StreamClient& stream) {
   a.gw_rejected = b.Get("gateway", "positions_rejected");
   a.stream_dropped_counter = b.Get("gateway", "stream_positions_dropped");
   a.stream_received = stream.received();
-  a.stream_dropped = stream.dropped();
+  // One client: the gateway's counter is its drops (the trailer does not reach a client that
+  // cancels, as this one does at the end).
+  a.stream_dropped = a.stream_dropped_counter;
   return a;
 }
 
@@ -492,8 +508,9 @@ int RunBurst(const Flags& f, Pipeline& pipe, Services& services) {
   std::this_thread::sleep_for(2s);  // drain
   stop = true;
   receiver.join();
-  stream.Stop();
+  DrainStream(stream);
   const Accounts accounts = Collect(pipe, stream);
+  stream.Stop();
 
   const std::vector<double> base = pipe.Latencies(origin + 1'000'000'000, burst_start);
   const std::vector<double> during = pipe.Latencies(burst_start, burst_end);
@@ -574,8 +591,9 @@ int RunSoak(const Flags& f, Pipeline& pipe, Services& services) {
   std::this_thread::sleep_for(2s);
   stop = true;
   receiver.join();
-  stream.Stop();
+  DrainStream(stream);
   const Accounts accounts = Collect(pipe, stream);
+  stream.Stop();
   std::printf("\n==== soak: %.0f Hz for %.1f min, a stream client, a query every %.0f s ====\n",
               f.base_hz, f.minutes, f.query_period_s);
   // Growth from the first sample after warm-up (the second) to the last.

@@ -95,12 +95,18 @@ class CalibrationTest : public ::testing::Test {
 
   /// Publishes reference sightings [first, first + count) (and the target sightings between them,
   /// which the service must ignore) and waits until the service acknowledged them.
+  /// Publishes references [first, first + count), each after the target sightings taken before
+  /// it that were not published yet: one tracker's samples in sequence order, as ingest sends
+  /// them (the services reject a stamp that goes backwards, msg::ObservationScreen).
   void PublishReferences(std::size_t first, std::size_t count) {
     for (std::size_t i = first; i < first + count; ++i) {
-      ASSERT_TRUE(observations_->writer.Write(references_sent_.at(i)).ok());
-      if (i < targets_sent_.size()) {
-        ASSERT_TRUE(observations_->writer.Write(targets_sent_[i]).ok());
+      const ldst_Observation& reference = references_sent_.at(i);
+      for (; next_target_ < targets_sent_.size() &&
+             targets_sent_[next_target_].sequence < reference.sequence;
+           ++next_target_) {
+        ASSERT_TRUE(observations_->writer.Write(targets_sent_[next_target_]).ok());
       }
+      ASSERT_TRUE(observations_->writer.Write(reference).ok());
     }
     ASSERT_TRUE(observations_->writer.WaitForAcks(kMaxWait).ok());
   }
@@ -202,6 +208,7 @@ class CalibrationTest : public ::testing::Test {
   std::string tracker_;
   sim::SimulatedRun run_;
   std::vector<ldst_Observation> references_sent_, targets_sent_;
+  std::size_t next_target_ = 0;  ///< targets_sent_ before it are published
   std::optional<bus::Participant> participant_;
   std::optional<Endpoint<ldst_Observation>> observations_;
   std::optional<Endpoint<ldst_ReferencePoint>> catalog_;
