@@ -15,6 +15,7 @@
 #include "gateway/web/server.hpp"
 #include "io/json.hpp"
 #include "messages/messages.hpp"
+#include "service/screen_config.hpp"
 
 namespace ldst::gateway {
 namespace {
@@ -54,6 +55,9 @@ Status ValidateOptions(const GatewayOptions& o) {
                               "to serve plaintext gRPC on the network (configure tls, or give "
                               "--insecure to accept that risk)");
   }
+  if (o.max_receive_message_bytes < 1024 || o.max_receive_message_bytes > 64 * 1024 * 1024)
+    return InvalidArgument("max_receive_message_bytes: must be in [1024, 67108864]");
+  if (Status s = service::ValidateScreenConfig(o.observations, "gateway"); !s.ok()) return s;
   if (o.store.flush_interval_ms <= 0)
     return InvalidArgument("store.flush_interval_ms: must be > 0");
   if (o.store.flush_rows <= 0) return InvalidArgument("store.flush_rows: must be > 0");
@@ -69,7 +73,10 @@ Status ValidateOptions(const GatewayOptions& o) {
 // ---- Core: lifecycle -------------------------------------------------------------------------
 
 Core::Core(GatewayOptions options, service::Logger* logger)
-    : options_(std::move(options)), logger_(logger), hub_(&counters_) {}
+    : options_(std::move(options)),
+      logger_(logger),
+      observation_screen_(options_.observations),
+      hub_(&counters_) {}
 
 Core::~Core() { Shutdown(); }
 
@@ -193,6 +200,7 @@ Status Core::StartServer() {
       MakeServerCredentials(options_.tls);
   if (!credentials.ok()) return credentials.status();
   builder.AddListeningPort(options_.listen, *credentials, &port_);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(options_.max_receive_message_bytes));
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
   if (server_ == nullptr || port_ == 0) {
@@ -405,6 +413,12 @@ void Core::DrainObservations() {
     if (!samples.ok()) return;
     const std::int64_t now = msg::NowNs();
     for (const ldst_Observation& o : *samples) {
+      Observation parsed;
+      if (msg::Screening screening = observation_screen_.Check(o, &parsed, now); !screening.ok()) {
+        counters_.Increment("observations_rejected");
+        counters_.Increment("observations_rejected." + screening.field);
+        continue;
+      }
       std::string tracker(bus::ViewFixed(o.tracker_id));
       ObserverPose& pose = poses[tracker];
       if (o.stamp_ns >= pose.stamp_ns)

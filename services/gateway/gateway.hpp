@@ -31,6 +31,7 @@
 #include "gateway/access_policy.hpp"
 #include "gateway/store.hpp"
 #include "gateway/web/options.hpp"
+#include "messages/observation_screen.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
 
@@ -65,6 +66,12 @@ struct GatewayOptions {
   /// Allows listening on a non-loopback address without TLS (flag --insecure only).
   bool insecure = false;
   WebOptions http;  ///< the web view (gateway/web/server.hpp); off by default
+  /// Largest request message accepted (bytes); a larger one fails with RESOURCE_EXHAUSTED before
+  /// any handler runs. [1024, 64 MiB]; gRPC's own default is 4 MiB.
+  std::int64_t max_receive_message_bytes = 4 * 1024 * 1024;
+  /// Checks of received Observations before a tracker is recorded as seen
+  /// (service/screen_config.hpp; the "observations" member).
+  msg::ScreenOptions observations;
 };
 
 /// Checks the options (InvalidArgument naming the member, as in the config file). A listen

@@ -34,6 +34,18 @@ grpc::Status Invalid(const std::string& message) {
   return {grpc::StatusCode::INVALID_ARGUMENT, message};
 }
 grpc::Status Missing(const std::string& message) { return {grpc::StatusCode::NOT_FOUND, message}; }
+/// A state-changing call whose deadline passed (or that was cancelled) before its handler ran
+/// changes nothing: its client has already given up. gRPC keeps server deadlines to 1 ms, so a
+/// call with a shorter deadline may still run, and one that runs out of time after this check
+/// may have changed the store: for the client DEADLINE_EXCEEDED means "outcome unknown", and a
+/// retry tells (creates answer ALREADY_EXISTS, deletes NOT_FOUND).
+bool TooLate(const CallbackServerContext* context) {
+  return context->IsCancelled() || context->deadline() <= std::chrono::system_clock::now();
+}
+grpc::Status TooLateStatus() {
+  return {grpc::StatusCode::DEADLINE_EXCEEDED,
+          "the deadline passed before the request was handled: nothing was changed"};
+}
 
 /// A server stream that only reports an error.
 template <typename T>
@@ -117,6 +129,7 @@ ServerUnaryReactor* TrackerApiService::CreateReferencePoint(
   AuditedCall call(core_, context, "CreateReferencePoint",
                    ReferencePointName(request->reference_point_id()));
   if (!call.allowed()) return call.Done(call.decision().status);
+  if (TooLate(context)) return call.Done(TooLateStatus());
   if (Status s = CheckReferencePointId("reference_point_id", request->reference_point_id());
       !s.ok())
     return call.Done(s);
@@ -195,6 +208,7 @@ ServerUnaryReactor* TrackerApiService::DeleteReferencePoint(
     v1::DeleteReferencePointResponse*) {
   AuditedCall call(core_, context, "DeleteReferencePoint", request->name());
   if (!call.allowed()) return call.Done(call.decision().status);
+  if (TooLate(context)) return call.Done(TooLateStatus());
   Result<std::string> id = ParseReferencePointName("name", request->name());
   if (!id.ok()) return call.Done(id.status());
   Result<std::optional<ReferencePointRow>> row = core_->store().GetReferencePoint(*id);
@@ -220,6 +234,7 @@ ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
     v1::CalibrationRun* response) {
   AuditedCall call(core_, context, "CreateCalibrationRun", request->parent());
   if (!call.allowed()) return call.Done(call.decision().status);
+  if (TooLate(context)) return call.Done(TooLateStatus());
   Result<std::string> tracker = ParseTrackerName("parent", request->parent());
   if (!tracker.ok()) return call.Done(tracker.status());
   if (!request->has_calibration_run()) return call.Done(Invalid("calibration_run: required"));
@@ -469,6 +484,7 @@ ServerUnaryReactor* TrackerApiService::ActivateCalibration(
     v1::Calibration* response) {
   AuditedCall call(core_, context, "ActivateCalibration", request->name());
   if (!call.allowed()) return call.Done(call.decision().status);
+  if (TooLate(context)) return call.Done(TooLateStatus());
   Result<ChildName> name = ParseTrackerChild("name", request->name(), "calibrations");
   if (!name.ok()) return call.Done(name.status());
   if (name->child == "current")

@@ -8,6 +8,7 @@
 #include "base/status_macros.hpp"
 #include "bus/bus.hpp"
 #include "service/config.hpp"
+#include "service/screen_config.hpp"
 #include "service/status.hpp"
 
 namespace ldst::positioning {
@@ -35,6 +36,8 @@ Status ReadPositioningConfig(const io::JsonValue& json, PositioningConfig* confi
       .Integer("reject_log_per_s", &config->reject_log_per_s)
       .Number("uncalibrated_attitude_sigma_deg", &config->uncalibrated_attitude_sigma_deg)
       .Number("uncalibrated_installation_sigma_deg", &config->uncalibrated_installation_sigma_deg);
+  if (Status s = service::ReadScreenConfig(reader, "positioning", &config->observations); !s.ok())
+    return s;
   return reader.Finish();
 }
 
@@ -60,32 +63,37 @@ Status ValidatePositioningConfig(const PositioningConfig& c) {
       return InvalidArgument(
           fmt::format("positioning.{}: must be in [0, 90], not {}", name, value));
   }
-  return Status::Ok();
+  return service::ValidateScreenConfig(c.observations, "positioning");
 }
 
 const char* PositioningConfigHelp() {
-  return "config file (--config FILE): a JSON object, every member optional; flags override it:\n"
-         "  {\n"
-         "    \"domain\": 0,                  DDS domain id (as --domain)\n"
-         "    \"log_level\": \"info\",          debug | info | warn | error (as --log-level)\n"
-         "    \"process_id\": \"\",             ProcessStatus key; \"\" = "
-         "positioning@<host>/<pid>\n"
-         "    \"include_references\": false,  also publish positions of reference sightings\n"
-         "    \"per_tracker_counters\": true, counters \"<tracker_id>/<name>\" beside the totals\n"
-         "    \"take_batch\": 1024,           Observations taken per read, 1..65536\n"
-         "    \"write_batch\": true,          send a taken batch's positions packed, at its end\n"
-         "    \"status_period_ms\": 1000,     ProcessStatus heartbeat period, 100..60000\n"
-         "    \"reject_log_per_s\": 10,       log lines per second for rejected observations\n"
-         "    \"uncalibrated_attitude_sigma_deg\": 0.2,      prior tilt error, 1 sigma per axis, "
-         "in\n"
-         "    \"uncalibrated_installation_sigma_deg\": 0.2   prior alpha/beta/gamma error: the\n"
-         "                                   covariance of positions made with no calibration\n"
-         "  }\n"
-         "counters: observations_in, positions_out, rejected_invalid, references_skipped,\n"
-         "  sequence_gaps, sequence_restarts, calibrations_applied, calibrations_ignored,\n"
-         "  write_failed, take_batches (non-empty takes); per tracker: <id>/observations_in, "
-         "<id>/positions_out,\n"
-         "  <id>/rejected_invalid, <id>/sequence_gaps.\n";
+  static const std::string text =
+      std::string(
+          "config file (--config FILE): a JSON object, every member optional; flags override it:\n"
+          "  {\n"
+          "    \"domain\": 0,                  DDS domain id (as --domain)\n"
+          "    \"log_level\": \"info\",          debug | info | warn | error (as --log-level)\n"
+          "    \"process_id\": \"\",             ProcessStatus key; \"\" = "
+          "positioning@<host>/<pid>\n"
+          "    \"include_references\": false,  also publish positions of reference sightings\n"
+          "    \"per_tracker_counters\": true, counters \"<tracker_id>/<name>\" beside the totals\n"
+          "    \"take_batch\": 1024,           Observations taken per read, 1..65536\n"
+          "    \"write_batch\": true,          send a taken batch's positions packed, at its end\n"
+          "    \"status_period_ms\": 1000,     ProcessStatus heartbeat period, 100..60000\n"
+          "    \"reject_log_per_s\": 10,       log lines per second for rejected observations\n"
+          "    \"uncalibrated_attitude_sigma_deg\": 0.2,      prior tilt error, 1 sigma per axis, "
+          "in\n"
+          "    \"uncalibrated_installation_sigma_deg\": 0.2,  prior alpha/beta/gamma error: the\n"
+          "                                   covariance of positions made with no calibration\n") +
+      service::ScreenConfigHelp() +
+      "  }\n"
+      "counters: observations_in, positions_out, rejected_invalid, rejected.<field>,\n"
+      "  references_skipped,\n"
+      "  sequence_gaps, sequence_restarts, calibrations_applied, calibrations_ignored,\n"
+      "  write_failed, take_batches (non-empty takes); per tracker: <id>/observations_in, "
+      "<id>/positions_out,\n"
+      "  <id>/rejected_invalid, <id>/sequence_gaps.\n";
+  return text.c_str();
 }
 
 struct PositioningService::Bus {
@@ -110,7 +118,8 @@ PositioningService::PositioningService(const PositioningConfig& config, service:
       engine_(EngineOptions{config.include_references, config.per_tracker_counters,
                             UncalibratedCovariance(UncalibratedPrior{
                                 geo::DegToRad(config.uncalibrated_attitude_sigma_deg),
-                                geo::DegToRad(config.uncalibrated_installation_sigma_deg)})},
+                                geo::DegToRad(config.uncalibrated_installation_sigma_deg)}),
+                            config.observations},
               &counters_) {
   counters_.Get("write_failed");
   take_batches_ = &counters_.Get("take_batches");
@@ -311,7 +320,7 @@ void PositioningService::LogRejection(const ldst_Observation& observation, const
   ++reject_logged_in_window_;
   // The core's messages start with the field name: "range_m = nan: must be finite ...".
   const std::string& message = why.message();
-  const std::string field = message.substr(0, message.find_first_of(" :"));
+  const std::string field = msg::FieldOfMessage(message);
   logger_->Warn("observation_rejected", {{"tracker_id", bus::FromFixed(observation.tracker_id)},
                                          {"sequence", static_cast<double>(observation.sequence)},
                                          {"stamp_ns", static_cast<double>(observation.stamp_ns)},

@@ -38,7 +38,9 @@ namespace ldst::positioning {
 ///    "include_references": false, "per_tracker_counters": true,
 ///    "take_batch": 1024, "write_batch": true,
 ///    "status_period_ms": 1000, "reject_log_per_s": 10,
-///    "uncalibrated_attitude_sigma_deg": 0.2, "uncalibrated_installation_sigma_deg": 0.2}
+///    "uncalibrated_attitude_sigma_deg": 0.2, "uncalibrated_installation_sigma_deg": 0.2,
+///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096}}
+///    (service/screen_config.hpp)
 struct PositioningConfig {
   std::int64_t domain = 0;           ///< DDS domain id
   std::string log_level = "info";    ///< debug | info | warn | error
@@ -57,6 +59,7 @@ struct PositioningConfig {
   /// applied (model/parameters.hpp UncalibratedPrior); 0 = sensor noise only.
   double uncalibrated_attitude_sigma_deg = 0.2;
   double uncalibrated_installation_sigma_deg = 0.2;
+  msg::ScreenOptions observations;  ///< allow-list and clock limit of received Observations
 };
 
 /// Reads the config object; InvalidArgument naming the member ("positioning.take_batch: ...").
