@@ -14,6 +14,10 @@ option(LDST_WERROR "Treat warnings in the project's own code as errors" OFF)
 option(LDST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LDST_UNIT_ONLY "Build only the core libraries and unit tests (sanitizer builds)" OFF)
 option(LDST_BENCHMARKS "Build the Google Benchmark harnesses in tests/bench" ON)
+option(LDST_TSAN "Build with ThreadSanitizer (deploy/test.sh build-tsan)" OFF)
+option(LDST_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan) and no test" OFF)
+# The test suites (folders of tests/) to build; the sanitizer builds leave out e2e.
+set(LDST_SUITES "unit;integration;e2e" CACHE STRING "tests/ suites to build")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -35,6 +39,21 @@ if(LDST_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(LDST_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+if(LDST_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LDST_FUZZ needs clang (CC=clang CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Every library gets the fuzzer's coverage instrumentation; only tests/fuzz links libFuzzer.
+  # -O1 and line tables only (they win over RelWithDebInfo's -O2 -g): libFuzzer's advice, and
+  # a third less compile time for the CI stage; stack traces keep file:line.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -O1 -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 enable_testing()
 
@@ -45,7 +64,7 @@ if(NOT LDST_UNIT_ONLY)
   add_subdirectory(services)
 endif()
 add_subdirectory(tests)
-if(NOT LDST_UNIT_ONLY)
+if(NOT LDST_UNIT_ONLY AND NOT LDST_FUZZ)
   include(LdstInstall)   # cmake --install layout: bin/, share/ldst/, lib/systemd/system/, /etc/ldst
   include(LdstPackage)   # cpack: the Debian package ldst_<version>_amd64.deb
 endif()

@@ -26,6 +26,8 @@ packages=(
   iproute2
   # the .clang-format check of deploy/test.sh
   clang-format
+  # the fuzz stage of deploy/test.sh (deploy/fuzz.sh): clang with libFuzzer and its sanitizers
+  clang libclang-rt-14-dev
   # deploy/check-deploy.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot), the units
   # (systemd-analyze verify), the compose file (docker-compose config; no engine runs)
   dpkg-dev fakeroot file systemd docker-compose

@@ -8,7 +8,15 @@
 #                    through systemd-analyze verify, the compose file through docker-compose config
 #   3. standalone  : a clone of HEAD alone in a fresh temp folder builds and passes the tests
 #                    that read data files (deploy/check-standalone.sh)
-#   4. build-asan/ : ASan + UBSan, core libs + unit -> ctest -L unit
+#   4. build-asan/ : ASan + UBSan (gcc), libraries, services, unit + integration tests (no e2e, no
+#                    benchmarks) -> ctest -L 'unit|integration'; the integration tests spawn the
+#                    sanitized service binaries of build-asan/
+#   5. build-tsan/ : ThreadSanitizer (gcc), the same set -> ctest -L 'unit|integration' with
+#                    deploy/tsan.supp (what Cyclone DDS's and gRPC's own code trips, explained
+#                    there)
+#   6. fuzz        : deploy/fuzz.sh: the libFuzzer targets of tests/fuzz built with clang
+#                    (build-fuzz/, ASan + UBSan) and each run for LDST_FUZZ_SECONDS (20 s) from
+#                    tests/fuzz/corpus; a crash, hang, leak or OOM fails the stage
 #
 # Every stage runs even when an earlier test stage failed (a failed build skips
 # only its own tests); the script exits non-zero if any stage failed.
@@ -67,9 +75,19 @@ fi
 
 stage standalone bash deploy/check-standalone.sh || true
 
-if stage build-asan bash deploy/build.sh build-asan \
-  -DLDST_SANITIZE=ON -DLDST_UNIT_ONLY=ON -DLDST_BENCHMARKS=OFF; then
-  stage ctest-asan ctest --test-dir build-asan -L unit --output-on-failure --no-tests=error -j2 || true
+# The sanitizer builds: everything the unit and integration tests need, no e2e, no benchmarks.
+sanitized_build=(-DLDST_BENCHMARKS=OFF "-DLDST_SUITES=unit;integration")
+sanitized_tests=(-L 'unit|integration' --output-on-failure --no-tests=error -j2 --timeout 600)
+
+if stage build-asan bash deploy/build.sh build-asan -DLDST_SANITIZE=ON "${sanitized_build[@]}"; then
+  stage ctest-asan ctest --test-dir build-asan "${sanitized_tests[@]}" || true
 fi
+
+if stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}"; then
+  TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=${LDST_REPO_ROOT}/deploy/tsan.supp}" \
+    stage ctest-tsan ctest --test-dir build-tsan "${sanitized_tests[@]}" || true
+fi
+
+stage fuzz bash deploy/fuzz.sh build-fuzz || true
 
 summary

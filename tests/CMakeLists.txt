@@ -1,10 +1,18 @@
 include(GoogleTest)
+# tests/fuzz: the libFuzzer targets (LDST_FUZZ=ON builds only them), else their corpus replays.
+add_subdirectory(fuzz)
+if(LDST_FUZZ)
+  return()
+endif()
 # Every folder under tests/unit/ and tests/integration/ with a CMakeLists.txt is one component's suite.
 foreach(suite_root unit integration e2e)
   file(GLOB suite_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${suite_root}/*)
   foreach(suite_dir ${suite_dirs})
     if(IS_DIRECTORY ${suite_dir} AND EXISTS ${suite_dir}/CMakeLists.txt)
       if(LDST_UNIT_ONLY AND NOT suite_root STREQUAL "unit")
+        continue()
+      endif()
+      if(NOT suite_root IN_LIST LDST_SUITES)
         continue()
       endif()
       add_subdirectory(${suite_dir})

@@ -53,7 +53,8 @@ class RecordSplitter {
     record.line = line_;
     while (true) {
       std::string field;
-      if (text_[pos_] == '"') {
+      // A ',' that ends the text leaves pos_ at the end: the last field is empty.
+      if (!AtEnd() && text_[pos_] == '"') {
         const size_t quote_line = line_;
         if (!ReadQuoted(&field)) {
           return InvalidArgument("line " + std::to_string(quote_line) +

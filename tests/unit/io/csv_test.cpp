@@ -73,6 +73,18 @@ TEST(CsvReaderTest, LastLineWithoutNewlineAndEmptyTrailingField) {
   EXPECT_EQ(*reader.rows()[0].GetString("b"), "");
 }
 
+TEST(CsvReaderTest, CommaAtTheEndOfTheTextReadsNothingBeyondIt) {
+  // The view ends after the ','; the byte after it (a quote) is not part of the text. Found by
+  // tests/fuzz (corpus/*_csv/regress-trailing-comma): the splitter read text_[size()].
+  const std::string buffer = "a,b\n1,\"";
+  Result<CsvReader> reader =
+      CsvReader::Parse(std::string_view(buffer).substr(0, buffer.size() - 1));
+  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+  ASSERT_EQ(reader->rows().size(), 1u);
+  EXPECT_TRUE(reader->rows()[0].status().ok());
+  EXPECT_EQ(*reader->rows()[0].GetString("b"), "");
+}
+
 TEST(CsvReaderTest, HeaderErrorsFailTheWholeRead) {
   Result<CsvReader> duplicate = CsvReader::Parse("a,b,a\n1,2,3\n", "obs.csv");
   ASSERT_FALSE(duplicate.ok());
