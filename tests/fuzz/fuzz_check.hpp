@@ -25,6 +25,31 @@ inline std::string_view AsText(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }
 
+/// The stream targets' input: up to 4 bytes of read sizes, then the stream.
+struct ChunkedInput {
+  std::string_view chunk_sizes;  ///< each byte b is one read of b + 1 bytes, cycled
+  std::string_view bytes;
+};
+inline ChunkedInput SplitChunkedInput(const std::uint8_t* data, std::size_t size) {
+  const std::size_t header = size < 4 ? size : 4;
+  return {AsText(data, header), AsText(data + header, size - header)};
+}
+
+/// Calls feed(piece) for consecutive pieces of `bytes`: all at once when `chunk_sizes` is
+/// empty, else in reads of the sizes it gives.
+template <typename Feed>
+void FeedInChunks(std::string_view bytes, std::string_view chunk_sizes, Feed feed) {
+  std::size_t at = 0, next_size = 0;
+  while (at < bytes.size()) {
+    std::size_t chunk = bytes.size() - at;
+    if (!chunk_sizes.empty())
+      chunk = 1 + static_cast<unsigned char>(chunk_sizes[next_size++ % chunk_sizes.size()]);
+    if (chunk > bytes.size() - at) chunk = bytes.size() - at;
+    feed(bytes.substr(at, chunk));
+    at += chunk;
+  }
+}
+
 }  // namespace ldst::fuzz
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);

@@ -44,15 +44,9 @@ std::vector<std::string> Frame(std::string_view bytes, std::string_view chunk_si
     CheckOutcome(line, outcome);
     seen.push_back(std::string(line) + '\0' + std::to_string(static_cast<int>(outcome.kind)));
   };
-  std::size_t at = 0, next_size = 0;
-  while (at < bytes.size()) {
-    std::size_t chunk = bytes.size() - at;
-    if (!chunk_sizes.empty())
-      chunk = 1 + static_cast<unsigned char>(chunk_sizes[next_size++ % chunk_sizes.size()]);
-    if (chunk > bytes.size() - at) chunk = bytes.size() - at;
-    framer.Feed(bytes.substr(at, chunk), /*end_of_message=*/false, on_line);
-    at += chunk;
-  }
+  ldst::fuzz::FeedInChunks(bytes, chunk_sizes, [&](std::string_view piece) {
+    framer.Feed(piece, /*end_of_message=*/false, on_line);
+  });
   framer.Finish(on_line);
   return seen;
 }
@@ -60,9 +54,7 @@ std::vector<std::string> Frame(std::string_view bytes, std::string_view chunk_si
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::size_t header = size < 4 ? size : 4;
-  const std::string_view chunk_sizes = ldst::fuzz::AsText(data, header);
-  const std::string_view bytes = ldst::fuzz::AsText(data + header, size - header);
+  const auto [chunk_sizes, bytes] = ldst::fuzz::SplitChunkedInput(data, size);
   const std::vector<std::string> whole = Frame(bytes, {});
   LDST_FUZZ_CHECK(whole == Frame(bytes, chunk_sizes), "chunking changes no line");
   CheckOutcome(bytes.substr(0, kMaxLdsLineLength),

@@ -20,16 +20,8 @@ struct Run {
 Run Parse(std::string_view bytes, std::string_view chunk_sizes) {
   NmeaStreamParser parser;
   std::vector<Sentence> out;
-  std::size_t at = 0, next_size = 0;
-  while (at < bytes.size()) {
-    std::size_t chunk = bytes.size() - at;
-    if (!chunk_sizes.empty()) {
-      chunk = 1 + static_cast<unsigned char>(chunk_sizes[next_size++ % chunk_sizes.size()]);
-    }
-    if (chunk > bytes.size() - at) chunk = bytes.size() - at;
-    parser.Feed(bytes.substr(at, chunk), &out);
-    at += chunk;
-  }
+  ldst::fuzz::FeedInChunks(bytes, chunk_sizes,
+                           [&](std::string_view piece) { parser.Feed(piece, &out); });
   parser.Finish(&out);
   LDST_FUZZ_CHECK(parser.recent_errors().size() <= NmeaStreamParser::kRecentErrors,
                   "recent errors are bounded");
@@ -46,10 +38,7 @@ bool SameCounters(const StreamCounters& a, const StreamCounters& b) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  // The first 4 bytes are read sizes for the chunked run; the rest is the stream.
-  const std::size_t header = size < 4 ? size : 4;
-  const std::string_view chunk_sizes = ldst::fuzz::AsText(data, header);
-  const std::string_view bytes = ldst::fuzz::AsText(data + header, size - header);
+  const auto [chunk_sizes, bytes] = ldst::fuzz::SplitChunkedInput(data, size);
   const Run whole = Parse(bytes, {});
   const Run chunked = Parse(bytes, chunk_sizes);
   LDST_FUZZ_CHECK(whole.sentences == whole.counters.sentences_ok, "every sentence counted");
