@@ -24,6 +24,10 @@ packages=(
   python3 python3-grpcio python3-grpc-tools
   # network namespaces for integration tests
   iproute2
+  # the gateway's bearer-token digests (libssl-dev); the test PKIs of
+  # deploy/security/make-grpc-certs.sh and make-pki.sh (openssl; the DDS Security
+  # plugins come with libddsc0debian)
+  libssl-dev openssl
   # the .clang-format check of deploy/test.sh
   clang-format
   # the fuzz stage of deploy/test.sh (deploy/fuzz.sh): clang with libFuzzer and its sanitizers

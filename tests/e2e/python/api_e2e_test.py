@@ -110,6 +110,16 @@ class Network:
         return codes
 
 
+def loopback_only(loopback_xml):
+    """CYCLONEDDS_URI = the loopback configuration for every process started here (never
+    without it), and no proxy for the gRPC clients."""
+    os.environ.setdefault("CYCLONEDDS_URI", "file://" + os.path.abspath(loopback_xml))
+    if "loopback" not in os.environ["CYCLONEDDS_URI"]:
+        fail(f"CYCLONEDDS_URI={os.environ['CYCLONEDDS_URI']} is not the loopback configuration")
+    for name in ("http_proxy", "https_proxy", "HTTP_PROXY", "HTTPS_PROXY", "grpc_proxy"):
+        os.environ.pop(name, None)
+
+
 def reserve_domain():
     """A random DDS domain id in [1, 200] whose lock file no other run holds (the lock is kept,
     by this process and its children, until they end; deploy/run-network.sh uses the same)."""
@@ -159,6 +169,29 @@ def wait_serving(channel, seconds):
     fail(f"gateway not SERVING after {seconds} s (last: {last})")
 
 
+def wait_listening(net, gateway, seconds=20.0):
+    """The port of "listening on 127.0.0.1:PORT" on the gateway's stdout (read on, in the
+    background, so the pipe never fills)."""
+    listening = threading.Event()
+    gateway_out = []
+    port = []
+
+    def pump():
+        for line in gateway.stdout:
+            gateway_out.append(line)
+            match = re.match(r"listening on 127\.0\.0\.1:(\d+)\s*$", line)
+            if match and not port:
+                port.append(int(match.group(1)))
+                listening.set()
+
+    threading.Thread(target=pump, daemon=True).start()
+    if not listening.wait(seconds):
+        net.check_running()
+        fail(f"gateway did not print 'listening on 127.0.0.1:PORT' within {seconds:.0f} s; "
+             f"stdout {gateway_out!r}; log:\n{net.tail('gateway')}")
+    return port[0]
+
+
 def expect_error(code, call, what):
     try:
         call()
@@ -186,12 +219,7 @@ def main():
     parser.add_argument("--keep", action="store_true", help="keep the temporary folder")
     args = parser.parse_args()
 
-    # Loopback-only DDS for every process started here (never without it).
-    os.environ.setdefault("CYCLONEDDS_URI", "file://" + os.path.abspath(args.loopback_xml))
-    if "loopback" not in os.environ["CYCLONEDDS_URI"]:
-        fail(f"CYCLONEDDS_URI={os.environ['CYCLONEDDS_URI']} is not the loopback configuration")
-    for name in ("http_proxy", "https_proxy", "HTTP_PROXY", "HTTPS_PROXY", "grpc_proxy"):
-        os.environ.pop(name, None)
+    loopback_only(args.loopback_xml)
     domain, domain_lock = reserve_domain()
     work_dir = tempfile.mkdtemp(prefix="ldst-api-e2e-")
     log(f"work dir {work_dir}, DDS domain {domain}, CYCLONEDDS_URI {os.environ['CYCLONEDDS_URI']}")
@@ -222,25 +250,7 @@ def main():
         gateway = net.start("gateway", [args.gateway, "--listen", "127.0.0.1:0",
                                         "--db", os.path.join(work_dir, "gateway.db")] + d,
                             capture_stdout=True)
-        # The gateway says where it listens on stdout; keep reading it into its log.
-        listening = threading.Event()
-        gateway_out = []
-        port = []
-
-        def pump():
-            for line in gateway.stdout:
-                gateway_out.append(line)
-                match = re.match(r"listening on 127\.0\.0\.1:(\d+)\s*$", line)
-                if match and not port:
-                    port.append(int(match.group(1)))
-                    listening.set()
-
-        threading.Thread(target=pump, daemon=True).start()
-        if not listening.wait(20.0):
-            net.check_running()
-            fail(f"gateway did not print 'listening on 127.0.0.1:PORT' within 20 s; "
-                 f"stdout {gateway_out!r}; log:\n{net.tail('gateway')}")
-        target = f"127.0.0.1:{port[0]}"
+        target = f"127.0.0.1:{wait_listening(net, gateway)}"
         channel = grpc.insecure_channel(target, options=[("grpc.enable_http_proxy", 0)])
         wait_serving(channel, 20.0)
         api = ldst_pb2_grpc.TrackerApiStub(channel)
