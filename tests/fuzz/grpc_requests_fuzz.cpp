@@ -1,5 +1,5 @@
 // libFuzzer target: the bytes of an incoming ldst.v1 request. The first byte picks the request
-// type (of the 16 the TrackerApi accepts), the rest goes through ParseFromArray as gRPC does, and
+// type (of the 17 the TrackerApi accepts), the rest goes through ParseFromArray as gRPC does, and
 // a parsed request through the gateway's request checks that its handler applies
 // (services/gateway/api_util.hpp, convert.hpp: names, ids, page sizes, page tokens, timestamps,
 // attitude models, parameter lists).
@@ -110,7 +110,7 @@ void Fuzz(std::string_view bytes, Check check) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::string_view bytes = fuzz::AsText(data + 1, size - 1);
-  switch (data[0] % 16) {
+  switch (data[0] % 17) {
     case 0:
       Fuzz<v1::ListTrackersRequest>(bytes, [](const auto& r) {
         CheckPage(r.page_size(), r.page_token(), "trackers", "", 1);
@@ -179,7 +179,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!r.target_id().empty()) CheckError(CheckId("target_id", r.target_id()), "target_id");
       });
       break;
-    default:
+    case 16:
+      Fuzz<v1::ListAuditRecordsRequest>(bytes, [](const auto& r) {
+        CheckPage(r.page_size(), r.page_token(), "auditRecords", "", 1);
+      });
+      break;
+    default:  // 15
       Fuzz<v1::ListPositionGapsRequest>(bytes, [](const auto& r) {
         CheckTracker("parent", r.parent(), true);
         CheckPage(r.page_size(), r.page_token(), "positionGaps", r.parent(), 1);

@@ -8,7 +8,7 @@ Provenance of each target's seeds:
   references_csv              style of tests/unit/io/sightings_csv_test.cpp
   json, *_config, scenario    deploy/config, deploy/package/etc, deploy/compose,
                               services/ingest/examples (the shipped config files)
-  grpc_requests               one request of each of the 16 TrackerApi types, encoded here by
+  grpc_requests               one request of each of the 17 TrackerApi types, encoded here by
                               hand in the protobuf wire format (field numbers of
                               proto/ldst/v1/ldst.proto); the first byte selects the type.
 Files named crash-*, timeout-*, leak-* or regress-* are inputs that found a bug; this script
@@ -145,6 +145,7 @@ def grpc_seeds():
          + field(3, timestamp(1765800000)) + field(4, timestamp(1765803600)) + field(5, 100)),
         (14, "stream-positions", field(1, "trackers/tracker-1")),
         (15, "list-position-gaps", field(1, "trackers/-") + field(2, 0)),
+        (16, "list-audit-records", field(1, 50)),
     ]
     for selector, name, body in requests:
         write("grpc_requests", name, bytes([selector]) + body)
