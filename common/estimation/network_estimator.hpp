@@ -1,0 +1,161 @@
+#pragma once
+// Network self-calibration (docs/model.md section 8): the error parameters of several trackers
+// and the positions of the targets they sight in common, estimated together, with zero, one or
+// more surveyed reference points.
+//
+// Unknowns: per tracker the parameters of its set (prior-scaled, as the batch estimator), per
+// target its ECEF position (m); a moving target has one position per epoch. Each sighting i of
+// target j by tracker t gives the residual, in the observer's ENU (m),
+//   r_i = OffsetEnu_theta_t(attitude reading, range reading) - n_R_e(observer) (X_j - X_o)
+// whitened by the sighting's noise covariance at the start point (as the batch estimator does).
+// A reference point is a target with a prior: its surveyed position, sigma = its survey sigma
+// (at least 1 mm).
+//
+// Solver: Levenberg-Marquardt on the exact model; every iteration eliminates the 3x3 target
+// blocks (Schur complement), solves the small tracker system and back-substitutes the targets.
+// Robust stages as EstimateBatch: plain fit; if any sighting's chi2 exceeds outlier_chi2, robust
+// reweighting, exclusion of the sightings still above it, and a refit on the inliers.
+// Observability: eigen-decomposition of the reduced (Schur) information of the tracker
+// parameters in prior-scaled units at the start point; a direction with singular value below
+// determined_threshold is held at its prior (covariance = prior along it) and named in words
+// ("common rotation about the baseline trk-a–trk-b"). A target whose sightings constrain no
+// tracker parameter (one tracker, one place) is reported in `unconstraining_targets`, not an
+// error; its position is still estimated.
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "base/result.hpp"
+#include "estimation/batch_estimator.hpp"
+#include "estimation/summary.hpp"
+#include "geodesy/geodesy.hpp"
+#include "model/observation.hpp"
+#include "model/parameters.hpp"
+
+namespace ldst {
+
+/// One tracker of the network: its id, model, parameter set and prior.
+struct NetworkTrackerSpec {
+  std::string tracker_id;
+  AttitudeModel model = AttitudeModel::kTilt;
+  std::vector<Param> params;                      ///< empty: DefaultParams(model)
+  ParamVector prior_mean = ParamVector::Zero();   ///< also the start point
+  ParamVector prior_sigma = DefaultPriorSigma();  ///< scales, and the prior (always applied)
+};
+
+/// The data: trackers, sightings (Observation.tracker_id names the tracker; target_id a common
+/// target, or reference_id a surveyed point in `references`), and which targets move.
+struct NetworkProblem {
+  std::vector<NetworkTrackerSpec> trackers;
+  /// Sightings; those with neither target_id nor reference_id are passed over. A sighting of a
+  /// tracker not in `trackers` is an InvalidArgument naming it.
+  std::vector<Observation> sightings;
+  std::vector<ReferencePoint> references;
+  /// Targets that move: target_id -> epoch length (s). Their sightings are grouped by epoch
+  /// index round(stamp_s / epoch_s), one position per epoch.
+  std::map<std::string, double> moving_targets_epoch_s;
+};
+
+struct NetworkOptions {
+  RobustLoss loss = RobustLoss::kCauchy;
+  double loss_scale = 3.0;       ///< robust scale, in units of sqrt(chi2)
+  double outlier_chi2 = 16.27;   ///< 3 degrees of freedom, 0.1 % false alarm
+  int max_iterations = 50;       ///< per stage
+  double step_tolerance = 1e-9;  ///< step norm (prior-scaled parameters and metres of targets)
+  double determined_threshold = 10.0;  ///< as BatchOptions::determined_threshold
+  double initial_lambda = 1e-6;        ///< Levenberg-Marquardt damping at the start
+
+  /// Ceres-style check: false with a message naming the bad option.
+  bool IsValid(std::string* error) const;
+};
+
+/// One term of a network gauge direction: coefficient (physical units, unit vector overall).
+struct NetworkTerm {
+  std::string tracker_id;
+  Param param = Param::kPsiE;
+  double coefficient = 0.0;
+};
+
+/// One direction of the tracker parameters the data cannot determine.
+struct NetworkGauge {
+  /// In words: "common rotation about the baseline trk-a–trk-b", or the terms when no known
+  /// motion explains it ("0.71*trk-a.beta_rad + ...").
+  std::string description;
+  std::vector<NetworkTerm> terms;  ///< largest first, |coefficient| >= 0.01
+  double singular_value = 0.0;     ///< prior-scaled
+};
+
+/// SVD of the reduced information of all tracker parameters (targets eliminated).
+struct NetworkObservability {
+  int parameters = 0;  ///< tracker parameters over all trackers
+  int rank = 0;        ///< determined directions (singular value >= determined_threshold)
+  double condition_number = 0.0;           ///< over the determined singular values; 0 if rank 0
+  std::vector<double> singular_values;     ///< prior-scaled, descending
+  std::vector<NetworkGauge> undetermined;  ///< held at the prior
+  std::string ToString() const;
+};
+
+/// One estimated target (or one epoch of a moving target, or a reference point).
+struct NetworkTargetEstimate {
+  std::string target_id;  ///< the target_id, or the reference_id for a surveyed point
+  bool is_reference = false;
+  int epoch = 0;         ///< epoch index for a moving target; 0 for a static one
+  double stamp_s = 0.0;  ///< mean stamp of its sightings
+  Eigen::Vector3d ecef_m = Eigen::Vector3d::Zero();
+  geo::Geodetic geodetic;
+  Eigen::Matrix3d covariance_ecef_m2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d covariance_enu_m2 = Eigen::Matrix3d::Zero();  ///< ENU at the target
+  int sightings = 0;                                            ///< inliers
+  int trackers = 0;                                             ///< distinct trackers among them
+  bool constrains_trackers = true;  ///< false: its sightings say nothing about the trackers
+};
+
+/// One sighting's fit, with the tracker and target it belongs to.
+struct NetworkSightingFit {
+  std::size_t source_index = 0;  ///< index in NetworkProblem::sightings
+  std::string tracker_id;
+  std::string target_id;  ///< or reference_id
+  double stamp_s = 0.0;
+  Eigen::Vector3d residual_enu_m = Eigen::Vector3d::Zero();
+  double chi2 = 0.0;
+  bool outlier = false;
+};
+
+struct NetworkTrackerSolution {
+  std::string tracker_id;
+  /// estimator "network"; estimate, covariance (marginal over targets and the other trackers),
+  /// this tracker's sightings, its share of the observability (rank = its parameters minus the
+  /// held directions that involve it; undetermined = those directions, its terms only).
+  EstimationSummary summary;
+};
+
+struct NetworkSolution {
+  Status status;                                 ///< ok, or why there is no usable estimate
+  std::vector<NetworkTrackerSolution> trackers;  ///< in NetworkProblem::trackers order
+  std::vector<NetworkTargetEstimate> targets;    ///< sorted by target_id, epoch
+  NetworkObservability observability;
+  std::vector<NetworkSightingFit> sightings;        ///< every sighting used, in input order
+  std::vector<std::size_t> outliers;                ///< source_index of the excluded sightings
+  std::vector<std::string> unconstraining_targets;  ///< "id" or "id@epoch"
+  int iterations = 0;
+  double initial_cost = 0.0;  ///< 0.5 * sum chi2 at the start (targets triangulated)
+  double final_cost = 0.0;    ///< 0.5 * sum chi2 of the inliers at the end
+  Termination termination = Termination::kFailed;
+  std::string message;
+
+  /// status ok and at least one determined direction.
+  bool IsSolutionUsable() const { return status.ok() && observability.rank > 0; }
+  /// A multi-line report for people: observability with the gauge named, per-tracker
+  /// summaries, outliers, targets that constrain nothing.
+  std::string Report() const;
+};
+
+/// Runs the network estimator. InvalidArgument (naming the sighting or option) for bad input;
+/// FailedPrecondition when there is nothing to estimate from. Never throws.
+NetworkSolution EstimateNetwork(const NetworkProblem& problem, const NetworkOptions& options = {});
+
+}  // namespace ldst
