@@ -81,19 +81,6 @@ std::vector<double> Chi2At(const Problem& problem, const ParamVector& theta) {
   return chi2;
 }
 
-double RobustWeight(RobustLoss loss, double chi2, double scale) {
-  const double c2 = scale * scale;
-  switch (loss) {
-    case RobustLoss::kNone:
-      return 1.0;
-    case RobustLoss::kHuber:
-      return chi2 <= c2 ? 1.0 : std::sqrt(c2 / chi2);
-    case RobustLoss::kCauchy:
-      return 1.0 / (1.0 + chi2 / c2);
-  }
-  return 1.0;
-}
-
 ParamVector Compose(const ParamVector& base, const std::vector<Param>& params,
                     const Eigen::VectorXd& scaled_delta) {
   ParamVector theta = base;
@@ -159,6 +146,19 @@ Status GaussNewton(Problem& problem, const BatchOptions& options, const Eigen::M
 }
 
 }  // namespace
+
+double RobustWeight(RobustLoss loss, double chi2, double scale) {
+  const double c2 = scale * scale;
+  switch (loss) {
+    case RobustLoss::kNone:
+      return 1.0;
+    case RobustLoss::kHuber:
+      return chi2 <= c2 ? 1.0 : std::sqrt(c2 / chi2);
+    case RobustLoss::kCauchy:
+      return 1.0 / (1.0 + chi2 / c2);
+  }
+  return 1.0;
+}
 
 bool BatchOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& text) {

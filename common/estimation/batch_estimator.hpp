@@ -20,6 +20,10 @@ namespace ldst {
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
 
+/// The iteratively-reweighted-least-squares weight of a residual with whitened chi2 under the
+/// loss with the given scale (units of sqrt(chi2)): 1 for kNone and inside Huber's scale.
+double RobustWeight(RobustLoss loss, double chi2, double scale);
+
 struct BatchOptions {
   AttitudeModel model = AttitudeModel::kTilt;
   std::vector<Param> params;                      ///< empty: DefaultParams(model)

@@ -1,8 +1,137 @@
 #include "estimation/network_estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <fmt/format.h>
+
+#include "estimation/network_problem.hpp"
+
 namespace ldst {
+namespace {
+
+using network::Layout;
+using network::Normal;
+using network::State;
+
+// The determined (P x r) and held (P x g) bases of the reduced information, and the report.
+struct Split {
+  Eigen::MatrixXd determined, held;
+};
+Split SplitObservability(const Eigen::MatrixXd& reduced, double threshold,
+                         NetworkObservability* report) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(reduced);
+  const Eigen::Index p = reduced.rows();
+  std::vector<Eigen::Index> determined, held;
+  report->parameters = static_cast<int>(p);
+  report->singular_values.clear();
+  for (Eigen::Index i = p - 1; i >= 0; --i) {  // descending
+    const double s = std::sqrt(std::max(0.0, eigen.eigenvalues()(i)));
+    report->singular_values.push_back(s);
+    (s >= threshold ? determined : held).push_back(i);
+  }
+  report->rank = static_cast<int>(determined.size());
+  report->condition_number =
+      determined.empty()
+          ? 0.0
+          : report->singular_values.front() / report->singular_values[determined.size() - 1];
+  Split split{Eigen::MatrixXd(p, static_cast<Eigen::Index>(determined.size())),
+              Eigen::MatrixXd(p, static_cast<Eigen::Index>(held.size()))};
+  for (std::size_t c = 0; c < determined.size(); ++c)
+    split.determined.col(static_cast<Eigen::Index>(c)) = eigen.eigenvectors().col(determined[c]);
+  for (std::size_t c = 0; c < held.size(); ++c)
+    split.held.col(static_cast<Eigen::Index>(c)) = eigen.eigenvectors().col(held[c]);
+  return split;
+}
+
+// 0.5 * (weighted chi2 + reference priors + tracker prior) at a state, residuals only.
+double CostAt(const Layout& layout, const State& state, const std::vector<double>& weights) {
+  const std::vector<Eigen::Vector3d> e = network::WhitenedResiduals(layout, state);
+  double cost = 0.5 * state.a.squaredNorm();
+  for (std::size_t i = 0; i < e.size(); ++i) cost += 0.5 * weights[i] * e[i].squaredNorm();
+  for (std::size_t j = 0; j < layout.targets.size(); ++j) {
+    const network::TargetBlock& t = layout.targets[j];
+    if (t.is_reference)
+      cost +=
+          0.5 * (state.x[j] - t.prior_ecef_m).squaredNorm() / (t.prior_sigma_m * t.prior_sigma_m);
+  }
+  return cost;
+}
+
+// One damped step: Schur complement on the target blocks, back-substitution.
+State DampedStep(const Normal& n, const Eigen::MatrixXd& basis, const State& state, double lambda) {
+  const Eigen::Index r = basis.cols();
+  Eigen::MatrixXd s = basis.transpose() * n.u * basis + Eigen::MatrixXd::Identity(r, r);
+  Eigen::VectorXd rhs = -(basis.transpose() * (n.g_a + state.a));
+  s.diagonal() *= 1.0 + lambda;
+  std::vector<Eigen::Matrix3d> v_inv(n.v.size());
+  std::vector<Eigen::MatrixXd> wb(n.v.size());
+  for (std::size_t j = 0; j < n.v.size(); ++j) {
+    Eigen::Matrix3d v = n.v[j];
+    if (v.isZero(0.0)) continue;
+    v.diagonal() *= 1.0 + lambda;
+    v_inv[j] = v.inverse();
+    wb[j] = basis.transpose() * n.w[j];
+    s.noalias() -= wb[j] * v_inv[j] * wb[j].transpose();
+    rhs.noalias() += wb[j] * (v_inv[j] * n.g_x[j]);
+  }
+  const Eigen::VectorXd dc = r > 0 ? Eigen::VectorXd(s.ldlt().solve(rhs)) : Eigen::VectorXd(0);
+  State next = state;
+  next.a += basis * dc;
+  for (std::size_t j = 0; j < n.v.size(); ++j) {
+    if (n.v[j].isZero(0.0)) continue;
+    Eigen::Vector3d b = -n.g_x[j];
+    if (r > 0) b.noalias() -= wb[j].transpose() * dc;
+    next.x[j] += v_inv[j] * b;
+  }
+  return next;
+}
+
+double StepNorm(const State& a, const State& b) {
+  double sq = (a.a - b.a).squaredNorm();
+  for (std::size_t j = 0; j < a.x.size(); ++j) sq += (a.x[j] - b.x[j]).squaredNorm();
+  return std::sqrt(sq);
+}
+
+// Levenberg-Marquardt in the determined subspace; robust weights (when loss != kNone) are
+// refreshed at each accepted linearisation. Returns whether the step fell below tolerance.
+bool Solve(const Layout& layout, const NetworkOptions& options, const Eigen::MatrixXd& basis,
+           RobustLoss loss, const std::vector<double>& base_weights, State* state,
+           int* iterations) {
+  double lambda = options.initial_lambda;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    ++*iterations;
+    std::vector<double> weights = base_weights;
+    if (loss != RobustLoss::kNone) {
+      const std::vector<Eigen::Vector3d> e = network::WhitenedResiduals(layout, *state);
+      for (std::size_t i = 0; i < e.size(); ++i)
+        weights[i] *= RobustWeight(loss, e[i].squaredNorm(), options.loss_scale);
+    }
+    const Normal n = network::BuildNormal(layout, *state, weights);
+    const double cost = n.cost + 0.5 * state->a.squaredNorm();
+    bool accepted = false;
+    for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
+      State next = DampedStep(n, basis, *state, lambda);
+      const double step = StepNorm(next, *state);
+      if (CostAt(layout, next, weights) <= cost) {
+        *state = std::move(next);
+        lambda = std::max(lambda / 10.0, 1e-12);
+        accepted = true;
+        if (step < options.step_tolerance) return true;
+      } else {
+        if (step < options.step_tolerance) return true;  // at the minimum to rounding
+        lambda = std::max(lambda * 10.0, 1e-6);
+      }
+    }
+    if (!accepted) return true;  // no descent left at any damping
+  }
+  return false;
+}
+
+}  // namespace
 
 bool NetworkOptions::IsValid(std::string* error) const {
   auto fail = [error](const char* text) {
@@ -18,18 +147,52 @@ bool NetworkOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::string NetworkObservability::ToString() const { return "network observability: none"; }
-
-std::string NetworkSolution::Report() const { return status.ToString() + "\n"; }
-
-NetworkSolution EstimateNetwork(const NetworkProblem& /*problem*/, const NetworkOptions& options) {
+NetworkSolution EstimateNetwork(const NetworkProblem& problem, const NetworkOptions& options) {
   NetworkSolution solution;
+  auto fail = [&solution](Status status) {
+    solution.status = std::move(status);
+    solution.message = solution.status.message();
+    return solution;
+  };
   std::string error;
-  if (!options.IsValid(&error))
-    solution.status = InvalidArgument("network options: " + error);
-  else
-    solution.status = FailedPrecondition("the network estimator is not implemented yet");
-  solution.message = solution.status.message();
+  if (!options.IsValid(&error)) return fail(InvalidArgument("network options: " + error));
+  State state;
+  Result<Layout> built = network::BuildLayout(problem, &state);
+  if (!built.ok()) return fail(built.status());
+  const Layout& layout = *built;
+
+  // Observability at the start, where the whitening is also evaluated.
+  std::vector<double> weights(layout.sightings.size(), 1.0);
+  const Normal start = network::BuildNormal(layout, state, weights);
+  solution.initial_cost = start.cost;
+  const Eigen::MatrixXd reduced = network::ReducedInformation(start);
+  const Split split =
+      SplitObservability(reduced, options.determined_threshold, &solution.observability);
+  solution.observability.undetermined = network::NameGauge(layout, state, split.held, reduced);
+
+  bool converged = Solve(layout, options, split.determined, RobustLoss::kNone, weights, &state,
+                         &solution.iterations);
+  std::vector<Eigen::Vector3d> e = network::WhitenedResiduals(layout, state);
+  const bool suspect = std::any_of(e.begin(), e.end(), [&](const Eigen::Vector3d& r) {
+    return r.squaredNorm() > options.outlier_chi2;
+  });
+  if (suspect && options.loss != RobustLoss::kNone) {
+    Solve(layout, options, split.determined, options.loss, weights, &state, &solution.iterations);
+    e = network::WhitenedResiduals(layout, state);
+    for (std::size_t i = 0; i < e.size(); ++i)
+      if (e[i].squaredNorm() > options.outlier_chi2) weights[i] = 0.0;
+    converged = Solve(layout, options, split.determined, RobustLoss::kNone, weights, &state,
+                      &solution.iterations);
+  }
+  solution.termination = converged ? Termination::kConverged : Termination::kMaxIterations;
+  network::FillSolution(layout, state, split.determined, split.held, weights, start.chi2,
+                        options.determined_threshold, &solution);
+  solution.message = fmt::format(
+      "{}; {} outlier(s) excluded; {} undetermined direction(s) held at the prior; {} target(s) "
+      "constrain nothing",
+      converged ? "step below tolerance" : "iteration limit reached", solution.outliers.size(),
+      split.held.cols(), solution.unconstraining_targets.size());
+  solution.status = Status::Ok();
   return solution;
 }
 

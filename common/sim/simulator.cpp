@@ -62,11 +62,65 @@ std::vector<Event> Schedule(const Scenario& s) {
 
 }  // namespace
 
+Status SimulateSighting(const SightingInput& in, NoiseSource& noise, Observation* observation,
+                        TruthRow* truth) {
+  const ParamVector& errors = in.errors;
+  const geo::Installation installation{errors(Index(Param::kAlpha)), errors(Index(Param::kBeta)),
+                                       errors(Index(Param::kGamma))};
+  const Eigen::Vector3d lever = errors.segment<3>(Index(Param::kLeverX));
+  Result<Pointing> pointing = PointAt(in.offset_enu_m, in.roll_rad, installation, lever);
+  if (!pointing.ok()) return pointing.status();
+
+  // INS/GPS attitude reading: EnuFromBody(reading - delta) = Exp(psi) * n_R_m.
+  const Eigen::Matrix3d tilted = geo::ExpSo3(errors.segment<3>(Index(Param::kPsiE))) *
+                                 geo::EnuFromBodyRotation(pointing->attitude);
+  Attitude reading = geo::AttitudeFromRotation(tilted);
+  reading.heading_rad =
+      geo::WrapHeadingRad(reading.heading_rad + errors(Index(Param::kDeltaHeading)) +
+                          in.noise.heading_sigma_rad * noise.Normal());
+  reading.pitch_rad +=
+      errors(Index(Param::kDeltaPitch)) + in.noise.pitch_sigma_rad * noise.Normal();
+  reading.roll_rad += errors(Index(Param::kDeltaRoll)) + in.noise.roll_sigma_rad * noise.Normal();
+
+  const double d = pointing->range_m;
+  const bool beyond = d > in.noise.linearity_threshold_m;
+  double range_reading = (1.0 + errors(Index(Param::kRangeScale))) * d +
+                         errors(Index(Param::kRangeBias)) + in.noise.range_sigma_m * noise.Normal();
+  if (beyond) range_reading += in.noise.range_linearity * d;
+
+  const Eigen::Vector3d gnss_error(noise.Normal(), noise.Normal(), noise.Normal());
+  const geo::LocalEnu observer_frame(in.observer);
+  Observation& o = *observation;
+  o = Observation{};
+  o.stamp_s = in.stamp_s;
+  o.tracker_id = in.tracker_id;
+  o.observer = observer_frame.GeodeticFromEnu(in.noise.gnss_sigma_m * gnss_error);
+  o.attitude = reading;
+  o.range_m = range_reading;
+  o.sigma.position_m = in.noise.gnss_sigma_m;
+  o.sigma.heading_rad = in.noise.heading_sigma_rad;
+  o.sigma.pitch_rad = in.noise.pitch_sigma_rad;
+  o.sigma.roll_rad = in.noise.roll_sigma_rad;
+  // The LDS's stated accuracy: its noise, and its linearity spec where it applies.
+  o.sigma.range_m = std::hypot(in.noise.range_sigma_m, beyond ? in.noise.range_linearity * d : 0.0);
+
+  TruthRow& t = *truth;
+  t = TruthRow{};
+  t.stamp_s = in.stamp_s;
+  t.tracker_id = in.tracker_id;
+  t.point = observer_frame.GeodeticFromEnu(in.offset_enu_m);
+  t.point_ecef_m = observer_frame.EcefFromEnu(in.offset_enu_m);
+  t.observer = in.observer;
+  t.attitude = pointing->attitude;
+  t.range_m = d;
+  t.errors = errors;
+  return Status::Ok();
+}
+
 Result<SimulatedRun> Simulate(const Scenario& s, std::uint64_t seed) {
   std::string error;
   if (!s.IsValid(&error)) return InvalidArgument("scenario " + s.name + ": " + error);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
+  NoiseSource noise(seed);
 
   const geo::LocalEnu observer_frame(s.observer);
   SimulatedRun run;
@@ -85,7 +139,7 @@ Result<SimulatedRun> Simulate(const Scenario& s, std::uint64_t seed) {
     last_t = t;
     for (int i = 0; i < kParamCount; ++i) {
       const double psd = s.errors[static_cast<std::size_t>(i)].random_walk_psd;
-      if (psd > 0.0) random_walk(i) += std::sqrt(psd * dt) * normal(rng);
+      if (psd > 0.0) random_walk(i) += std::sqrt(psd * dt) * noise.Normal();
     }
     const ParamVector errors = DeterministicErrorsAt(s, t) + random_walk;
     const bool is_target = event.reference_index < 0;
@@ -93,51 +147,11 @@ Result<SimulatedRun> Simulate(const Scenario& s, std::uint64_t seed) {
         is_target ? TargetOffsetEnu(s, t)
                   : reference_offsets[static_cast<std::size_t>(event.reference_index)];
 
-    const geo::Installation installation{errors(Index(Param::kAlpha)), errors(Index(Param::kBeta)),
-                                         errors(Index(Param::kGamma))};
-    const Eigen::Vector3d lever = errors.segment<3>(Index(Param::kLeverX));
-    Result<Pointing> pointing = PointAt(offset, s.roll_deg * kDeg, installation, lever);
-    if (!pointing.ok()) return pointing.status();
-
-    // INS/GPS attitude reading: EnuFromBody(reading - delta) = Exp(psi) * n_R_m.
-    const Eigen::Matrix3d tilted = geo::ExpSo3(errors.segment<3>(Index(Param::kPsiE))) *
-                                   geo::EnuFromBodyRotation(pointing->attitude);
-    Attitude reading = geo::AttitudeFromRotation(tilted);
-    reading.heading_rad =
-        geo::WrapHeadingRad(reading.heading_rad + errors(Index(Param::kDeltaHeading)) +
-                            s.noise.heading_sigma_rad * normal(rng));
-    reading.pitch_rad += errors(Index(Param::kDeltaPitch)) + s.noise.pitch_sigma_rad * normal(rng);
-    reading.roll_rad += errors(Index(Param::kDeltaRoll)) + s.noise.roll_sigma_rad * normal(rng);
-
-    const double d = pointing->range_m;
-    const bool beyond = d > s.noise.linearity_threshold_m;
-    double range_reading = (1.0 + errors(Index(Param::kRangeScale))) * d +
-                           errors(Index(Param::kRangeBias)) + s.noise.range_sigma_m * normal(rng);
-    if (beyond) range_reading += s.noise.range_linearity * d;
-
-    const Eigen::Vector3d gnss_error(normal(rng), normal(rng), normal(rng));
     Observation o;
-    o.stamp_s = t;
-    o.tracker_id = s.tracker_id;
-    o.observer = observer_frame.GeodeticFromEnu(s.noise.gnss_sigma_m * gnss_error);
-    o.attitude = reading;
-    o.range_m = range_reading;
-    o.sigma.position_m = s.noise.gnss_sigma_m;
-    o.sigma.heading_rad = s.noise.heading_sigma_rad;
-    o.sigma.pitch_rad = s.noise.pitch_sigma_rad;
-    o.sigma.roll_rad = s.noise.roll_sigma_rad;
-    // The LDS's stated accuracy: its noise, and its linearity spec where it applies.
-    o.sigma.range_m = std::hypot(s.noise.range_sigma_m, beyond ? s.noise.range_linearity * d : 0.0);
-
     TruthRow truth;
-    truth.stamp_s = t;
-    truth.tracker_id = s.tracker_id;
-    truth.point = observer_frame.GeodeticFromEnu(offset);
-    truth.point_ecef_m = observer_frame.EcefFromEnu(offset);
-    truth.observer = s.observer;
-    truth.attitude = pointing->attitude;
-    truth.range_m = d;
-    truth.errors = errors;
+    const SightingInput input{t,      s.tracker_id, s.observer, s.roll_deg * kDeg,
+                              errors, s.noise,      offset};
+    if (Status made = SimulateSighting(input, noise, &o, &truth); !made.ok()) return made;
     if (is_target) {
       o.target_id = s.target.target_id;
       truth.target_id = s.target.target_id;

@@ -8,6 +8,7 @@
 // the GNSS reading of the observer with white noise per ENU axis.
 
 #include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,33 @@ struct SimulatedRun {
   std::vector<TruthRow> truth;             ///< truth[i] belongs to observations[i]
   std::vector<ReferencePoint> references;  ///< the catalog (true positions, told sigma)
 };
+
+/// The random source of a run: one engine and one normal distribution (it caches a draw, so
+/// every sighting of a run takes its noise from the same object).
+struct NoiseSource {
+  explicit NoiseSource(std::uint64_t seed) : rng(seed) {}
+  double Normal() { return normal(rng); }
+  std::mt19937_64 rng;
+  std::normal_distribution<double> normal{0.0, 1.0};
+};
+
+/// What one sighting is made from: the true observer, the point's true offset from its
+/// antenna (observer ENU, m), the tracker's true errors (parameters.hpp) and its noise.
+struct SightingInput {
+  double stamp_s = 0.0;
+  std::string tracker_id;
+  geo::Geodetic observer;  ///< true antenna position
+  double roll_rad = 0.0;   ///< platform roll held while sighting
+  ParamVector errors = ParamVector::Zero();
+  NoiseSpec noise;
+  Eigen::Vector3d offset_enu_m = Eigen::Vector3d::Zero();
+};
+
+/// The reading of one sighting (attitude reading with the attitude errors and noise, LDS
+/// reading, GNSS reading) and its truth row; target_id / reference_id are left to the caller.
+/// FailedPrecondition when the point cannot be pointed at (inside the lever arm).
+Status SimulateSighting(const SightingInput& input, NoiseSource& noise, Observation* observation,
+                        TruthRow* truth);
 
 /// Runs the scenario. InvalidArgument for an invalid scenario; FailedPrecondition when a point
 /// cannot be pointed at (inside the lever arm).

@@ -1,0 +1,105 @@
+#pragma once
+// Internals of the network estimator (network_estimator.hpp): the problem laid out in blocks,
+// its linearisation with the target blocks eliminated (Schur complement), and the gauge naming.
+// Private to common/estimation; nothing outside it includes this header.
+//
+// Coordinates: a (P) stacks every tracker's selected parameters in prior-scaled units,
+// theta_t = prior_mean_t + prior_sigma_t * a_t; targets are ECEF positions (m).
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "estimation/network_estimator.hpp"
+#include "model/positioning.hpp"
+
+namespace ldst::network {
+
+struct TrackerBlock {
+  NetworkTrackerSpec spec;  ///< params resolved (never empty)
+  Eigen::Index offset = 0;  ///< first column in a
+  Eigen::VectorXd scale;    ///< prior sigma of each selected parameter
+  Eigen::Vector3d mean_observer_ecef_m = Eigen::Vector3d::Zero();
+  int sightings = 0;
+  Eigen::Index size() const { return scale.size(); }
+};
+
+struct TargetBlock {
+  std::string target_id;
+  bool is_reference = false;
+  int epoch = 0;
+  Eigen::Vector3d prior_ecef_m = Eigen::Vector3d::Zero();  ///< references only
+  double prior_sigma_m = 0.0;                              ///< references only
+  std::vector<std::size_t> sightings;                      ///< indices into Layout::sightings
+  std::string Label() const;                               ///< "id" or "id@epoch"
+};
+
+struct SightingBlock {
+  std::size_t source_index = 0;
+  int tracker = 0;
+  int target = 0;
+  const Observation* observation = nullptr;
+  Eigen::Vector3d observer_ecef_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d n_R_e = Eigen::Matrix3d::Identity();   ///< ECEF -> observer ENU
+  Eigen::Matrix3d whiten = Eigen::Matrix3d::Identity();  ///< L^-1, L L^T = noise covariance
+};
+
+struct Layout {
+  std::vector<TrackerBlock> trackers;
+  std::vector<TargetBlock> targets;
+  std::vector<SightingBlock> sightings;
+  Eigen::Index parameters = 0;  ///< P
+};
+
+/// The state: scaled tracker parameters and target positions.
+struct State {
+  Eigen::VectorXd a;
+  std::vector<Eigen::Vector3d> x;
+};
+
+/// Blocks from the problem: validates sightings, groups them into targets (epochs for moving
+/// ones), whitening at the prior, targets started at the mean of their located sightings.
+Result<Layout> BuildLayout(const NetworkProblem& problem, State* start);
+
+/// theta of tracker t (all 14) at scaled coordinates a.
+ParamVector TrackerTheta(const TrackerBlock& tracker, const Eigen::VectorXd& a);
+
+/// Whitened residual of every sighting at the state (no Jacobians).
+std::vector<Eigen::Vector3d> WhitenedResiduals(const Layout& layout, const State& state);
+
+/// The normal equations at a state with per-sighting weights, targets not yet eliminated:
+/// U (P x P, data only), per target V_j (3x3, with a reference's prior), W_j (P x 3), gradients.
+struct Normal {
+  Eigen::MatrixXd u;
+  Eigen::VectorXd g_a;
+  std::vector<Eigen::Matrix3d> v;
+  std::vector<Eigen::MatrixXd> w;
+  std::vector<Eigen::Vector3d> g_x;
+  double cost = 0.0;  ///< 0.5 * (weighted chi2 + reference priors), tracker prior not included
+  std::vector<double> chi2;                     ///< per sighting, unweighted
+  std::vector<Eigen::Vector3d> residual_enu_m;  ///< per sighting, observer ENU (m)
+  /// Per target, its sightings' share of u (filled only when asked): the target constrains the
+  /// trackers by u_by_target[j] - W_j V_j^-1 W_j^T.
+  std::vector<Eigen::MatrixXd> u_by_target;
+};
+Normal BuildNormal(const Layout& layout, const State& state, const std::vector<double>& weights,
+                   bool per_target = false);
+
+/// Reduced information of the tracker parameters: U - sum_j W_j V_j^-1 W_j^T (data only).
+Eigen::MatrixXd ReducedInformation(const Normal& normal);
+
+/// The gauge: names the directions of `null_basis` (P x g, orthonormal, scaled coordinates) in
+/// words; returns one NetworkGauge per column of the (possibly rotated) basis.
+std::vector<NetworkGauge> NameGauge(const Layout& layout, const State& state,
+                                    const Eigen::MatrixXd& null_basis,
+                                    const Eigen::MatrixXd& reduced_information);
+
+/// Fills the solution from the final state: covariances (determined part from the final
+/// information, held part at the prior), per-tracker summaries, targets, sighting fits.
+void FillSolution(const Layout& layout, const State& state, const Eigen::MatrixXd& determined,
+                  const Eigen::MatrixXd& held, const std::vector<double>& weights,
+                  const std::vector<double>& start_chi2, double threshold,
+                  NetworkSolution* solution);
+
+}  // namespace ldst::network
