@@ -47,11 +47,17 @@ Split SplitObservability(const Eigen::MatrixXd& reduced, double threshold,
   return split;
 }
 
-// 0.5 * (weighted chi2 + reference priors + tracker prior) at a state, residuals only.
-double CostAt(const Layout& layout, const State& state, const std::vector<double>& weights) {
+// 0.5 * (weighted chi2 + reference priors + tracker prior) at a state, residuals only; each
+// sighting's chi2 into `chi2`.
+double CostAt(const Layout& layout, const State& state, const std::vector<double>& weights,
+              std::vector<double>* chi2) {
   const std::vector<Eigen::Vector3d> e = network::WhitenedResiduals(layout, state);
+  chi2->resize(e.size());
   double cost = 0.5 * state.a.squaredNorm();
-  for (std::size_t i = 0; i < e.size(); ++i) cost += 0.5 * weights[i] * e[i].squaredNorm();
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    (*chi2)[i] = e[i].squaredNorm();
+    cost += 0.5 * weights[i] * (*chi2)[i];
+  }
   for (std::size_t j = 0; j < layout.targets.size(); ++j) {
     const network::TargetBlock& t = layout.targets[j];
     if (t.is_reference)
@@ -97,32 +103,34 @@ double StepNorm(const State& a, const State& b) {
 }
 
 // Levenberg-Marquardt in the determined subspace; robust weights (when loss != kNone) are
-// refreshed at each accepted linearisation. Returns whether the step fell below tolerance.
+// refreshed from each accepted state's residuals. Returns whether the step fell below
+// `tolerance`.
 bool Solve(const Layout& layout, const NetworkOptions& options, const Eigen::MatrixXd& basis,
-           RobustLoss loss, const std::vector<double>& base_weights, State* state,
+           RobustLoss loss, const std::vector<double>& base_weights, double tolerance, State* state,
            int* iterations) {
   double lambda = options.initial_lambda;
+  std::vector<double> chi2, next_chi2;
+  if (loss != RobustLoss::kNone) CostAt(layout, *state, base_weights, &chi2);
   for (int it = 0; it < options.max_iterations; ++it) {
     ++*iterations;
     std::vector<double> weights = base_weights;
-    if (loss != RobustLoss::kNone) {
-      const std::vector<Eigen::Vector3d> e = network::WhitenedResiduals(layout, *state);
-      for (std::size_t i = 0; i < e.size(); ++i)
-        weights[i] *= RobustWeight(loss, e[i].squaredNorm(), options.loss_scale);
-    }
+    if (loss != RobustLoss::kNone)
+      for (std::size_t i = 0; i < weights.size(); ++i)
+        weights[i] *= RobustWeight(loss, chi2[i], options.loss_scale);
     const Normal n = network::BuildNormal(layout, *state, weights);
     const double cost = n.cost + 0.5 * state->a.squaredNorm();
     bool accepted = false;
     for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
       State next = DampedStep(n, basis, *state, lambda);
       const double step = StepNorm(next, *state);
-      if (CostAt(layout, next, weights) <= cost) {
+      if (CostAt(layout, next, weights, &next_chi2) <= cost) {
         *state = std::move(next);
+        chi2.swap(next_chi2);
         lambda = std::max(lambda / 10.0, 1e-12);
         accepted = true;
-        if (step < options.step_tolerance) return true;
+        if (step < tolerance) return true;
       } else {
-        if (step < options.step_tolerance) return true;  // at the minimum to rounding
+        if (step < tolerance) return true;  // at the minimum to rounding
         lambda = std::max(lambda * 10.0, 1e-6);
       }
     }
@@ -170,18 +178,21 @@ NetworkSolution EstimateNetwork(const NetworkProblem& problem, const NetworkOpti
       SplitObservability(reduced, options.determined_threshold, &solution.observability);
   solution.observability.undetermined = network::NameGauge(layout, state, split.held, reduced);
 
-  bool converged = Solve(layout, options, split.determined, RobustLoss::kNone, weights, &state,
+  const double tol = options.step_tolerance;
+  bool converged = Solve(layout, options, split.determined, RobustLoss::kNone, weights, tol, &state,
                          &solution.iterations);
   std::vector<Eigen::Vector3d> e = network::WhitenedResiduals(layout, state);
   const bool suspect = std::any_of(e.begin(), e.end(), [&](const Eigen::Vector3d& r) {
     return r.squaredNorm() > options.outlier_chi2;
   });
   if (suspect && options.loss != RobustLoss::kNone) {
-    Solve(layout, options, split.determined, options.loss, weights, &state, &solution.iterations);
+    // The robust stage only sorts the sightings; the refit on the inliers is the estimate.
+    Solve(layout, options, split.determined, options.loss, weights, std::max(tol, 1e-4), &state,
+          &solution.iterations);
     e = network::WhitenedResiduals(layout, state);
     for (std::size_t i = 0; i < e.size(); ++i)
       if (e[i].squaredNorm() > options.outlier_chi2) weights[i] = 0.0;
-    converged = Solve(layout, options, split.determined, RobustLoss::kNone, weights, &state,
+    converged = Solve(layout, options, split.determined, RobustLoss::kNone, weights, tol, &state,
                       &solution.iterations);
   }
   solution.termination = converged ? Termination::kConverged : Termination::kMaxIterations;

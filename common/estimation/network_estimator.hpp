@@ -65,7 +65,7 @@ struct NetworkOptions {
   double loss_scale = 3.0;       ///< robust scale, in units of sqrt(chi2)
   double outlier_chi2 = 16.27;   ///< 3 degrees of freedom, 0.1 % false alarm
   int max_iterations = 50;       ///< per stage
-  double step_tolerance = 1e-9;  ///< step norm (prior-scaled parameters and metres of targets)
+  double step_tolerance = 1e-6;  ///< step norm (prior-scaled parameters and metres of targets)
   double determined_threshold = 10.0;  ///< as BatchOptions::determined_threshold
   double initial_lambda = 1e-6;        ///< Levenberg-Marquardt damping at the start
 

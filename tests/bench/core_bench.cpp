@@ -1,7 +1,8 @@
 // Benchmarks of the core libraries: target positioning throughput and calibration cost.
 //
 // Targets (the performance issue): LocateTarget >= 2 million positions/s on one core (no
-// covariance), EstimateBatch <= 2 ms at 1000 reference sightings.
+// covariance), EstimateBatch <= 2 ms at 1000 reference sightings, EstimateNetwork <= 20 ms for
+// 3 trackers x 40 targets x 20 sightings each (issue 13; BM_NetworkCalibration/40).
 //
 // All inputs come from the simulator (the paper's condition 12: constant attitude and
 // installation errors, GNSS and LDS noise) and are prepared once, outside the timed loops.
@@ -23,11 +24,13 @@
 #include <benchmark/benchmark.h>
 
 #include "estimation/batch_estimator.hpp"
+#include "estimation/network_estimator.hpp"
 #include "estimation/paper_estimator.hpp"
 #include "estimation/recursive_estimator.hpp"
 #include "estimation/sighting.hpp"
 #include "geodesy/geodesy.hpp"
 #include "model/positioning.hpp"
+#include "sim/network_scenario.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulator.hpp"
 
@@ -304,6 +307,26 @@ void BM_KalmanUpdate(benchmark::State& state) {
   state.counters["rejected"] = filter.rejected();
 }
 BENCHMARK(BM_KalmanUpdate);
+
+// The network solver: 3 trackers (paper model), `targets` unsurveyed common targets, every
+// tracker sighting every target 20 times (2400 sightings at 40 targets).
+void BM_NetworkCalibration(benchmark::State& state) {
+  const sim::NetworkFamily family{3, static_cast<int>(state.range(0)), 0, false, 20};
+  const sim::NetworkScenario scenario = Take(sim::NetworkFamilyScenario(family, kSeed), "scenario");
+  const sim::SimulatedRun run = Take(sim::SimulateNetwork(scenario, kSeed), "network run");
+  NetworkProblem problem;
+  for (const sim::NetworkTrackerSim& t : scenario.trackers)
+    problem.trackers.push_back(
+        {t.tracker_id, AttitudeModel::kPaper, {}, ParamVector::Zero(), DefaultPriorSigma()});
+  problem.sightings = run.observations;
+  for (auto _ : state) {
+    NetworkSolution solution = EstimateNetwork(problem);
+    if (!solution.IsSolutionUsable()) Fail("network calibration: " + solution.status.ToString());
+    benchmark::DoNotOptimize(solution);
+  }
+  state.counters["sightings"] = static_cast<double>(problem.sightings.size());
+}
+BENCHMARK(BM_NetworkCalibration)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace ldst
