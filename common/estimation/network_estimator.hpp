@@ -1,5 +1,5 @@
 #pragma once
-// Network self-calibration (docs/model.md section 8): the error parameters of several trackers
+// Network self-calibration (docs/model.md section 11): the error parameters of several trackers
 // and the positions of the targets they sight in common, estimated together, with zero, one or
 // more surveyed reference points.
 //

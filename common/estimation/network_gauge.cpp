@@ -1,4 +1,4 @@
-// Naming the directions the network data cannot see (docs/model.md section 8.4).
+// Naming the directions the network data cannot see (docs/model.md section 11.4).
 //
 // A candidate motion is a small rotation of every target about an axis through a point X_c
 // (a baseline between two trackers, or the vertical/east/north axis through one tracker). It
@@ -54,8 +54,7 @@ std::vector<Candidate> Candidates(const Layout& layout) {
 
 // Whitened, prior-scaled Jacobians of every sighting's residual by its tracker's parameters.
 std::vector<Eigen::MatrixXd> SightingJacobians(const Layout& layout, const State& state) {
-  std::vector<TargetLocator> locators;
-  for (const TrackerBlock& t : layout.trackers) locators.emplace_back(TrackerTheta(t, state.a));
+  const std::vector<TargetLocator> locators = Locators(layout, state);
   std::vector<Eigen::MatrixXd> g(layout.sightings.size());
   for (std::size_t i = 0; i < g.size(); ++i) {
     const SightingBlock& s = layout.sightings[i];

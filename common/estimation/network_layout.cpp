@@ -165,9 +165,14 @@ Result<Layout> BuildLayout(const NetworkProblem& problem, State* start) {
   return layout;
 }
 
-std::vector<Eigen::Vector3d> WhitenedResiduals(const Layout& layout, const State& state) {
+std::vector<TargetLocator> Locators(const Layout& layout, const State& state) {
   std::vector<TargetLocator> locators;
   for (const TrackerBlock& t : layout.trackers) locators.emplace_back(TrackerTheta(t, state.a));
+  return locators;
+}
+
+std::vector<Eigen::Vector3d> WhitenedResiduals(const Layout& layout, const State& state) {
+  const std::vector<TargetLocator> locators = Locators(layout, state);
   std::vector<Eigen::Vector3d> e(layout.sightings.size());
   for (std::size_t i = 0; i < e.size(); ++i) {
     const SightingBlock& s = layout.sightings[i];
@@ -191,8 +196,7 @@ Normal BuildNormal(const Layout& layout, const State& state, const std::vector<d
   n.chi2.assign(layout.sightings.size(), 0.0);
   n.residual_enu_m.assign(layout.sightings.size(), Eigen::Vector3d::Zero());
   if (per_target) n.u_by_target.assign(layout.targets.size(), Eigen::MatrixXd::Zero(p, p));
-  std::vector<TargetLocator> locators;
-  for (const TrackerBlock& t : layout.trackers) locators.emplace_back(TrackerTheta(t, state.a));
+  const std::vector<TargetLocator> locators = Locators(layout, state);
   using RowBlock = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kParamCount>;
   for (std::size_t i = 0; i < layout.sightings.size(); ++i) {
     const SightingBlock& s = layout.sightings[i];

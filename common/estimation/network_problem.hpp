@@ -65,6 +65,9 @@ Result<Layout> BuildLayout(const NetworkProblem& problem, State* start);
 /// theta of tracker t (all 14) at scaled coordinates a.
 ParamVector TrackerTheta(const TrackerBlock& tracker, const Eigen::VectorXd& a);
 
+/// One locator per tracker, at the state's parameters.
+std::vector<TargetLocator> Locators(const Layout& layout, const State& state);
+
 /// Whitened residual of every sighting at the state (no Jacobians).
 std::vector<Eigen::Vector3d> WhitenedResiduals(const Layout& layout, const State& state);
 

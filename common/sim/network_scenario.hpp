@@ -1,5 +1,5 @@
 #pragma once
-// Network scenarios (issue 13, docs/model.md section 8.6): several trackers a few hundred metres
+// Network scenarios (issue 13, docs/model.md section 11.6): several trackers a few hundred metres
 // apart sighting the same unsurveyed targets, optionally surveyed reference points, one tracker
 // optionally on a vehicle track. A run is reproducible from (scenario, seed).
 //

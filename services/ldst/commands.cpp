@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -16,6 +17,8 @@
 #include "io/sightings_csv.hpp"
 #include "model/param_set.hpp"
 #include "model/positioning.hpp"
+#include "network_command.hpp"
+#include "network_reproduce.hpp"
 #include "observations_command.hpp"
 #include "report/calibration_json.hpp"
 #include "reproduce.hpp"
@@ -126,16 +129,29 @@ int RunSimulate(const std::vector<std::string>& args, std::ostream& out, std::os
       "simulate", "Simulates a tracker: writes observations.csv, references.csv and truth.csv.");
   std::string scenario_name = "paper:12", dir = "out/simulate";
   long seed = 1;
-  flags->add_option("--scenario", scenario_name, "paper:1 .. paper:13, or a scenario JSON file");
+  flags->add_option("--scenario", scenario_name,
+                    "paper:1 .. paper:13, network:TRACKERS:TARGETS[:SURVEYED][:moving], or a "
+                    "scenario JSON file");
   flags->add_option("--seed", seed, "random seed; the same seed gives the same files");
   flags->add_option("--out", dir, "output folder");
   if (std::optional<int> code = Parse(*flags, args, out, err)) return *code;
-  Result<sim::Scenario> scenario = LoadScenario(scenario_name);
-  if (!scenario.ok()) {
-    err << "ldst simulate: " << scenario.status().message() << "\n";
-    return kExitUsage;
+  std::string description;
+  Result<sim::SimulatedRun> run = InvalidArgument("no scenario");
+  if (scenario_name.rfind("network:", 0) == 0) {
+    run = SimulateNetworkScenario(scenario_name, static_cast<std::uint64_t>(seed), &description);
+    if (!run.ok() && run.status().code() == StatusCode::kInvalidArgument) {
+      err << "ldst simulate: " << run.status().message() << "\n";
+      return kExitUsage;
+    }
+  } else {
+    Result<sim::Scenario> scenario = LoadScenario(scenario_name);
+    if (!scenario.ok()) {
+      err << "ldst simulate: " << scenario.status().message() << "\n";
+      return kExitUsage;
+    }
+    description = scenario->description;
+    run = sim::Simulate(*scenario, static_cast<std::uint64_t>(seed));
   }
-  Result<sim::SimulatedRun> run = sim::Simulate(*scenario, static_cast<std::uint64_t>(seed));
   if (!run.ok()) {
     err << "ldst simulate: " << run.status().message() << "\n";
     return kExitFailed;
@@ -150,12 +166,14 @@ int RunSimulate(const std::vector<std::string>& args, std::ostream& out, std::os
       return kExitFailed;
     }
   }
-  out << scenario->description << ": " << run->observations.size() << " sightings ("
-      << run->references.size() << " reference points) written to " << dir << "\n";
+  out << description << ": " << run->observations.size() << " sightings (" << run->references.size()
+      << " reference points) written to " << dir << "\n";
   return kExitOk;
 }
 
 int RunCalibrate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  if (std::find(args.begin(), args.end(), "--network") != args.end())
+    return RunCalibrateNetwork(args, out, err);
   CalibrateFlags f;
   if (std::optional<int> code = Parse(*CalibrateCommand(&f), args, out, err)) return *code;
 
@@ -342,7 +360,8 @@ int RunLdst(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
       "cal.json\n"
       "  position   position target sightings, optionally calibrated -> positions.csv\n"
       "  reproduce  the paper's conditions 1-13: figures, summary.md, summary.json\n"
-      "  observations  a recording of ldst-ingest --record -> observations.csv\n";
+      "  observations  a recording of ldst-ingest --record -> observations.csv\n"
+      "  network-reproduce  network self-calibration Monte Carlo -> network_summary.md\n";
   if (argv.size() < 2 || argv[1] == "--help" || argv[1] == "-h" || argv[1] == "help") {
     (argv.size() < 2 ? err : out) << usage;
     return argv.size() < 2 ? kExitUsage : kExitOk;
@@ -354,6 +373,7 @@ int RunLdst(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   if (command == "position") return RunPosition(args, out, err);
   if (command == "reproduce") return RunReproduce(args, out, err);
   if (command == "observations") return RunObservations(args, out, err);
+  if (command == "network-reproduce") return RunNetworkReproduce(args, out, err);
   err << "ldst: unknown command '" << command << "'\n" << usage;
   return kExitUsage;
 }

@@ -229,3 +229,81 @@ TEST_F(LdstCli, ReproduceWritesFiguresAndPassesItsChecks) {
 }
 
 }  // namespace
+
+namespace network_cli {
+
+// Mean error (m) of tracker `tracker`'s target positions against truth.csv (rows in the same
+// order: the target sightings of the observations file).
+double MeanError(const std::string& positions_csv, const std::string& truth_csv,
+                 const std::string& tracker) {
+  ldst::io::ReadReport report;
+  const auto positions = ldst::io::ReadPositionsCsv(positions_csv, &report).value();
+  const auto truth = ldst::io::CsvReader::ReadFile(truth_csv).value();
+  std::vector<Eigen::Vector3d> true_ecef;
+  std::vector<std::string> trackers;
+  for (const auto& row : truth.rows()) {
+    if (row.GetString("target_id").value().empty()) continue;
+    true_ecef.emplace_back(row.GetDouble("true_ecef_x_m").value(),
+                           row.GetDouble("true_ecef_y_m").value(),
+                           row.GetDouble("true_ecef_z_m").value());
+    trackers.push_back(row.GetString("tracker_id").value());
+  }
+  EXPECT_EQ(positions.size(), true_ecef.size());
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < positions.size() && i < true_ecef.size(); ++i) {
+    if (trackers[i] != tracker) continue;
+    sum += (positions[i].ecef_m - true_ecef[i]).norm();
+    ++n;
+  }
+  return n > 0 ? sum / n : 1e9;
+}
+
+}  // namespace network_cli
+
+TEST_F(LdstCli, NetworkCalibrationWritesEveryTrackerTheTargetsAndTheReport) {
+  ASSERT_EQ(Ldst("simulate --scenario network:3:20 --seed 5 --out " + Path("net")).exit_code, 0);
+  const Outcome cal = Ldst("calibrate --network --observations " + Path("net/observations.csv") +
+                           " --model paper --out " + Path("netcal"));
+  ASSERT_EQ(cal.exit_code, 0) << cal.out << cal.err;
+  for (const char* tracker : {"trk-a", "trk-b", "trk-c"})
+    EXPECT_TRUE(fs::exists(Path(std::string("netcal/calibrations/") + tracker + ".json")));
+  const std::string targets = ldst::io::ReadTextFile(Path("netcal/targets.csv")).value();
+  EXPECT_EQ(targets.substr(0, targets.find('\n')),
+            "target_id,lat_deg,lon_deg,height_m,ecef_x_m,ecef_y_m,ecef_z_m,sigma_e_m,sigma_n_m,"
+            "sigma_u_m");
+  const auto table = ldst::io::CsvReader::ReadFile(Path("netcal/targets.csv")).value();
+  EXPECT_EQ(table.rows().size(), 20u);
+  const std::string report = ldst::io::ReadTextFile(Path("netcal/report.txt")).value();
+  EXPECT_NE(report.find("observability: rank 9 of 9"), std::string::npos) << report;
+  EXPECT_NE(report.find("targets that constrain nothing"), std::string::npos);
+
+  // Each calibration is read by `ldst position` and shrinks its tracker's error.
+  ASSERT_EQ(
+      Ldst("position --observations " + Path("net/observations.csv") + " --out " + Path("raw.csv"))
+          .exit_code,
+      0);
+  ASSERT_EQ(Ldst("position --observations " + Path("net/observations.csv") + " --calibration " +
+                 Path("netcal/calibrations/trk-a.json") + " --out " + Path("cal.csv"))
+                .exit_code,
+            0);
+  const double before = network_cli::MeanError(Path("raw.csv"), Path("net/truth.csv"), "trk-a");
+  const double after = network_cli::MeanError(Path("cal.csv"), Path("net/truth.csv"), "trk-a");
+  EXPECT_GT(before, 3.0);
+  EXPECT_LT(after, 0.5 * before) << before << " -> " << after;
+
+  // Two static trackers: the report names the gauge; a bad model is a usage error.
+  ASSERT_EQ(Ldst("simulate --scenario network:2:10 --seed 6 --out " + Path("net2")).exit_code, 0);
+  const Outcome two = Ldst("calibrate --network --observations " + Path("net2/observations.csv") +
+                           " --model paper --out " + Path("netcal2"));
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_NE(ldst::io::ReadTextFile(Path("netcal2/report.txt"))
+                .value()
+                .find("common rotation about the baseline trk-a\u2013trk-b"),
+            std::string::npos);
+  EXPECT_EQ(Ldst("calibrate --network --observations " + Path("net2/observations.csv") +
+                 " --model nope --out " + Path("x"))
+                .exit_code,
+            2);
+  EXPECT_EQ(Ldst("simulate --scenario network:x:10 --out " + Path("y")).exit_code, 2);
+}
