@@ -24,6 +24,13 @@ packages=(
   python3 python3-grpcio python3-grpc-tools
   # network namespaces for integration tests
   iproute2
+  # the gateway's web view: HTTP server (cpp-httplib), Leaflet for the page; its browser test
+  # (e2e_web_view): headless chromium through chromedriver and selenium
+  libcpp-httplib-dev libjs-leaflet chromium chromium-driver python3-selenium
+  # the gateway's bearer-token digests (libssl-dev); the test PKIs of
+  # deploy/security/make-grpc-certs.sh and make-pki.sh (openssl; the DDS Security
+  # plugins come with libddsc0debian)
+  libssl-dev openssl
   # the .clang-format check of deploy/test.sh
   clang-format
   # deploy/check-deploy.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot), the units

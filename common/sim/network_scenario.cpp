@@ -75,6 +75,7 @@ Result<SimulatedRun> SimulateNetwork(const NetworkScenario& scenario, std::uint6
       TruthRow truth;
       if (Status made = SimulateSighting(input, noise, &o, &truth); !made.ok()) return made;
       (point.surveyed ? o.reference_id : o.target_id) = point.id;
+      o.common_target = !point.surveyed;
       (point.surveyed ? truth.reference_id : truth.target_id) = point.id;
       run.observations.push_back(std::move(o));
       run.truth.push_back(std::move(truth));

@@ -57,6 +57,9 @@ struct SightingInput {
   ParamVector errors = ParamVector::Zero();
   NoiseSpec noise;
   Eigen::Vector3d offset_enu_m = Eigen::Vector3d::Zero();
+  /// The range the scenario specifies (m), which decides the LDS linearity threshold; 0: the
+  /// pointed range.
+  double specified_range_m = 0.0;
 };
 
 /// The reading of one sighting (attitude reading with the attitude errors and noise, LDS

@@ -14,6 +14,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "bus/bus.hpp"
+#include "gateway/access_policy.hpp"
 #include "gateway/gaps.hpp"
 #include "gateway/gateway.hpp"
 #include "gateway/store.hpp"
@@ -25,6 +26,17 @@
 namespace ldst::gateway {
 
 class TrackerApiService;
+class WebServer;
+
+/// The observer's pose from a tracker's latest Observation (WGS-84; the INS heading reading,
+/// uncalibrated). The web page draws the tracker there.
+struct ObserverPose {
+  std::int64_t stamp_ns = 0;  ///< Observation.stamp_ns, UTC ns
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+  double height_m = 0.0;     ///< above the WGS-84 ellipsoid
+  double heading_rad = 0.0;  ///< clockwise from true north
+};
 
 /// What the gateway knows about one tracker.
 struct TrackerInfo {
@@ -34,6 +46,7 @@ struct TrackerInfo {
   std::map<std::string, std::uint64_t> counters;  ///< "<process_kind>.<counter>" from ProcessStatus
   /// process_id -> that process's clock minus this host's, from its heartbeats.
   std::map<std::string, service::ClockOffsetEstimator> clocks;
+  std::optional<ObserverPose> pose;  ///< from the latest Observation seen; none before one
 };
 
 /// A tracker's clock offset past this is logged (warn) and flagged in Tracker.clock_offset_warning.
@@ -57,6 +70,8 @@ class Core {
   PositionHub& hub() { return hub_; }
   RunRegistry& runs() { return runs_; }
   int port() const { return port_; }
+  /// The HTTP port of the web view; 0 when it is off (GatewayOptions::http.listen "").
+  int http_port() const;
   const bus::Participant& participant() const { return *participant_; }
 
   /// Publishes a catalog entry (deleted: then disposes the instance).
@@ -68,9 +83,22 @@ class Core {
   /// one matches). On error nothing stays reserved.
   Status StartRun(RunRow* row);
   /// Sends an ACTIVATE request and finishes `reactor` when the service republished the set
-  /// (or with DEADLINE_EXCEEDED after activate_timeout_ms / the service's error).
+  /// (or with DEADLINE_EXCEEDED after activate_timeout_ms / the service's error); `audit` is
+  /// written with the final status.
   void StartActivation(const std::string& tracker_id, const std::string& calibration_id,
-                       grpc::ServerUnaryReactor* reactor, v1::Calibration* response);
+                       grpc::ServerUnaryReactor* reactor, v1::Calibration* response,
+                       AuditRecordRow audit);
+
+  // ---- access (grpc_access.cpp) ------------------------------------------------------------
+  const AccessPolicy& access() const { return *access_; }
+  /// Identifies the caller and checks its role for `method`; a denial is logged with the
+  /// identity and counted (access_unauthenticated / access_denied).
+  AccessDecision Authorize(grpc::CallbackServerContext* context, std::string_view method);
+  /// Authorize() as a gRPC status: nullopt when allowed.
+  std::optional<grpc::Status> Deny(grpc::CallbackServerContext* context, std::string_view method);
+  /// Appends an audit record (fills in its id); a failure is logged and counted
+  /// (audit_records_failed), the call's result stands.
+  void WriteAudit(AuditRecordRow* record);
 
   std::map<std::string, TrackerInfo> Trackers() const;
   std::optional<TrackerInfo> Tracker(const std::string& tracker_id) const;
@@ -85,10 +113,14 @@ class Core {
     grpc::ServerUnaryReactor* reactor = nullptr;
     v1::Calibration* response = nullptr;
     bool replied_ok = false;
+    AuditRecordRow audit;  ///< written with the final status
   };
+  /// Writes the activation's audit record with `status`, then finishes its call.
+  void FinishActivation(Activation* a, const grpc::Status& status);
 
   Status CreateBus();
   Status StartServer();
+  Status StartWeb();
   Status RepublishCatalog();
   Status ResumeRuns();
   std::chrono::steady_clock::time_point DeadlineOf(const RunRow& row) const;
@@ -117,6 +149,7 @@ class Core {
   void SeeTracker(const std::string& tracker_id, std::int64_t seen_ns);
 
   GatewayOptions options_;
+  std::optional<AccessPolicy> access_;
   service::Logger* logger_;
   service::Counters counters_;
   std::unique_ptr<Store> store_;
@@ -158,6 +191,7 @@ class Core {
 
   std::unique_ptr<TrackerApiService> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<WebServer> web_;  // after server_: it calls it through an in-process channel
   int port_ = 0;
   bool shut_down_ = false;
 };

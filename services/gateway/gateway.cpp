@@ -10,7 +10,9 @@
 #include "gateway/api_util.hpp"
 #include "gateway/convert.hpp"
 #include "gateway/core.hpp"
+#include "gateway/grpc_access.hpp"
 #include "gateway/service.hpp"
+#include "gateway/web/server.hpp"
 #include "io/json.hpp"
 #include "messages/messages.hpp"
 
@@ -45,6 +47,13 @@ Status ValidateOptions(const GatewayOptions& o) {
   if (o.run_persist_interval_ms < 0)
     return InvalidArgument("calibration.run_persist_interval_ms: must be >= 0");
   if (o.shutdown_grace_ms < 0) return InvalidArgument("shutdown_grace_ms: must be >= 0");
+  if (Status s = ValidateTls(o.tls); !s.ok()) return s;
+  if (!o.tls.enabled() && !o.insecure && !IsLoopbackListen(o.listen)) {
+    return FailedPrecondition("listen: " + o.listen +
+                              " is not a loopback address and tls.cert_file is not set: refusing "
+                              "to serve plaintext gRPC on the network (configure tls, or give "
+                              "--insecure to accept that risk)");
+  }
   if (o.store.flush_interval_ms <= 0)
     return InvalidArgument("store.flush_interval_ms: must be > 0");
   if (o.store.flush_rows <= 0) return InvalidArgument("store.flush_rows: must be > 0");
@@ -54,7 +63,7 @@ Status ValidateOptions(const GatewayOptions& o) {
   if (o.store.retention.max_rows < 0) return InvalidArgument("retention.max_rows: must be >= 0");
   if (o.store.retention.prune_interval_ms <= 0)
     return InvalidArgument("retention.prune_interval_ms: must be > 0");
-  return Status::Ok();
+  return ValidateWebOptions(o.http);
 }
 
 // ---- Core: lifecycle -------------------------------------------------------------------------
@@ -66,6 +75,12 @@ Core::~Core() { Shutdown(); }
 
 Status Core::Start() {
   if (Status s = ValidateOptions(options_); !s.ok()) return s;
+  Result<AccessPolicy> access =
+      AccessPolicy::Create(options_.access, !options_.tls.client_ca_file.empty());
+  // Any access error (tokens file unreadable, loose permissions, bad lines) is configuration:
+  // kInvalidArgument, so the process exits 2.
+  if (!access.ok()) return InvalidArgument(access.status().message());
+  access_.emplace(std::move(access).value());
   Result<std::unique_ptr<Store>> store = Store::Open(options_.store, &counters_, logger_);
   if (!store.ok()) return store.status();
   store_ = std::move(store).value();
@@ -83,8 +98,20 @@ Status Core::Start() {
   }
   if (Status s = RepublishCatalog(); !s.ok()) return s;
   if (Status s = ResumeRuns(); !s.ok()) return s;
-  return StartServer();
+  if (Status s = StartServer(); !s.ok()) return s;
+  return StartWeb();
 }
+
+Status Core::StartWeb() {
+  if (options_.http.listen.empty()) return Status::Ok();
+  Result<std::unique_ptr<WebServer>> web =
+      WebServer::Start(options_.http, this, server_->InProcessChannel(grpc::ChannelArguments()));
+  if (!web.ok()) return web.status();
+  web_ = std::move(web).value();
+  return Status::Ok();
+}
+
+int Core::http_port() const { return web_ ? web_->port() : 0; }
 
 Status Core::CreateBus() {
   Result<bus::Participant> participant =
@@ -161,7 +188,10 @@ Status Core::StartServer() {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   service_ = std::make_unique<TrackerApiService>(this);
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options_.listen, grpc::InsecureServerCredentials(), &port_);
+  Result<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials(options_.tls);
+  if (!credentials.ok()) return credentials.status();
+  builder.AddListeningPort(options_.listen, *credentials, &port_);
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
   if (server_ == nullptr || port_ == 0) {
@@ -173,7 +203,15 @@ Status Core::StartServer() {
     health->SetServingStatus(true);
     health->SetServingStatus(kServiceName, true);
   }
-  logger_->Info("listening", {{"listen", options_.listen}, {"port", port_}});
+  logger_->Info("listening", {{"listen", options_.listen},
+                              {"port", port_},
+                              {"tls", options_.tls.enabled()},
+                              {"client_ca", !options_.tls.client_ca_file.empty()},
+                              {"anonymous_role", RoleName(access_->anonymous_role())}});
+  if (!access_->authentication_configured())
+    logger_->Warn("access_open",
+                  {{"reason", "no tokens file and no client CA: every caller is " +
+                                  std::string(RoleName(access_->anonymous_role()))}});
   return Status::Ok();
 }
 
@@ -219,6 +257,7 @@ Status Core::Run(const bus::GuardCondition* stop) {
 void Core::Shutdown() {
   if (shut_down_) return;
   shut_down_ = true;
+  if (web_) web_->Stop();  // first: its feed holds a stream on the server
   const grpc::Status closing(grpc::StatusCode::UNAVAILABLE, "the gateway is shutting down");
   if (server_ != nullptr) {
     if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService())
@@ -226,7 +265,7 @@ void Core::Shutdown() {
   }
   auto finish_activations = [&] {
     std::lock_guard<std::mutex> lock(activations_mutex_);
-    for (Activation& a : activations_) a.reactor->Finish(closing);
+    for (Activation& a : activations_) FinishActivation(&a, closing);
     activations_.clear();
   };
   hub_.CloseAll(closing);
@@ -346,16 +385,27 @@ void Core::CheckGaps() {
 
 void Core::DrainObservations() {
   std::map<std::string, std::int64_t> seen;
+  std::map<std::string, ObserverPose> poses;  // the latest of each tracker in this wake
   for (int i = 0; i < kMaxTakesPerWake; ++i) {
     Result<std::vector<ldst_Observation>> samples = observation_reader_->Take(kTakeMax);
     if (!samples.ok()) return;
     const std::int64_t now = msg::NowNs();
-    for (const ldst_Observation& o : *samples)
-      seen[std::string(bus::ViewFixed(o.tracker_id))] = now;
+    for (const ldst_Observation& o : *samples) {
+      std::string tracker(bus::ViewFixed(o.tracker_id));
+      ObserverPose& pose = poses[tracker];
+      if (o.stamp_ns >= pose.stamp_ns)
+        pose = {o.stamp_ns, o.lat_deg, o.lon_deg, o.height_m, o.heading_rad};
+      seen[std::move(tracker)] = now;
+    }
     counters_.Increment("observations_seen", samples->size());
     if (samples->size() < kTakeMax) break;
   }
   for (const auto& [tracker, ns] : seen) SeeTracker(tracker, ns);
+  std::lock_guard<std::mutex> lock(trackers_mutex_);
+  for (const auto& [tracker, pose] : poses) {
+    std::optional<ObserverPose>& known = trackers_[tracker].pose;
+    if (!known || pose.stamp_ns >= known->stamp_ns) known = pose;
+  }
 }
 
 void Core::DrainCalibrations() {
@@ -443,6 +493,7 @@ Result<std::unique_ptr<Gateway>> Gateway::Create(const GatewayOptions& options,
 }
 
 int Gateway::port() const { return core_->port(); }
+int Gateway::http_port() const { return core_->http_port(); }
 const bus::Participant& Gateway::participant() const { return core_->participant(); }
 Status Gateway::Run(const bus::GuardCondition* stop) { return core_->Run(stop); }
 void Gateway::RequestStop() { core_->RequestStop(); }

@@ -1,0 +1,35 @@
+#pragma once
+// The gateway's web view (HTTP): where it listens and what it serves. Who may do what is the
+// gateway's access policy (GatewayOptions::access, gateway/access_policy.hpp), as on gRPC.
+
+#include <cstdint>
+#include <string>
+
+#include "base/result.hpp"
+
+namespace ldst::gateway {
+
+/// Where the package installs the page: <prefix>/share/ldst/web (cmake/LdstInstall.cmake).
+const char* DefaultWebRoot();
+
+struct WebOptions {
+  /// host:port of the HTTP listener; "" = off (the default). Port 0 = any free port.
+  /// The documented address for a site is 127.0.0.1:8080.
+  std::string listen;
+  /// The page's files (index.html, app.js, style.css); served at /.
+  std::string root = DefaultWebRoot();
+  /// Debian's libjs-leaflet; served at /leaflet/.
+  std::string leaflet_dir = "/usr/share/javascript/leaflet";
+  /// A tile URL template for Leaflet ("https://tiles.example/{z}/{x}/{y}.png"); "" = none (a
+  /// plain background with a metric grid).
+  std::string tile_url;
+  std::int64_t max_clients = 8;            ///< live feeds (/api/v1/events) at once; more -> 503
+  std::int64_t client_queue_depth = 4096;  ///< positions queued per live feed; beyond: oldest
+                                           ///< dropped and counted
+  std::int64_t threads = 16;               ///< HTTP worker threads (each feed holds one)
+};
+
+/// InvalidArgument naming the member ("http.max_clients: ...").
+Status ValidateWebOptions(const WebOptions& options);
+
+}  // namespace ldst::gateway
