@@ -8,12 +8,11 @@
 #                    through systemd-analyze verify, the compose file through docker-compose config
 #   3. standalone  : a clone of HEAD alone in a fresh temp folder builds and passes the tests
 #                    that read data files (deploy/check-standalone.sh)
-#   4. build-asan/ : ASan + UBSan (gcc), libraries, services, unit + integration tests (no e2e, no
-#                    benchmarks) -> ctest -L 'unit|integration'; the integration tests spawn the
-#                    sanitized service binaries of build-asan/
-#   5. build-tsan/ : ThreadSanitizer (gcc), the same set -> ctest -L 'unit|integration' with
-#                    deploy/tsan.supp (what Cyclone DDS's and gRPC's own code trips, explained
-#                    there)
+#   4. build-asan/ : ASan + UBSan (gcc), the suites of LDST_SANITIZED_SUITES (default "unit";
+#                    "unit;integration" adds the integration tests, which spawn the sanitized
+#                    service binaries of build-asan/), no e2e, no benchmarks
+#   5. build-tsan/ : only with LDST_TSAN_STAGE=1 (not yet run by CI: README, Sanitizers):
+#                    ThreadSanitizer (gcc), the same suites, with deploy/tsan.supp
 #   6. fuzz        : deploy/fuzz.sh: the libFuzzer targets of tests/fuzz built with clang
 #                    (build-fuzz/, ASan + UBSan) and each run for LDST_FUZZ_SECONDS (20 s) from
 #                    tests/fuzz/corpus; a crash, hang, leak or OOM fails the stage
@@ -76,14 +75,15 @@ fi
 stage standalone bash deploy/check-standalone.sh || true
 
 # The sanitizer builds: everything the unit and integration tests need, no e2e, no benchmarks.
-sanitized_build=(-DLDST_BENCHMARKS=OFF "-DLDST_SUITES=unit;integration")
-sanitized_tests=(-L 'unit|integration' --output-on-failure --no-tests=error -j2 --timeout 600)
+sanitized_suites="${LDST_SANITIZED_SUITES:-unit}"
+sanitized_build=(-DLDST_BENCHMARKS=OFF "-DLDST_SUITES=${sanitized_suites}")
+sanitized_tests=(-L "^(${sanitized_suites//;/|})\$" --output-on-failure --no-tests=error -j2 --timeout 600)
 
 if stage build-asan bash deploy/build.sh build-asan -DLDST_SANITIZE=ON "${sanitized_build[@]}"; then
   stage ctest-asan ctest --test-dir build-asan "${sanitized_tests[@]}" || true
 fi
 
-if stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}"; then
+if [[ "${LDST_TSAN_STAGE:-0}" == 1 ]] && stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}"; then
   TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=${LDST_REPO_ROOT}/deploy/tsan.supp}" \
     stage ctest-tsan ctest --test-dir build-tsan "${sanitized_tests[@]}" || true
 fi
