@@ -13,7 +13,7 @@
 #                    service binaries of build-asan/), no e2e, no benchmarks
 #   5. build-tsan/ : only with LDST_TSAN_STAGE=1 (not yet run by CI: README, Sanitizers):
 #                    ThreadSanitizer (gcc), the same suites, with deploy/tsan.supp
-#   6. fuzz        : deploy/fuzz.sh: the libFuzzer targets of tests/fuzz built with clang
+#   6. fuzz        : only with LDST_FUZZ_STAGE=1 (not yet run by CI): deploy/fuzz.sh: the libFuzzer targets of tests/fuzz built with clang
 #                    (build-fuzz/, ASan + UBSan) and each run for LDST_FUZZ_SECONDS (20 s) from
 #                    tests/fuzz/corpus; a crash, hang, leak or OOM fails the stage
 #
@@ -77,6 +77,12 @@ stage standalone bash deploy/check-standalone.sh || true
 # The sanitizer builds: everything the unit and integration tests need, no e2e, no benchmarks.
 sanitized_suites="${LDST_SANITIZED_SUITES:-unit}"
 sanitized_build=(-DLDST_BENCHMARKS=OFF "-DLDST_SUITES=${sanitized_suites}")
+# Unit tests alone need only the libraries: no services, no proto.
+if [[ "${sanitized_suites}" == unit ]]; then
+  sanitized_build+=(-DLDST_UNIT_ONLY=ON)
+else
+  sanitized_build+=(-DLDST_UNIT_ONLY=OFF)
+fi
 sanitized_tests=(-L "^(${sanitized_suites//;/|})\$" --output-on-failure --no-tests=error -j2 --timeout 600)
 
 if stage build-asan bash deploy/build.sh build-asan -DLDST_SANITIZE=ON "${sanitized_build[@]}"; then
@@ -88,6 +94,9 @@ if [[ "${LDST_TSAN_STAGE:-0}" == 1 ]] && stage build-tsan bash deploy/build.sh b
     stage ctest-tsan ctest --test-dir build-tsan "${sanitized_tests[@]}" || true
 fi
 
-stage fuzz bash deploy/fuzz.sh build-fuzz || true
+# Opt-in until every target has been built with clang and run through (README, Bad input).
+if [[ "${LDST_FUZZ_STAGE:-0}" == 1 ]]; then
+  stage fuzz bash deploy/fuzz.sh build-fuzz || true
+fi
 
 summary
