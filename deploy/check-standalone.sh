@@ -34,6 +34,11 @@ ldst_log "standalone: clone of $(git rev-parse --short HEAD) alone in ${parent}"
 # The clone's own scripts, with its own root: no variable of this checkout leaks in. The test
 # binaries that read tests/data/ (a new one goes here), and the programs they run.
 tests=(nmea_test ingest_unit_test ingest_integration_test)
+# tests/fuzz: each target's corpus replay (fuzz_replay_<target>) reads tests/fuzz/corpus/.
+for target in nmea_sentence nmea_stream lds_line observations_csv references_csv json scenario \
+  ingest_config positioning_config calibration_config gateway_config grpc_requests; do
+  tests+=("${target}_fuzz_replay")
+done
 env -u LDST_REPO_ROOT -u LDST_SOURCE_DIR -u CYCLONEDDS_URI \
   LDST_BUILD_TARGETS="${tests[*]} ldst-ingest ldst" \
   bash "${clone}/deploy/build.sh" build -DLDST_BENCHMARKS=OFF
