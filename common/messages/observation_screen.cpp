@@ -59,6 +59,15 @@ Screening ObservationScreen::Check(const ldst_Observation& idl, Observation* par
 }
 
 Screening ObservationScreen::CheckOrder(const ldst_Observation& idl, Last* last) const {
+  // A writer's first sample (ldst-ingest numbers every session from 1) after a higher one is a
+  // restarted writer, whatever its stamp: a simulated or replayed session stamps from its own
+  // start, which may be before the end of a session that ran at N x speed. Accepted (counted as
+  // a restart); the order is checked from it on.
+  if (idl.sequence == 1 && last->sequence > 1) {
+    Screening restarted;
+    restarted.restarted = true;
+    return restarted;
+  }
   const bool newer_stamp = idl.stamp_ns > last->stamp_ns;
   if (idl.sequence <= last->sequence && !newer_stamp) {
     return Reject(InvalidArgument(

@@ -290,6 +290,12 @@ Status CheckStoreFile(const std::string& path, const StoreIdentity& identity) {
   if (empty || (facts->application_id == identity.application_id && version_ok) ||
       (facts->application_id == 0 && version_ok && marked))
     return Status::Ok();
+  if (facts->application_id == identity.application_id) {
+    return FailedPrecondition(fmt::format(
+        "{} schema version {} is not one this build reads ({}); refusing to open it (the file is "
+        "left as it is)",
+        identity.what, facts->user_version, fmt::join(identity.versions, ", ")));
+  }
   return FailedPrecondition(fmt::format(
       "not a {} (application_id {}, user_version {}, tables [{}]; a {} has application_id {} and "
       "user_version {}); refusing to open it (the file is left as it is)",

@@ -61,7 +61,8 @@ class DdsSecurityTest : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(pki_made_) << ReadFile(pki_->File("make-pki.log"));
     domain_ = JoinTestDomain(&participant_);
-    positions_.emplace(*participant_);
+    // Every position of a session at 50x speed is counted: the replay reader's depth.
+    positions_.emplace(*participant_, /*replay=*/true);
     calibrations_.emplace(*participant_);
   }
   void TearDown() override {
@@ -243,7 +244,7 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
     EXPECT_EQ(p.calibration_version, 1);
     ++positioned;
   }
-  EXPECT_EQ(positioned, targets.size());
+  EXPECT_EQ(positioned, targets.size()) << positioning.Log();
   std::printf("secured network: calibration %s applied, %zu of %zu target sightings positioned\n",
               calibration_id.c_str(), positioned, targets.size());
 }

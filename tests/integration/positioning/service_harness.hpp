@@ -230,6 +230,14 @@ class Collector {
   explicit Collector(const bus::Participant& participant)
       : topic_(Check(bus::Topic<T>::Create(participant))),
         reader_(Check(bus::Reader<T>::Create(participant, topic_))) {}
+  /// With `replay`: the replay reader (common/bus/qos.hpp), which keeps the site's replay window
+  /// per tracker, so a burst faster than Poll() is not overwritten in the reader's history (a
+  /// live reader keeps kLiveDepth per tracker), and which also receives what the writer still
+  /// holds from before it matched.
+  Collector(const bus::Participant& participant, bool replay)
+      : topic_(Check(bus::Topic<T>::Create(participant))),
+        reader_(Check(replay ? bus::Reader<T>::CreateReplay(participant, topic_)
+                             : bus::Reader<T>::Create(participant, topic_))) {}
   Collector(const Collector&) = delete;
   Collector& operator=(const Collector&) = delete;
 

@@ -99,7 +99,7 @@ TEST(ObservationScreen, OrderDuplicatesGapsAndRestarts) {
   msg::Screening dup = screen.Check(At(2, t + 10), &parsed, kNow);
   EXPECT_EQ(dup.field, "sequence");
   EXPECT_NE(dup.status.message().find("duplicate"), std::string::npos) << dup.status.message();
-  EXPECT_EQ(screen.Check(At(1, t), &parsed, kNow).field, "sequence");
+  EXPECT_EQ(screen.Check(At(2, t), &parsed, kNow).field, "sequence");
   // Sequence up, stamp down: the stamp goes backwards.
   msg::Screening back = screen.Check(At(3, t + 5), &parsed, kNow);
   EXPECT_EQ(back.field, "stamp_ns");
@@ -116,6 +116,13 @@ TEST(ObservationScreen, OrderDuplicatesGapsAndRestarts) {
   msg::Screening restart = screen.Check(At(1, t + 40), &parsed, kNow);
   ASSERT_TRUE(restart.ok());
   EXPECT_TRUE(restart.restarted);
+  ASSERT_TRUE(screen.Check(At(2, t + 50), &parsed, kNow).ok());
+  // A new session that stamps from its own start, before the last stamp: sequence 1 restarts.
+  msg::Screening session = screen.Check(At(1, t - 1000), &parsed, kNow);
+  ASSERT_TRUE(session.ok()) << session.status.message();
+  EXPECT_TRUE(session.restarted);
+  // Its first sample again is a duplicate.
+  EXPECT_EQ(screen.Check(At(1, t - 1000), &parsed, kNow).field, "sequence");
   // Trackers are independent.
   EXPECT_TRUE(screen.Check(At(1, t, "tracker-2"), &parsed, kNow).ok());
   EXPECT_EQ(screen.tracker_count(), 2u);
