@@ -59,32 +59,27 @@ Screening ObservationScreen::Check(const ldst_Observation& idl, Observation* par
 }
 
 Screening ObservationScreen::CheckOrder(const ldst_Observation& idl, Last* last) const {
-  // A writer's first sample (ldst-ingest numbers every session from 1) after a higher one is a
-  // restarted writer, whatever its stamp: a simulated or replayed session stamps from its own
-  // start, which may be before the end of a session that ran at N x speed. Accepted (counted as
-  // a restart); the order is checked from it on.
-  if (idl.sequence == 1 && last->sequence > 1) {
-    Screening restarted;
-    restarted.restarted = true;
-    return restarted;
-  }
-  const bool newer_stamp = idl.stamp_ns > last->stamp_ns;
-  if (idl.sequence <= last->sequence && !newer_stamp) {
+  if (idl.sequence == last->sequence) {
     return Reject(InvalidArgument(
-        fmt::format("sequence = {}: duplicate or replay (last accepted: sequence {}, stamp_ns {})",
+        fmt::format("sequence = {}: duplicate (last accepted: sequence {}, stamp_ns {})",
                     idl.sequence, last->sequence, last->stamp_ns)));
   }
-  if (idl.sequence > last->sequence && idl.stamp_ns < last->stamp_ns) {
+  // A lower sequence is a restarted writer, whatever its stamp: ldst-ingest numbers every
+  // session from 1, a simulated or replayed session stamps from its own start (which may be
+  // before the end of one that ran at N x speed), and a reader that matched late misses the
+  // first samples. Without the writer's identity a replay of old samples looks the same; that
+  // is DDS Security's to stop (README, Security).
+  Screening accepted;
+  if (idl.sequence < last->sequence) {
+    accepted.restarted = true;
+    return accepted;
+  }
+  if (idl.stamp_ns < last->stamp_ns) {
     return Reject(InvalidArgument(
         fmt::format("stamp_ns = {}: goes backwards (last accepted: stamp_ns {}, sequence {})",
                     idl.stamp_ns, last->stamp_ns, last->sequence)));
   }
-  Screening accepted;
-  if (idl.sequence <= last->sequence) {
-    accepted.restarted = true;
-  } else if (idl.sequence > last->sequence + 1) {
-    accepted.skipped = idl.sequence - last->sequence - 1;
-  }
+  if (idl.sequence > last->sequence + 1) accepted.skipped = idl.sequence - last->sequence - 1;
   return accepted;
 }
 

@@ -12,15 +12,12 @@
 //      their domains, stamp_ns > 0).
 //   3. stamp_ns at most max_future_ns ahead of the local UTC clock (now_ns).
 //   4. Against the last ACCEPTED sample of the same tracker (a rejected one changes nothing):
-//        sequence == 1 after a higher one: the writer restarted (a new ingest session),
-//          whatever its stamp (a simulated session stamps from its own start) -> accepted,
-//          `restarted` set;
-//        sequence <= last and stamp_ns <= last stamp: a duplicate or replay -> rejected
-//          ("sequence");
-//        sequence >  last and stamp_ns <  last stamp: the stamp goes backwards -> rejected
+//        sequence == last: a duplicate -> rejected ("sequence");
+//        sequence <  last: the writer restarted (a new ingest session; a reader that matched
+//          late misses its first samples), whatever its stamp -> accepted, `restarted` set;
+//          a replay of old samples looks the same (DDS Security stops that);
+//        sequence >  last and stamp_ns < last stamp: the stamp goes backwards -> rejected
 //          ("stamp_ns");
-//        sequence <= last and stamp_ns >  last stamp: the writer restarted -> accepted,
-//          `restarted` set;
 //        sequence >  last + 1: samples were lost upstream -> accepted, `skipped` = how many.
 //
 // What this cannot stop: a peer that copies a tracker's id and sends plausible, in-order
@@ -53,7 +50,7 @@ struct Screening {
   Status status;      ///< Ok = accepted; else InvalidArgument, message starts with the field
   std::string field;  ///< the rejected field ("tracker_id", "range_m", ...); "" if accepted
   std::uint64_t skipped = 0;  ///< accepted after a gap: sequence numbers missing before it
-  bool restarted = false;     ///< accepted: sequence 1 again, or stepped back with a newer stamp
+  bool restarted = false;     ///< accepted: the sequence stepped back (a restarted writer)
   bool ok() const { return status.ok(); }
 };
 

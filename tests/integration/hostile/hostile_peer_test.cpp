@@ -212,7 +212,7 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
       {"duplicate", "sequence", [&](auto& o) { o = good2; }},
       {"old sequence, old stamp", "sequence",
        [&](auto& o) {
-         o.sequence = 2;  // sequence 1 would be a restarted writer (observation_screen.hpp)
+         o.sequence = 2;  // the last accepted one; a lower one is a restarted writer
          o.stamp_ns = good1.stamp_ns;
        }},
       {"unknown tracker", "tracker_id",

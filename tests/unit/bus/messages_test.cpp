@@ -95,7 +95,7 @@ TEST(ObservationScreen, OrderDuplicatesGapsAndRestarts) {
   const std::int64_t t = Good().stamp_ns;
   ASSERT_TRUE(screen.Check(At(1, t), &parsed, kNow).ok());
   ASSERT_TRUE(screen.Check(At(2, t + 10), &parsed, kNow).ok());
-  // The same sample again, and an old one: duplicates.
+  // The same sample again, and the same sequence with another stamp: duplicates.
   msg::Screening dup = screen.Check(At(2, t + 10), &parsed, kNow);
   EXPECT_EQ(dup.field, "sequence");
   EXPECT_NE(dup.status.message().find("duplicate"), std::string::npos) << dup.status.message();
