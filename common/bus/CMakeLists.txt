@@ -5,5 +5,6 @@
 find_package(CycloneDDS 0.10 REQUIRED)
 find_package(Threads REQUIRED)
 ldst_add_library(ldst_bus
-  SOURCES entity.cpp qos.cpp replay_window.cpp shutdown.cpp status.cpp strings.cpp waitset.cpp
+  SOURCES entity.cpp qos.cpp replay_window.cpp shutdown.cpp status.cpp strings.cpp
+          tracker_partition.cpp waitset.cpp
   DEPS ldst_base ldst_idl CycloneDDS::ddsc Threads::Threads fmt::fmt)

@@ -18,5 +18,6 @@
 #include "bus/status.hpp"
 #include "bus/strings.hpp"
 #include "bus/topics.hpp"
+#include "bus/tracker_partition.hpp"
 #include "bus/traits.hpp"
 #include "bus/waitset.hpp"

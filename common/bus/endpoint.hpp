@@ -14,6 +14,7 @@
 #include "bus/entity.hpp"
 #include "bus/qos.hpp"
 #include "bus/status.hpp"
+#include "bus/tracker_partition.hpp"
 #include "bus/traits.hpp"
 
 namespace ldst::bus {
@@ -57,6 +58,8 @@ class Writer {
   static Result<Writer> Create(const Participant& participant, const Topic<T>& topic) {
     return Create(participant, topic, topic.profile());
   }
+  /// A writer in the site's partition (publisher()). For a per-tracker topic it is bound to no
+  /// tracker (tests, tools, bus_bench); a tracker's ingest uses Create(..., tracker).
   static Result<Writer> Create(const Participant& participant, const Topic<T>& topic,
                                QosProfile profile) {
     QosPtr qos = MakeQos(profile, QosTarget::kWriter, participant.replay_window());
@@ -64,6 +67,30 @@ class Writer {
         dds_create_writer(participant.publisher(), topic.handle(), qos.get(), nullptr);
     if (h < 0) return FromDds(h, "dds_create_writer(" + topic.name() + ")");
     return Writer(h);
+  }
+  /// A writer of a per-tracker topic bound to `tracker`: under a publisher of its own (owned by
+  /// the writer) in the partition TrackerPartition(site, tracker). InvalidArgument for an
+  /// invalid tracker id; "Not Allowed By Security" when DDS Security does not grant the
+  /// participant that partition.
+  static Result<Writer> Create(const Participant& participant, const Topic<T>& topic,
+                               std::string_view tracker) requires kPerTrackerTopic<T> {
+    Result<std::string> partition = TrackerPartitionFor(participant.site(), tracker);
+    if (!partition.ok()) return partition.status();
+    QosPtr pqos(dds_create_qos());
+    dds_qset_partition1(pqos.get(), partition->c_str());
+    Entity publisher(dds_create_publisher(participant.handle(), pqos.get(), nullptr));
+    if (!publisher.valid()) {
+      return FromDds(publisher.release(), "dds_create_publisher(" + *partition + ")");
+    }
+    QosPtr qos = MakeQos(topic.profile(), QosTarget::kWriter, participant.replay_window());
+    const dds_entity_t h =
+        dds_create_writer(publisher.handle(), topic.handle(), qos.get(), nullptr);
+    if (h < 0) {
+      return FromDds(h, "dds_create_writer(" + topic.name() + ", partition " + *partition + ")");
+    }
+    Writer writer(h);
+    writer.publisher_ = std::move(publisher);
+    return writer;
   }
 
   /// Serialises and sends `sample` (DDS keeps no reference to it).
@@ -96,6 +123,7 @@ class Writer {
 
  private:
   explicit Writer(dds_entity_t h) : entity_(h) {}
+  Entity publisher_;  ///< a tracker-bound writer's own publisher (deleted after the writer)
   Entity entity_;
 };
 
@@ -108,9 +136,19 @@ struct Received {
   dds_sample_info_t info;
 };
 
+/// A sample of a per-tracker topic with the tracker its writer is bound to
+/// (WriterTrackers::Of: "" = the site partition, an error = unknown).
+template <BusType T>
+struct FromWriter {
+  SampleOf<T> data;
+  Result<std::string> writer_tracker;
+};
+
 /// Receives samples of T. Take/Read deserialize into a reader-owned buffer of T (the "sample
 /// buffer" form of dds_take/dds_read, no loans), then hand the samples out by value: for types
 /// with heap members the pointers move into Owned<T>, which frees them; nothing stays with DDS.
+/// A reader of a per-tracker topic (kPerTrackerTopic) is under the participant's tracker
+/// subscriber: it reads the site's partition and every tracker partition of the site.
 template <BusType T>
 class Reader {
  public:
@@ -134,8 +172,9 @@ class Reader {
   static Result<Reader> Create(const Participant& participant, const Topic<T>& topic,
                                QosProfile profile, QosTarget target) {
     QosPtr qos = MakeQos(profile, target, participant.replay_window());
-    const dds_entity_t h =
-        dds_create_reader(participant.subscriber(), topic.handle(), qos.get(), nullptr);
+    const dds_entity_t subscriber =
+        kPerTrackerTopic<T> ? participant.tracker_subscriber() : participant.subscriber();
+    const dds_entity_t h = dds_create_reader(subscriber, topic.handle(), qos.get(), nullptr);
     if (h < 0) return FromDds(h, "dds_create_reader(" + topic.name() + ")");
     return Reader(h);
   }
@@ -154,6 +193,24 @@ class Reader {
     std::vector<Received<T>> out;
     out.reserve(*n);
     for (uint32_t i = 0; i < *n; ++i) out.push_back(Received<T>{Extract(i), infos_[i]});
+    return out;
+  }
+
+  /// Takes up to `max` valid samples of a per-tracker topic, each with the tracker its writer
+  /// is bound to (looked up in `writers`, once per writer).
+  Result<std::vector<FromWriter<T>>> TakeFromWriters(
+      WriterTrackers* writers, uint32_t max = kDefaultMax) requires kPerTrackerTopic<T> {
+    Result<uint32_t> n = Fetch(true, max);
+    if (!n.ok()) return n.status();
+    std::vector<FromWriter<T>> out;
+    out.reserve(*n);
+    for (uint32_t i = 0; i < *n; ++i) {
+      if (infos_[i].valid_data) {
+        out.push_back({Extract(i), writers->Of(handle(), infos_[i].publication_handle)});
+      } else {
+        Owned<T>::FreeContents(buffer_[i]);
+      }
+    }
     return out;
   }
 

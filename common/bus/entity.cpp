@@ -8,6 +8,7 @@
 
 #include "bus/qos.hpp"
 #include "bus/status.hpp"
+#include "bus/tracker_partition.hpp"
 
 namespace ldst::bus {
 
@@ -42,6 +43,19 @@ Status ValidateSite(std::string_view site) {
           "without wildcards)",
           site, c));
     }
+  }
+  // "S.trk.T" must name one (site, tracker): a site has no element "trk" (tracker_partition.hpp).
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t end = site.find('.', start);
+    if (site.substr(start, end == std::string_view::npos ? end : end - start) ==
+        kTrackerPartitionTag) {
+      return InvalidArgument(fmt::format(
+          "site '{}' has the element '{}', which is reserved for tracker partitions (S.{}.T)", site,
+          kTrackerPartitionTag, kTrackerPartitionTag));
+    }
+    if (end == std::string_view::npos) break;
+    start = end + 1;
   }
   return Status::Ok();
 }
@@ -88,6 +102,14 @@ Result<Participant> Participant::Create(dds_domainid_t domain, std::string site,
   participant.subscriber_ = Entity(dds_create_subscriber(handle, qos.get(), nullptr));
   if (!participant.subscriber_.valid()) {
     return FromDds(participant.subscriber_.release(), "dds_create_subscriber");
+  }
+  const std::string pattern = TrackerPartitionPattern(participant.site_);
+  const char* partitions[] = {participant.site_.c_str(), pattern.c_str()};
+  QosPtr trackers(dds_create_qos());
+  dds_qset_partition(trackers.get(), 2, partitions);
+  participant.tracker_subscriber_ = Entity(dds_create_subscriber(handle, trackers.get(), nullptr));
+  if (!participant.tracker_subscriber_.valid()) {
+    return FromDds(participant.tracker_subscriber_.release(), "dds_create_subscriber(trackers)");
   }
   return participant;
 }

@@ -46,7 +46,8 @@ class Entity {
 inline constexpr const char* kSiteEnvironmentVariable = "LDST_SITE";
 
 /// The site named by LDST_SITE: "" (no site) when unset or empty. Sites are DDS partition
-/// names: at most 63 bytes of [A-Za-z0-9._-] (no partition wildcards); anything else is
+/// names: at most 63 bytes of [A-Za-z0-9._-] (no partition wildcards) without a dot-separated
+/// element "trk" (reserved for tracker partitions, bus/tracker_partition.hpp); anything else is
 /// InvalidArgument naming LDST_SITE.
 Result<std::string> SiteFromEnvironment();
 /// Ok when `site` is a valid site name ("" included), InvalidArgument saying why otherwise.
@@ -60,7 +61,10 @@ Status ValidateSite(std::string_view site);
 /// Sites: a participant of site S puts its publisher and subscriber in the DDS partition S, so
 /// every topic it writes or reads is in S and only matches endpoints of the same site; two sites
 /// in one domain never exchange data (discovery still sees both). The site "" is the default
-/// partition (what a participant without a site uses).
+/// partition (what a participant without a site uses). Per-tracker topics (kPerTrackerTopic:
+/// Observation, PoseSample, RangeSample) differ: a tracker's writer is under a publisher of its
+/// own in the partition "S.trk.<tracker>", and their readers are under the tracker subscriber,
+/// which reads S and every "S.trk.*" (bus/tracker_partition.hpp).
 class Participant {
  public:
   /// Joins `domain` in the site named by LDST_SITE (SiteFromEnvironment()); DDS_DOMAIN_DEFAULT
@@ -80,6 +84,9 @@ class Participant {
   dds_entity_t publisher() const { return publisher_.handle(); }
   /// The subscriber (partition = site) that Readers are created under.
   dds_entity_t subscriber() const { return subscriber_.handle(); }
+  /// The subscriber (partitions S and "S.trk.*") that Readers of per-tracker topics are
+  /// created under.
+  dds_entity_t tracker_subscriber() const { return tracker_subscriber_.handle(); }
   /// The site ("" = none).
   const std::string& site() const { return site_; }
   /// The site's replay window: sizes the kObservations / kTargetPositions topics, writers and
@@ -94,6 +101,7 @@ class Participant {
   Entity entity_;  // first: destroyed last, after the publisher and subscriber
   Entity publisher_;
   Entity subscriber_;
+  Entity tracker_subscriber_;
   std::string site_;
   ReplayWindow replay_;
 };

@@ -30,4 +30,12 @@ LDST_BUS_TOPIC(ldst_ProcessStatus, "ldst/ProcessStatus", kStatus, true);
 
 #undef LDST_BUS_TOPIC
 
+// The topics a tracker's ingest writes in its own partition (bus/tracker_partition.hpp).
+template <>
+inline constexpr bool kPerTrackerTopic<ldst_PoseSample> = true;
+template <>
+inline constexpr bool kPerTrackerTopic<ldst_RangeSample> = true;
+template <>
+inline constexpr bool kPerTrackerTopic<ldst_Observation> = true;
+
 }  // namespace ldst::bus

@@ -28,6 +28,12 @@ concept BusType = std::is_trivially_copyable_v<T> && std::is_standard_layout_v<T
   { TopicTraits<T>::kHasHeapMembers } -> std::convertible_to<bool>;
 };
 
+/// True for the topics whose samples belong to one tracker and are written by that tracker's
+/// ingest: their writers may be bound to a tracker partition, their readers read every tracker
+/// partition of the site (bus/tracker_partition.hpp). Specialised in bus/topics.hpp.
+template <typename T>
+inline constexpr bool kPerTrackerTopic = false;
+
 /// A sample whose heap members (unbounded strings, sequences) belong to DDS's allocator and are
 /// released with dds_sample_free(DDS_FREE_CONTENTS) when it is destroyed. It *is a* T (public
 /// base), so fields read as usual: `sample.message`, `const T& t = sample;`. Move-only (a move

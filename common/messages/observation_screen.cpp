@@ -27,6 +27,21 @@ ObservationScreen::ObservationScreen(ScreenOptions options)
     : options_(std::move(options)), allowed_(options_.trackers.begin(), options_.trackers.end()) {}
 
 Screening ObservationScreen::Check(const ldst_Observation& idl, Observation* parsed,
+                                   std::int64_t now_ns, const Result<std::string>& writer_tracker) {
+  const std::string_view tracker = bus::ViewFixed(idl.tracker_id);
+  if (!writer_tracker.ok()) {
+    return Reject(InvalidArgument(fmt::format("tracker_id = \"{}\": not bound to its writer: {}",
+                                              tracker, writer_tracker.status().message())));
+  }
+  if (!writer_tracker->empty() && *writer_tracker != tracker) {
+    return Reject(InvalidArgument(
+        fmt::format("tracker_id = \"{}\": its writer publishes in tracker \"{}\"'s partition",
+                    tracker, *writer_tracker)));
+  }
+  return Check(idl, parsed, now_ns);
+}
+
+Screening ObservationScreen::Check(const ldst_Observation& idl, Observation* parsed,
                                    std::int64_t now_ns) {
   const std::string_view tracker = bus::ViewFixed(idl.tracker_id);
   if (tracker.empty()) return Reject(InvalidArgument("tracker_id: must not be empty"));

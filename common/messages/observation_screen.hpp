@@ -4,6 +4,11 @@
 // checks that need memory of earlier samples or the local clock.
 //
 // Rules, in order (the first that fails rejects the sample; `field` names it):
+//   0. The writer binding (the overload with `writer_tracker`, bus::WriterTrackers::Of): a
+//      writer in a tracker partition "S.trk.T" may only send tracker_id T; a writer whose
+//      partition names no tracker of the site, or that left before its sample was taken (its
+//      partition is unknown), is rejected too ("tracker_id"). A writer in the site partition
+//      itself ("" : tests, tools, bus_bench) is not bound to a tracker.
 //   1. tracker_id not empty, and in `trackers` when that allow-list is not empty. With an empty
 //      list any id is accepted, but at most `max_trackers` distinct ids are ever remembered: past
 //      that, a new id is rejected (a peer inventing ids cannot grow this state, or a service's
@@ -20,10 +25,11 @@
 //          ("stamp_ns");
 //        sequence >  last + 1: samples were lost upstream -> accepted, `skipped` = how many.
 //
-// What this cannot stop: a peer that copies a tracker's id and sends plausible, in-order
-// samples is indistinguishable from the tracker here; DDS Security (permissions per topic and
-// participant) is the defence against that. A sample stamped up to max_future_ns ahead is
-// accepted and then holds the tracker's stamp high, so keep max_future_ns as small as the
+// What this cannot stop alone: a peer that copies a tracker's id and sends plausible, in-order
+// samples from the site partition is indistinguishable from the tracker here; DDS Security
+// (permissions per topic and partition: ingest-T may publish only in "S.trk.T", no ingest
+// identity in S) with rule 0 is the defence against that. A sample stamped up to max_future_ns
+// ahead is accepted and then holds the tracker's stamp high, so keep max_future_ns as small as the
 // trackers' clocks and simulators allow (a simulator at N x real time stamps ahead of the clock).
 
 #include <cstdint>
@@ -62,6 +68,10 @@ class ObservationScreen {
   /// Checks `idl` at local UTC time now_ns (ns since the Unix epoch); on success `parsed` holds
   /// the converted Observation and the tracker's last accepted sample becomes this one.
   Screening Check(const ldst_Observation& idl, Observation* parsed, std::int64_t now_ns);
+  /// Check after rule 0: `writer_tracker` is the tracker the sample's writer is bound to
+  /// (bus::WriterTrackers::Of: "" = the site partition, unbound; an error = unknown).
+  Screening Check(const ldst_Observation& idl, Observation* parsed, std::int64_t now_ns,
+                  const Result<std::string>& writer_tracker);
 
   /// Trackers with state (at most max_trackers, or the allow-list's size).
   std::size_t tracker_count() const { return last_.size(); }

@@ -8,17 +8,23 @@
 #   <identity>/cert.pem, <identity>/key.pem        the identity's certificate (identity CA) + key
 #   <identity>/permissions.xml, permissions.p7s    what it may publish and subscribe (signed)
 # for the identities
-#   ingest-<TRACKER> (one per --tracker)  publishes Observation, PoseSample, RangeSample,
-#                                         ReferencePoint (its simulator), ProcessStatus
+#   ingest-<TRACKER> (one per --tracker)  publishes Observation, PoseSample, RangeSample in its
+#                                         tracker's partition only; ReferencePoint (its
+#                                         simulator) and ProcessStatus in the site's
 #   positioning                           Observation, CalibrationParameters -> TargetPosition
 #   calibration                           the only publisher of CalibrationParameters
 #   gateway                               publishes ReferencePoint, CalibrationRequest; reads all
 #   probe                                 reads ProcessStatus, publishes nothing but its own status
-#   bench                                 tests/bench/bus_bench (publishes Observation as an
-#                                         ingest does) and ddsperf's DDSPerf* topics
-# Permissions are per topic in the default partition ("" = no LDST_SITE) or, with --site S, in
-# partition S only. Cyclone DDS 0.10 cannot restrict a writer to key values: an ingest identity
-# may publish Observations carrying any tracker_id (README "### DDS" says what that means).
+#   bench                                 tests/bench/bus_bench (publishes Observation in the
+#                                         site's partition, unbound to a tracker) and ddsperf's
+#                                         DDSPerf* topics
+# Permissions are per topic and partition. The site's partition is the default partition ("" =
+# no LDST_SITE) or, with --site S, S. Tracker T's partition is "S.trk.T" ("trk.T" without a
+# site; common/bus/tracker_partition.hpp): only ingest-T may publish Observation, PoseSample and
+# RangeSample there, and nobody but bench in the site's partition. Their readers are granted
+# the site's partition and the pattern "S.trk.*" (every tracker's). The services accept an
+# Observation only when its tracker_id is its writer's partition's tracker, so ingest-T1 cannot
+# send T2's sightings (README "### DDS").
 #
 # usage: deploy/security/make-pki.sh OUTDIR [--tracker ID]... [--site S] [--days N]
 #            [--domains MIN-MAX] [--data-protection KIND] [--metadata-protection KIND]
@@ -64,7 +70,11 @@ done
 for t in "${trackers[@]}"; do
   [[ "${t}" =~ ^[A-Za-z0-9._-]+$ ]] || { echo "make-pki.sh: tracker '${t}' is not [A-Za-z0-9._-]+" >&2; exit 2; }
 done
+for t in "${trackers[@]}"; do
+  [[ ${#t} -le 63 ]] || { echo "make-pki.sh: tracker '${t}' is longer than 63 bytes" >&2; exit 2; }
+done
 [[ -z "${site}" || "${site}" =~ ^[A-Za-z0-9._-]+$ ]] || { echo "make-pki.sh: site '${site}' is not [A-Za-z0-9._-]+" >&2; exit 2; }
+[[ ".${site}." != *.trk.* ]] || { echo "make-pki.sh: site '${site}' has the element 'trk' (reserved for tracker partitions)" >&2; exit 2; }
 [[ "${days}" =~ ^[0-9]+$ && "${days}" -gt 0 ]] || { echo "make-pki.sh: --days '${days}' is not a positive number" >&2; exit 2; }
 [[ "${domains}" =~ ^([0-9]+)-([0-9]+)$ ]] || { echo "make-pki.sh: --domains '${domains}' is not MIN-MAX" >&2; exit 2; }
 domain_min="${BASH_REMATCH[1]}"
@@ -102,36 +112,45 @@ sign_document() {
 not_before="$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)"
 not_after="$(date -u -d "+${days} days" +%Y-%m-%dT%H:%M:%S)"
 
-# topic_list PARTITION TOPIC...: <topics> and <partitions> of a permissions rule. Cyclone 0.10
-# grants nothing without a <partitions> element; the empty name is the default partition.
-topic_list() {
-  local partition="$1" topic
-  shift
-  printf '          <topics>\n'
-  for topic in "$@"; do printf '            <topic>%s</topic>\n' "${topic}"; done
-  printf '          </topics>\n'
-  printf '          <partitions><partition>%s</partition></partitions>\n' "${partition}"
+# The prefix of every tracker partition of the site: "S.trk." or "trk.".
+trk_prefix="${site:+${site}.}trk."
+
+# partition_name WORD: site -> the site's partition (the default partition "" without --site);
+# trackers -> the pattern of every tracker's ("S.trk.*"); trk=T -> tracker T's ("S.trk.T");
+# any -> "*" (every partition).
+partition_name() {
+  case "$1" in
+    site) printf '%s' "${site}" ;;
+    trackers) printf '%s*' "${trk_prefix}" ;;
+    trk=*) printf '%s%s' "${trk_prefix}" "${1#trk=}" ;;
+    any) printf '*' ;;
+    *) echo "make-pki.sh: internal error: partition word '$1'" >&2; exit 1 ;;
+  esac
 }
 
-# rule KIND PARTITION TOPIC...: a <publish> or <subscribe> rule (nothing without topics).
+# rule "KIND PARTITIONS TOPIC...": a <publish> or <subscribe> rule granting the topics in the
+# partitions (comma-separated partition_name words). Cyclone 0.10 grants nothing without a
+# <partitions> element.
 rule() {
-  local kind="$1" partition="$2"
-  shift 2
-  [[ $# -gt 0 ]] || return 0
-  printf '        <%s>\n' "${kind}"
-  topic_list "${partition}" "$@"
-  printf '        </%s>\n' "${kind}"
+  local kind parts topics_text topic part
+  local -a words topics
+  read -r kind parts topics_text <<<"$1"
+  read -r -a topics <<<"${topics_text}"
+  IFS=',' read -r -a words <<<"${parts}"
+  printf '        <%s>\n          <topics>\n' "${kind}"
+  for topic in "${topics[@]}"; do printf '            <topic>%s</topic>\n' "${topic}"; done
+  printf '          </topics>\n          <partitions>\n'
+  for part in "${words[@]}"; do
+    printf '            <partition>%s</partition>\n' "$(partition_name "${part}")"
+  done
+  printf '          </partitions>\n        </%s>\n' "${kind}"
 }
 
-# write_permissions NAME "PUBLISHED..." "SUBSCRIBED..." ["ANY-PARTITION..."]: NAME/permissions.xml
-# (the ldst topics in the site's partition; the last list: published and subscribed in any
-# partition, for ddsperf's per-participant partitions), then signed.
+# write_permissions NAME RULE...: NAME/permissions.xml with one rule per RULE (see rule), then
+# signed.
 write_permissions() {
-  local name="$1" dir="${out}/$1"
-  local -a published subscribed any
-  read -r -a published <<<"$2"
-  read -r -a subscribed <<<"$3"
-  read -r -a any <<<"${4:-}"
+  local name="$1" dir="${out}/$1" r
+  shift
   {
     cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
@@ -148,10 +167,7 @@ write_permissions() {
       <allow_rule>
         <domains><id_range><min>${domain_min}</min><max>${domain_max}</max></id_range></domains>
 EOF
-    rule publish "${site}" "${published[@]}"
-    rule subscribe "${site}" "${subscribed[@]}"
-    rule publish "*" "${any[@]}"
-    rule subscribe "*" "${any[@]}"
+    for r in "$@"; do rule "${r}"; done
     cat <<EOF
       </allow_rule>
       <default>DENY</default>
@@ -163,8 +179,7 @@ EOF
   sign_document "${dir}/permissions.xml" "${dir}/permissions.p7s"
 }
 
-# make_identity NAME "PUBLISHED..." "SUBSCRIBED..." ["ANY-PARTITION..."]: key, certificate
-# (CN=NAME) and permissions (write_permissions).
+# make_identity NAME RULE...: key, certificate (CN=NAME) and permissions (write_permissions).
 make_identity() {
   local name="$1" dir="${out}/$1"
   mkdir -p "${dir}"
@@ -174,7 +189,8 @@ make_identity() {
     -CAkey "${out}/private/identity_ca.key" -CAcreateserial -CAserial "${out}/private/identity_ca.srl" \
     -days "${days}" -out "${dir}/cert.pem" 2>/dev/null
   rm -f "${dir}/cert.csr"
-  write_permissions "${name}" "$2" "$3" "${4:-}"
+  shift
+  write_permissions "${name}" "$@"
 }
 
 write_governance() {
@@ -217,17 +233,21 @@ make_ca permissions_ca "lds-tracker permissions CA"
 write_governance
 
 status="ldst/ProcessStatus"
+per_tracker="ldst/Observation ldst/PoseSample ldst/RangeSample"
 for t in "${trackers[@]}"; do
-  make_identity "ingest-${t}" \
-    "ldst/Observation ldst/PoseSample ldst/RangeSample ldst/ReferencePoint ${status}" ""
+  make_identity "ingest-${t}" "publish trk=${t} ${per_tracker}" \
+    "publish site ldst/ReferencePoint ${status}"
 done
-make_identity positioning "ldst/TargetPosition ${status}" \
-  "ldst/Observation ldst/CalibrationParameters"
-make_identity calibration "ldst/CalibrationParameters ldst/CalibrationReply ${status}" \
-  "ldst/Observation ldst/ReferencePoint ldst/CalibrationRequest"
-make_identity gateway "ldst/ReferencePoint ldst/CalibrationRequest ${status}" \
-  "ldst/Observation ldst/TargetPosition ldst/CalibrationParameters ldst/CalibrationReply ${status}"
-make_identity probe "${status}" "${status}"
-make_identity bench "ldst/Observation ${status}" "ldst/TargetPosition ${status}" "DDSPerf*"
+make_identity positioning "publish site ldst/TargetPosition ${status}" \
+  "subscribe site,trackers ldst/Observation" "subscribe site ldst/CalibrationParameters"
+make_identity calibration "publish site ldst/CalibrationParameters ldst/CalibrationReply ${status}" \
+  "subscribe site,trackers ldst/Observation" \
+  "subscribe site ldst/ReferencePoint ldst/CalibrationRequest"
+make_identity gateway "publish site ldst/ReferencePoint ldst/CalibrationRequest ${status}" \
+  "subscribe site,trackers ldst/Observation" \
+  "subscribe site ldst/TargetPosition ldst/CalibrationParameters ldst/CalibrationReply ${status}"
+make_identity probe "publish site ${status}" "subscribe site ${status}"
+make_identity bench "publish site ldst/Observation ${status}" \
+  "subscribe site ldst/TargetPosition ${status}" "publish any DDSPerf*" "subscribe any DDSPerf*"
 
 echo "make-pki.sh: PKI in ${out}: identities ${trackers[*]/#/ingest-} positioning calibration gateway probe bench"

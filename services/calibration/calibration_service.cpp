@@ -135,13 +135,14 @@ Result<std::unique_ptr<CalibrationService>> CalibrationService::Create(
   self->matched_writers_.Watch("request_writers", requests.handle());
   self->matched_writers_.Watch("catalog_writers", catalog.handle());
   if (Status s = self->matched_writers_.WakeOn(&waitset, kWritersMatchedToken); !s.ok()) return s;
+  bus::WriterTrackers writers(participant.site());
   self->bus_.reset(
       new Bus{std::move(participant), std::move(observation_topic), std::move(catalog_topic),
               std::move(request_topic), std::move(reply_topic), std::move(calibration_topic),
-              std::move(observations), std::move(catalog), std::move(requests), std::move(replies),
-              std::move(calibrations), std::move(observation_ready), std::move(catalog_ready),
-              std::move(request_ready), std::move(worker_done), std::move(stop), std::move(waitset),
-              std::move(status)});
+              std::move(observations), std::move(writers), std::move(catalog), std::move(requests),
+              std::move(replies), std::move(calibrations), std::move(observation_ready),
+              std::move(catalog_ready), std::move(request_ready), std::move(worker_done),
+              std::move(stop), std::move(waitset), std::move(status)});
 
   Result<std::vector<ReferencePoint>> stored = self->store_.References();
   if (!stored.ok()) return stored.status();
@@ -246,19 +247,21 @@ Status CalibrationService::DrainCatalog() {
 
 Status CalibrationService::DrainObservations() {
   for (;;) {
-    Result<std::vector<ldst_Observation>> taken = bus_->observations.Take(1024);
+    Result<std::vector<bus::FromWriter<ldst_Observation>>> taken =
+        bus_->observations.TakeFromWriters(&bus_->writers, 1024);
     if (!taken.ok()) return taken.status();
     if (taken->empty()) return Status::Ok();
     counters_.Increment("observations_seen", taken->size());
     std::vector<StoredSighting> sightings, common;
-    for (const ldst_Observation& idl : *taken) {
+    for (const auto& [idl, writer_tracker] : *taken) {
       const bool reference = !bus::ViewFixed(idl.reference_id).empty();
       const bool common_target = !reference && (idl.flags & ldst_OBS_COMMON_TARGET) != 0 &&
                                  !bus::ViewFixed(idl.target_id).empty();
       if (reference) counters_.Increment("sightings_received");
       if (common_target) counters_.Increment("common_target_sightings_received");
       StoredSighting s;
-      const msg::Screening screening = screen_.Check(idl, &s.observation, msg::NowNs());
+      const msg::Screening screening =
+          screen_.Check(idl, &s.observation, msg::NowNs(), writer_tracker);
       if (screening.skipped > 0) counters_.Increment("sequence_gaps", screening.skipped);
       if (!screening.ok()) {
         counters_.Increment("rejected_invalid");

@@ -30,6 +30,7 @@ struct CalibrationService::Bus {
   bus::Topic<ldst_CalibrationReply> reply_topic;
   bus::Topic<ldst_CalibrationParameters> calibration_topic;
   bus::Reader<ldst_Observation> observations;
+  bus::WriterTrackers writers;  ///< the tracker each Observation writer is bound to
   bus::Reader<ldst_ReferencePoint> catalog;
   bus::Reader<ldst_CalibrationRequest> requests;
   bus::Writer<ldst_CalibrationReply> replies;

@@ -169,6 +169,7 @@ class Core {
   std::optional<bus::Topic<ldst_ProcessStatus>> status_topic_;
   std::optional<bus::Reader<ldst_TargetPosition>> position_reader_;
   std::optional<bus::Reader<ldst_Observation>> observation_reader_;
+  std::optional<bus::WriterTrackers> observation_writers_;  ///< the tracker each writer is bound to
   msg::ObservationScreen observation_screen_;  ///< the DDS loop's; before a tracker is "seen"
   std::optional<bus::Reader<ldst_CalibrationParameters>> calibration_reader_;
   std::optional<bus::Reader<ldst_CalibrationReply>> reply_reader_;

@@ -139,6 +139,7 @@ Status Core::CreateBus() {
                          bus::Reader<ldst_TargetPosition>::CreateReplay(p, *position_topic_));
   LDST_EMPLACE_OR_RETURN(observation_reader_,
                          bus::Reader<ldst_Observation>::Create(p, *observation_topic_));
+  observation_writers_.emplace(p.site());
   LDST_EMPLACE_OR_RETURN(calibration_reader_,
                          bus::Reader<ldst_CalibrationParameters>::Create(p, *calibration_topic_));
   LDST_EMPLACE_OR_RETURN(reply_reader_,
@@ -409,12 +410,14 @@ void Core::DrainObservations() {
   std::map<std::string, std::int64_t> seen;
   std::map<std::string, ObserverPose> poses;  // the latest of each tracker in this wake
   for (int i = 0; i < kMaxTakesPerWake; ++i) {
-    Result<std::vector<ldst_Observation>> samples = observation_reader_->Take(kTakeMax);
+    Result<std::vector<bus::FromWriter<ldst_Observation>>> samples =
+        observation_reader_->TakeFromWriters(&*observation_writers_, kTakeMax);
     if (!samples.ok()) return;
     const std::int64_t now = msg::NowNs();
-    for (const ldst_Observation& o : *samples) {
+    for (const auto& [o, writer_tracker] : *samples) {
       Observation parsed;
-      if (msg::Screening screening = observation_screen_.Check(o, &parsed, now); !screening.ok()) {
+      if (msg::Screening screening = observation_screen_.Check(o, &parsed, now, writer_tracker);
+          !screening.ok()) {
         counters_.Increment("observations_rejected");
         counters_.Increment("observations_rejected." + screening.field);
         continue;

@@ -2,10 +2,14 @@
 // BusOutputs: the ingest's DDS participant and writers (PoseSample, RangeSample, Observation,
 // and ReferencePoint for the simulator), and the conversions of readings into their samples.
 
+#include <array>
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "base/result.hpp"
 #include "bus/bus.hpp"
@@ -13,19 +17,29 @@
 
 namespace ldst::ingest {
 
+/// One tracker's writers: in the tracker's own partition (bus/tracker_partition.hpp), so
+/// under DDS Security only its ingest identity can publish there.
+struct TrackerWriters {
+  std::optional<bus::Writer<ldst_PoseSample>> pose;
+  std::optional<bus::Writer<ldst_RangeSample>> range;
+  std::optional<bus::Writer<ldst_Observation>> observation;
+};
+
 struct BusOutputs {
-  /// Joins `domain` and creates the writers (the ReferencePoint one only with `references`).
-  Status Open(int domain, bool references);
+  /// Joins `domain` and creates each of `trackers`' writers, and the ReferencePoint one (in the
+  /// site partition) only with `references`.
+  Status Open(int domain, const std::vector<std::string>& trackers, bool references);
 
   std::optional<bus::Participant> participant;
   std::optional<bus::Topic<ldst_PoseSample>> pose_topic;
-  std::optional<bus::Writer<ldst_PoseSample>> pose_writer;
   std::optional<bus::Topic<ldst_RangeSample>> range_topic;
-  std::optional<bus::Writer<ldst_RangeSample>> range_writer;
   std::optional<bus::Topic<ldst_Observation>> observation_topic;
-  std::optional<bus::Writer<ldst_Observation>> observation_writer;
+  std::map<std::string, TrackerWriters, std::less<>> writers;  ///< by tracker id
   std::optional<bus::Topic<ldst_ReferencePoint>> reference_topic;
   std::optional<bus::Writer<ldst_ReferencePoint>> reference_writer;
+
+  /// The writers of `tracker_id` (one of Open's trackers).
+  TrackerWriters& For(std::string_view tracker_id) { return writers.find(tracker_id)->second; }
 
   Status WritePose(const std::string& tracker_id, const PoseReading& pose, const char* source) {
     ldst_PoseSample s{};
@@ -42,7 +56,7 @@ struct BusOutputs {
     s.sigma_heading_rad = pose.sigma_heading_rad;
     s.sigma_pitch_rad = pose.sigma_pitch_rad;
     s.sigma_roll_rad = pose.sigma_roll_rad;
-    return pose_writer->Write(s);
+    return For(tracker_id).pose->Write(s);
   }
   Status WriteRange(const std::string& tracker_id, const RangeReading& range) {
     ldst_RangeSample s{};
@@ -53,25 +67,14 @@ struct BusOutputs {
     s.sigma_range_m = range.sigma_range_m;
     if (Status st = bus::CopyToFixed(s.reference_id, range.reference_id, "reference_id"); !st.ok())
       return st;
-    return range_writer->Write(s);
+    return For(tracker_id).range->Write(s);
   }
-  Status WaitForAcks(std::chrono::nanoseconds timeout) {
-    Status s = observation_writer->WaitForAcks(timeout);
-    if (Status p = pose_writer->WaitForAcks(timeout); s.ok()) s = p;
-    if (Status r = range_writer->WaitForAcks(timeout); s.ok()) s = r;
-    if (reference_writer) {
-      if (Status c = reference_writer->WaitForAcks(timeout); s.ok()) s = c;
-    }
-    return s;
-  }
-  bool AnyDataReader() const {
-    for (const Result<std::uint32_t>& n :
-         {pose_writer->MatchedReaders(), range_writer->MatchedReaders(),
-          observation_writer->MatchedReaders()}) {
-      if (n.ok() && *n > 0) return true;
-    }
-    return false;
-  }
+  Status WaitForAcks(std::chrono::nanoseconds timeout);
+  /// Whether any writer has a matched reader.
+  bool AnyDataReader() const;
+  /// Readers matched by every tracker's pose, range and observation writers (the fewest over
+  /// the trackers; -1 when a count fails) and by the reference writer (0 without one).
+  std::array<int, 4> MatchedReaders() const;
 };
 
 }  // namespace ldst::ingest

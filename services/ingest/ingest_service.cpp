@@ -181,7 +181,9 @@ Result<std::unique_ptr<IngestService>> IngestService::Create(IngestConfig config
       impl->config.trackers.begin(), impl->config.trackers.end(), [](const TrackerConfig& t) {
         return t.source == SourceKind::kSim && t.sim.publish_references;
       });
-  if (Status s = impl->bus.Open(impl->config.domain, references); !s.ok()) return s;
+  std::vector<std::string> tracker_ids;
+  for (const TrackerConfig& t : impl->config.trackers) tracker_ids.push_back(t.tracker_id);
+  if (Status s = impl->bus.Open(impl->config.domain, tracker_ids, references); !s.ok()) return s;
   const std::string process_id = impl->config.process_id.empty()
                                      ? service::StatusPublisher::DefaultProcessId("sensor-ingest")
                                      : impl->config.process_id;
@@ -213,13 +215,7 @@ void IngestService::LogMatchedReaders(std::chrono::steady_clock::time_point now)
   Impl& s = *impl_;
   if (now < s.next_match_check) return;
   s.next_match_check = now + 100ms;
-  auto count = [](const auto& writer) {
-    const Result<std::uint32_t> n = writer->MatchedReaders();
-    return n.ok() ? static_cast<int>(*n) : -1;
-  };
-  const std::array<int, 4> matched = {count(s.bus.pose_writer), count(s.bus.range_writer),
-                                      count(s.bus.observation_writer),
-                                      s.bus.reference_writer ? count(s.bus.reference_writer) : 0};
+  const std::array<int, 4> matched = s.bus.MatchedReaders();
   if (matched == s.matched_readers) return;
   s.matched_readers = matched;
   // Writers know their readers from here on: samples written now reach them (volatile topics).

@@ -78,7 +78,7 @@ bool RecordedRunner::Peek() {
 void RecordedRunner::Service(Clock::time_point now) {
   if (state_ == State::kWaiting) {
     const Result<std::uint32_t> readers =
-        output_.shared().bus->observation_writer->MatchedReaders();
+        output_.shared().bus->For(output_.tracker().tracker_id).observation->MatchedReaders();
     if (!(readers.ok() && *readers > 0) && now < wait_deadline_) return;
     state_ = State::kRunning;
     start_steady_ = now;

@@ -35,7 +35,7 @@ class SessionRunner final : public Runner {
   void Service(Clock::time_point now) override {
     if (state_ == State::kWaiting) {
       const Result<std::uint32_t> readers =
-          output_.shared().bus->observation_writer->MatchedReaders();
+          output_.shared().bus->For(output_.tracker().tracker_id).observation->MatchedReaders();
       const bool matched = readers.ok() && *readers > 0;
       if (!matched && now < wait_deadline_) return;
       if (!matched) {

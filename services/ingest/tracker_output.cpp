@@ -83,7 +83,7 @@ bool TrackerOutput::PublishObservation(const Observation& observation, std::int6
   if (simulated) idl.flags |= ldst_OBS_SIMULATED;
   if (s.ok()) {
     ++sequence_;
-    s = shared_.bus->observation_writer->Write(idl);
+    s = shared_.bus->For(tracker_.tracker_id).observation->Write(idl);
   }
   CountPublish(s, counter::kObservationsOut);
   return s.ok();

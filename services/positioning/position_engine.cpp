@@ -104,10 +104,10 @@ CalibrationOutcome PositionEngine::ApplyCalibration(const msg::PublishedCalibrat
 }
 
 Outcome PositionEngine::Process(const ldst_Observation& idl, ldst_TargetPosition* position,
-                                Status* why) {
+                                Status* why, const Result<std::string>& writer_tracker) {
   Add(observations_in_);
   Observation observation;
-  msg::Screening screening = screen_.Check(idl, &observation, msg::NowNs());
+  msg::Screening screening = screen_.Check(idl, &observation, msg::NowNs(), writer_tracker);
   if (!screening.ok()) {
     Add(rejected_invalid_);
     if (counters_ != nullptr) Add(&counters_->Get("rejected." + screening.field));

@@ -64,8 +64,10 @@ class PositionEngine {
   /// calibration store numbers from 1 again; a republished or reordered older set is older).
   CalibrationOutcome ApplyCalibration(const msg::PublishedCalibration& calibration, Status* why);
 
-  /// Positions one Observation with its tracker's current calibration.
-  Outcome Process(const ldst_Observation& idl, ldst_TargetPosition* position, Status* why);
+  /// Positions one Observation with its tracker's current calibration. `writer_tracker`: the
+  /// tracker its writer is bound to (bus::WriterTrackers::Of; "" = unbound, the site partition).
+  Outcome Process(const ldst_Observation& idl, ldst_TargetPosition* position, Status* why,
+                  const Result<std::string>& writer_tracker = std::string());
 
   /// The tracker's current calibration, or null when none was applied.
   const msg::PublishedCalibration* CurrentCalibration(std::string_view tracker_id) const;

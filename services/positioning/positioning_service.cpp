@@ -102,6 +102,7 @@ struct PositioningService::Bus {
   bus::Topic<ldst_CalibrationParameters> calibration_topic;
   bus::Topic<ldst_TargetPosition> position_topic;
   bus::Reader<ldst_Observation> observations;
+  bus::WriterTrackers writers;  ///< the tracker each Observation writer is bound to
   bus::Reader<ldst_CalibrationParameters> calibrations;
   bus::Writer<ldst_TargetPosition> positions;
   bus::ReadCondition observation_ready;
@@ -165,11 +166,13 @@ Result<std::unique_ptr<PositioningService>> PositioningService::Create(
   self->matched_writers_.Watch("calibration_writers", calibrations.handle());
   if (Status s = self->matched_writers_.WakeOn(&waitset, kWritersMatchedToken); !s.ok()) return s;
   if (Status s = waitset.Attach(calibration_ready, kCalibrationToken); !s.ok()) return s;
+  bus::WriterTrackers writers(participant.site());
   self->bus_.reset(new Bus{std::move(participant),
                            std::move(observation_topic),
                            std::move(calibration_topic),
                            std::move(position_topic),
                            std::move(observations),
+                           std::move(writers),
                            std::move(calibrations),
                            std::move(positions),
                            std::move(observation_ready),
@@ -262,14 +265,15 @@ Status PositioningService::DrainCalibrations() {
 Status PositioningService::DrainObservations() {
   const auto batch = static_cast<uint32_t>(config_.take_batch);
   for (;;) {
-    Result<std::vector<ldst_Observation>> taken = bus_->observations.Take(batch);
+    Result<std::vector<bus::FromWriter<ldst_Observation>>> taken =
+        bus_->observations.TakeFromWriters(&bus_->writers, batch);
     if (!taken.ok()) return taken.status();
     if (taken->empty()) return Status::Ok();
     take_batches_->fetch_add(1, std::memory_order_relaxed);
-    for (const ldst_Observation& observation : *taken) {
+    for (const auto& [observation, writer_tracker] : *taken) {
       ldst_TargetPosition position;
       Status why;
-      switch (engine_.Process(observation, &position, &why)) {
+      switch (engine_.Process(observation, &position, &why, writer_tracker)) {
         case Outcome::kPositioned: {
           // The chain a receiver checks for gaps: each position names its tracker's previous one.
           const std::string_view tracker = bus::ViewFixed(position.tracker_id);

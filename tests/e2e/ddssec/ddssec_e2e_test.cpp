@@ -13,6 +13,11 @@
 //     (ddssec_intruder). Positioning keeps its calibration and positions nothing of theirs.
 //     Positive controls with the same tool: as "calibration" its calibration is applied, as the
 //     tracker's ingest its observation is positioned (so the test can fail).
+// (c) An ingest identity publishes only for its tracker: the holder of ingest-T1's identity
+//     sending Observations with tracker_id T2 in T1's partition gets them rejected (the
+//     tracker_id binding, logged naming tracker_id), and cannot create a writer in T2's
+//     partition ("Not Allowed By Security"); positioning positions none of them, while T2's own
+//     identity gets its observation positioned.
 
 #include <cstdlib>
 #include <string>
@@ -27,6 +32,7 @@ namespace ldst::testing {
 namespace {
 
 const std::string kTracker = "ddssec-t1";
+const std::string kTracker2 = "ddssec-t2";
 const std::string kSourceDir = LDST_SOURCE_ROOT;
 const std::string kLoopbackUri = "file://" + kSourceDir + "/deploy/cyclonedds/loopback.xml";
 const std::string kSecureUri =
@@ -46,8 +52,8 @@ class DdsSecurityTest : public ::testing::Test {
   static void SetUpTestSuite() {
     pki_ = new TempDir();
     const std::string command = "bash " + kSourceDir + "/deploy/security/make-pki.sh " +
-                                pki_->path() + " --tracker " + kTracker + " --days 2 > " +
-                                pki_->File("make-pki.log") + " 2>&1";
+                                pki_->path() + " --tracker " + kTracker + " --tracker " +
+                                kTracker2 + " --days 2 > " + pki_->File("make-pki.log") + " 2>&1";
     pki_made_ = std::system(command.c_str()) == 0;
     ::setenv("LDST_DDS_PKI", pki_->path().c_str(), 1);
     ::setenv("LDST_DDS_IDENTITY", "gateway", 1);
@@ -97,13 +103,17 @@ class DdsSecurityTest : public ::testing::Test {
   /// One ddssec_intruder run as `identity`, positions collected meanwhile. A positive control
   /// (`allowed`) first waits for positioning to match it, so a slow handshake on a loaded host
   /// cannot make it miss; an intruder publishes for 3 s whatever happens.
+  /// `tracker`: the tracker_id it sends; `partition_tracker`: its Observation writer's tracker
+  /// partition ("" = the tracker's own).
   IntruderReport Intrude(const std::string& identity, const std::string& label, bool allowed,
-                         const std::string& pki = "") {
+                         const std::string& pki = "", const std::string& tracker = kTracker,
+                         const std::string& partition_tracker = "") {
     ChildProcess& intruder =
         Start("intruder-" + label + ".log", identity, LDST_DDSSEC_INTRUDER_BINARY,
-              {"--tracker", kTracker, "--calibration-id", label, "--target-id", label, "--version",
-               allowed ? "1" : "1000", "--seconds", allowed ? "1" : "3", "--match-wait-s",
-               allowed ? "15" : "0"},
+              {"--tracker", tracker, "--partition-tracker",
+               partition_tracker.empty() ? tracker : partition_tracker, "--calibration-id", label,
+               "--target-id", label, "--version", allowed ? "1" : "1000", "--seconds",
+               allowed ? "1" : "3", "--match-wait-s", allowed ? "15" : "0"},
               pki);
     WaitUntil(
         [&] {
@@ -133,10 +143,12 @@ class DdsSecurityTest : public ::testing::Test {
         " --days 2 >/dev/null; mkdir -p " + forged + "/probe; cp " + real + "/identity_ca.pem " +
         forged + "/; cp " + rogue + "/permissions_ca.pem " + rogue + "/governance.p7s " + forged +
         "/; cp " + real + "/probe/cert.pem " + real + "/probe/key.pem " + forged +
-        "/probe/; sed 's#<topic>ldst/ProcessStatus</topic>#<topic>*</topic>#' " + real +
-        "/probe/permissions.xml > " + forged + "/probe/permissions.xml; openssl smime -sign -in " +
-        forged + "/probe/permissions.xml -text -out " + forged + "/probe/permissions.p7s -signer " +
-        rogue + "/permissions_ca.pem -inkey " + rogue + "/private/permissions_ca.key";
+        "/probe/; sed -e 's#<topic>ldst/ProcessStatus</topic>#<topic>*</topic>#' -e "
+        "'s#<partition></partition>#<partition>*</partition>#' " +
+        real + "/probe/permissions.xml > " + forged +
+        "/probe/permissions.xml; openssl smime -sign -in " + forged +
+        "/probe/permissions.xml -text -out " + forged + "/probe/permissions.p7s -signer " + rogue +
+        "/permissions_ca.pem -inkey " + rogue + "/private/permissions_ca.key";
     EXPECT_EQ(std::system(command.c_str()), 0) << command;
     return forged;
   }
@@ -306,6 +318,40 @@ TEST_F(DdsSecurityTest, IntrudersChangeNoCalibrationAndInjectNoObservation) {
       "the tracker's ingest -> %zu\n",
       PositionsOf("rogue-nocert").size(), PositionsOf("rogue-probe").size(),
       PositionsOf("rogue-forged").size(), PositionsOf("legit-obs").size());
+}
+
+TEST_F(DdsSecurityTest, AnIngestIdentityPublishesOnlyForItsTracker) {
+  ChildProcess& positioning = StartPositioning();
+  // In its own partition with T2's tracker_id: the writer is granted and matched (it waits for
+  // positioning), every sample is rejected by the tracker_id binding.
+  const IntruderReport own =
+      Intrude("ingest-" + kTracker, "rogue-t2-own", true, "", kTracker2, kTracker);
+  EXPECT_TRUE(own.Has("observation writer created")) << own.out;
+  EXPECT_FALSE(own.Has("observation 0\n")) << "positioning never matched it\n" << own.out;
+  // In T2's partition: no writer.
+  const IntruderReport theirs =
+      Intrude("ingest-" + kTracker, "rogue-t2-theirs", false, "", kTracker2, kTracker2);
+  EXPECT_TRUE(theirs.Has("observation writer refused")) << theirs.out;
+  EXPECT_TRUE(theirs.Has("Not Allowed By Security")) << theirs.out;
+  // Positive control: T2's own identity in T2's partition is positioned.
+  const IntruderReport legit = Intrude("ingest-" + kTracker2, "legit-t2", true, "", kTracker2);
+  EXPECT_TRUE(legit.Has("observation writer created")) << legit.out;
+  ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("legit-t2").empty(); }))
+      << "T2's own observation was not positioned\n"
+      << positioning.Log();
+
+  EXPECT_TRUE(PositionsOf("rogue-t2-own").empty());
+  EXPECT_TRUE(PositionsOf("rogue-t2-theirs").empty());
+  const std::string log = positioning.Log();
+  EXPECT_NE(log.find("its writer publishes in tracker \\\"" + kTracker + "\\\"'s partition"),
+            std::string::npos)
+      << log;
+  std::printf(
+      "ingest-%s as %s: own partition -> %zu positions, %s's partition -> %s; %s's own "
+      "identity -> %zu\n",
+      kTracker.c_str(), kTracker2.c_str(), PositionsOf("rogue-t2-own").size(), kTracker2.c_str(),
+      theirs.Has("observation writer refused") ? "refused" : "created", kTracker2.c_str(),
+      PositionsOf("legit-t2").size());
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 // 50 ms) a calibration of --tracker (id --calibration-id, version
 // --version, paper model, psi_u = 10 mrad: it would move every position) and a target sighting
 // of --tracker (target_id --target-id, a real simulated sighting of the paper's condition 12).
+// The Observation writer is in tracker --partition-tracker's partition (default: --tracker's;
+// "site" = the site's partition, unbound to a tracker), as a tracker's ingest writes.
 //
 // It reports on stdout, one line each, what DDS Security let it do:
 //   participant created | participant refused: <status>
@@ -34,6 +36,7 @@ struct IntruderFlags {
   std::string calibration_id = "intruder";
   long version = 1000;
   std::string target_id = "intruder";
+  std::optional<std::string> partition_tracker;  ///< unset: tracker; "site": the site's
   double seconds = 2;
   double match_wait_s = 0;
 };
@@ -74,16 +77,23 @@ Result<ldst_Observation> MakeObservation(const IntruderFlags& f) {
   return NotFound("the paper's condition 12 has no target sighting");
 }
 
+/// A writer of T in the site's partition (`tracker` empty) or in `tracker`'s partition.
 template <bus::BusType T>
 std::optional<bus::Writer<T>> TryWriter(const bus::Participant& participant,
-                                        std::optional<bus::Topic<T>>* topic, const char* what) {
+                                        std::optional<bus::Topic<T>>* topic, const char* what,
+                                        const std::string& tracker = "") {
   auto made_topic = bus::Topic<T>::Create(participant);
   if (!made_topic.ok()) {
     std::printf("%s writer refused: %s\n", what, made_topic.status().ToString().c_str());
     return std::nullopt;
   }
   topic->emplace(std::move(made_topic).value());
-  auto writer = bus::Writer<T>::Create(participant, **topic);
+  auto writer = [&]() -> Result<bus::Writer<T>> {
+    if constexpr (bus::kPerTrackerTopic<T>) {
+      if (!tracker.empty()) return bus::Writer<T>::Create(participant, **topic, tracker);
+    }
+    return bus::Writer<T>::Create(participant, **topic);
+  }();
   if (!writer.ok()) {
     std::printf("%s writer refused: %s\n", what, writer.status().ToString().c_str());
     return std::nullopt;
@@ -102,7 +112,9 @@ int Run(const IntruderFlags& f) {
   std::optional<bus::Topic<ldst_CalibrationParameters>> calibration_topic;
   std::optional<bus::Topic<ldst_Observation>> observation_topic;
   auto calibrations = TryWriter(*participant, &calibration_topic, "calibration");
-  auto observations = TryWriter(*participant, &observation_topic, "observation");
+  const std::string partition = f.partition_tracker.value_or(f.tracker);
+  auto observations = TryWriter(*participant, &observation_topic, "observation",
+                                partition == "site" ? std::string() : partition);
   bus::Owned<ldst_CalibrationParameters> calibration;
   if (Status s = MakeCalibration(f, &calibration); !s.ok()) {
     std::printf("cannot make the calibration: %s\n", s.ToString().c_str());
@@ -158,6 +170,9 @@ int main(int argc, char** argv) {
   app.add_option("--calibration-id", f.calibration_id, "calibration_id it publishes");
   app.add_option("--version", f.version, "calibration version it publishes");
   app.add_option("--target-id", f.target_id, "target_id of the observation it publishes");
+  app.add_option("--partition-tracker", f.partition_tracker,
+                 "the Observation writer's tracker partition (default: --tracker's; \"site\": "
+                 "the site's partition)");
   app.add_option("--seconds", f.seconds, "how long it publishes");
   app.add_option("--match-wait-s", f.match_wait_s,
                  "before publishing: wait up to this long for a matched reader");

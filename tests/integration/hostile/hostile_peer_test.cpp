@@ -293,6 +293,51 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
   EXPECT_EQ(Trackers(), std::vector<std::string>{"trackers/" + kTracker});
 }
 
+// The tracker_id binding without DDS Security (common/bus/tracker_partition.hpp): a writer in
+// tracker-2's partition sending tracker-1's id is rejected by all three services, counted under
+// rejected.tracker_id and logged naming the field; tracker-1's own partition goes through.
+TEST_F(HostilePeerTest, AWriterInATrackersPartitionSendsOnlyThatTrackersId) {
+  ASSERT_NO_FATAL_FAILURE(StartServices());
+  auto topic = bus::Topic<ldst_Observation>::Create(*participant_);
+  ASSERT_TRUE(topic.ok()) << topic.status().ToString();
+  auto own = bus::Writer<ldst_Observation>::Create(*participant_, *topic, kTracker);
+  auto other = bus::Writer<ldst_Observation>::Create(*participant_, *topic, "tracker-2");
+  ASSERT_TRUE(own.ok() && other.ok()) << own.status().ToString() << other.status().ToString();
+  ASSERT_TRUE(own->WaitForReaders(3, kMaxWait).ok());
+  ASSERT_TRUE(other->WaitForReaders(3, kMaxWait).ok());
+  // An id the partition cannot carry is refused before DDS sees it.
+  EXPECT_EQ(bus::Writer<ldst_Observation>::Create(*participant_, *topic, "a*").status().code(),
+            StatusCode::kInvalidArgument);
+
+  const std::int64_t t0 = msg::NowNs() - 60'000 * kMs;
+  ASSERT_TRUE(own->Write(Good(1, t0, "R1")).ok());
+  ASSERT_TRUE(other->Write(Good(2, t0 + 10 * kMs, "R1")).ok());  // a reference sighting
+  ASSERT_TRUE(other->Write(Good(3, t0 + 20 * kMs, "")).ok());    // a target sighting
+  ASSERT_TRUE(own->Write(Good(4, t0 + 30 * kMs, "")).ok());
+  ASSERT_TRUE(positions_->WaitForCount(2)) << positioning_->Log();
+  ASSERT_TRUE(WaitCounter("positioning", "observations_in", 4)) << positioning_->Log();
+  ASSERT_TRUE(WaitCounter("calibration", "observations_seen", 4)) << calibration_->Log();
+  ASSERT_TRUE(WaitCounter("gateway", "observations_seen", 4)) << gateway_->Log();
+  std::this_thread::sleep_for(500ms);  // anything wrongly accepted would show by now
+  positions_->Poll();
+
+  std::vector<std::uint64_t> positioned;
+  for (const auto& p : positions_->samples()) positioned.push_back(p.observation_sequence);
+  EXPECT_EQ(positioned, (std::vector<std::uint64_t>{1, 4}));
+  EXPECT_EQ(Counter("positioning", "rejected.tracker_id"), 2u);
+  EXPECT_EQ(Counter("calibration", "rejected.tracker_id"), 2u);
+  EXPECT_EQ(Counter("gateway", "observations_rejected.tracker_id"), 2u);
+  EXPECT_EQ(RejectionLines(positioning_->Log(), "tracker_id"), 2) << positioning_->Log();
+  EXPECT_NE(
+      positioning_->Log().find(R"(its writer publishes in tracker \"tracker-2\"'s partition)"),
+      std::string::npos)
+      << positioning_->Log();
+  ASSERT_TRUE(WaitCounter("calibration", "sightings_stored", 1)) << calibration_->Log();
+  EXPECT_EQ(Counter("calibration", "sightings_stored"), 1u);
+  ASSERT_TRUE(WaitUntil([&] { return StoredPositions().size() >= 2; }, kMaxWait, 50ms));
+  EXPECT_EQ(StoredPositions().size(), 2u);
+}
+
 TEST(HostilePeerConfig, BadObservationsMembersExitTwoNamingTheMember) {
   TempDir dir;
   const struct {

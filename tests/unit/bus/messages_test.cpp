@@ -89,6 +89,27 @@ ldst_Observation At(std::uint64_t sequence, std::int64_t stamp_ns,
   return o;
 }
 
+TEST(ObservationScreen, TheWritersTrackerPartitionBindsTheTrackerId) {
+  msg::ObservationScreen screen;
+  Observation parsed;
+  const std::int64_t t = Good().stamp_ns;
+  // From tracker-2's partition with tracker-1's id: rejected, naming tracker_id, no state kept.
+  msg::Screening other = screen.Check(At(5, t), &parsed, kNow, std::string("tracker-2"));
+  EXPECT_EQ(other.field, "tracker_id");
+  EXPECT_NE(other.status.message().find("tracker \"tracker-2\"'s partition"), std::string::npos)
+      << other.status.message();
+  EXPECT_EQ(screen.tracker_count(), 0u);
+  // A writer whose partition is unknown (gone, or names no tracker): rejected too.
+  const Result<std::string> unknown = NotFound("writer 0x1 is no longer matched");
+  msg::Screening gone = screen.Check(At(5, t), &parsed, kNow, unknown);
+  EXPECT_EQ(gone.field, "tracker_id");
+  EXPECT_NE(gone.status.message().find("no longer matched"), std::string::npos);
+  // Its own partition, and the site's (unbound): accepted, in order as before.
+  EXPECT_TRUE(screen.Check(At(5, t), &parsed, kNow, std::string("tracker-1")).ok());
+  EXPECT_TRUE(screen.Check(At(6, t + 1), &parsed, kNow, std::string()).ok());
+  EXPECT_EQ(screen.Check(At(6, t + 1), &parsed, kNow, std::string("tracker-1")).field, "sequence");
+}
+
 TEST(ObservationScreen, OrderDuplicatesGapsAndRestarts) {
   msg::ObservationScreen screen;
   Observation parsed;
