@@ -85,8 +85,9 @@ class Core {
   Status CheckCalibrationService() const;
   /// Reserves the tracker, commits the PENDING run, starts tracking it and publishes its
   /// CalibrationRequest when a calibration service is matched (else ResendRuns sends it once
-  /// one matches). On error nothing stays reserved.
-  Status StartRun(RunRow* row);
+  /// one matches). On error nothing stays reserved; a failed store write is answered as
+  /// StoreWriteFailed does (RESOURCE_EXHAUSTED on a full disk).
+  grpc::Status StartRun(RunRow* row);
   /// Sends an ACTIVATE request and finishes `reactor` when the service republished the set
   /// (or with DEADLINE_EXCEEDED after activate_timeout_ms / the service's error); `audit` is
   /// written with the final status.

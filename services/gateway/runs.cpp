@@ -93,11 +93,11 @@ std::chrono::steady_clock::time_point Core::DeadlineOf(const RunRow& row) const 
   return Clock::now() + milliseconds(std::max<std::int64_t>(0, budget_ms - elapsed_ms));
 }
 
-Status Core::StartRun(RunRow* row) {
-  if (Status s = runs_.Reserve(row->tracker_id, row->run_id); !s.ok()) return s;
+grpc::Status Core::StartRun(RunRow* row) {
+  if (Status s = runs_.Reserve(row->tracker_id, row->run_id); !s.ok()) return ToGrpc(s);
   if (Status s = store_->InsertRun(row); !s.ok()) {
     runs_.Release(row->tracker_id, row->run_id);
-    return s;
+    return StoreWriteFailed("CreateCalibrationRun", s);
   }
   runs_.Activate(*row, DeadlineOf(*row));
   counters_.Increment("calibration_runs_created");
@@ -114,7 +114,7 @@ Status Core::StartRun(RunRow* row) {
                     {{"run", RunName(row->tracker_id, row->run_id)}, {"reason", s.ToString()}});
     }
   }
-  return Status::Ok();
+  return grpc::Status::OK;
 }
 
 void Core::ResendRuns() {

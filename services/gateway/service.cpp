@@ -300,7 +300,7 @@ ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
       return call.Done(Invalid("calibration_run.sightings: set either window or collect"));
   }
   call.set_resource(RunName(row.tracker_id, row.run_id));
-  if (Status s = core_->StartRun(&row); !s.ok()) return call.Done(s);
+  if (grpc::Status s = core_->StartRun(&row); !s.ok()) return call.Done(s);
   *response = ToProto(row);
   return call.Done(grpc::Status::OK);
 }

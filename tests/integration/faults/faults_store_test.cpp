@@ -3,8 +3,9 @@
 //   (exit code 1, the file named, "refusing to open it") and leaves the file as it was (same
 //   bytes, no -wal/-shm beside it);
 // - a full disk: the gateway's store on a 2 MiB tmpfs filled by a ballast file; API writes fail
-//   with RESOURCE_EXHAUSTED and a store_write_failed log line (disk_full true), reads keep working,
-//   and writing resumes when the ballast is removed. Needs root (mount); skipped with the reason
+//   (CreateReferencePoint and CreateCalibrationRun) with RESOURCE_EXHAUSTED and a
+//   store_write_failed log line (disk_full true), reads keep working, and writing resumes when
+//   the ballast is removed. Needs root (mount); skipped with the reason
 //   otherwise.
 #include <cerrno>
 #include <cstdio>
@@ -172,6 +173,26 @@ grpc::Status CreatePoint(GatewayHandle& g, int i) {
   return g.stub->CreateReferencePoint(Ctx().get(), request, &created);
 }
 
+/// A collect-mode run of tracker t1 (no calibration service takes it: it stays PENDING).
+grpc::Status CreateRun(GatewayHandle& g) {
+  v1::CreateCalibrationRunRequest request;
+  request.set_parent("trackers/t1");
+  request.mutable_calibration_run()->set_model(v1::ATTITUDE_MODEL_TILT);
+  request.mutable_calibration_run()->mutable_collect()->set_count(50);
+  request.mutable_calibration_run()->mutable_collect()->mutable_timeout()->set_seconds(60);
+  v1::CalibrationRun run;
+  return g.stub->CreateCalibrationRun(Ctx().get(), request, &run);
+}
+
+std::size_t ListRuns(GatewayHandle& g, grpc::Status* status) {
+  v1::ListCalibrationRunsRequest request;
+  request.set_parent("trackers/t1");
+  request.set_page_size(100);
+  v1::ListCalibrationRunsResponse response;
+  *status = g.stub->ListCalibrationRuns(Ctx().get(), request, &response);
+  return static_cast<std::size_t>(response.calibration_runs_size());
+}
+
 std::size_t ListPoints(GatewayHandle& g, grpc::Status* status) {
   v1::ListReferencePointsRequest request;
   request.set_page_size(1000);
@@ -209,6 +230,11 @@ TEST(FaultsStore, AFullDiskFailsWritesWithResourceExhaustedKeepsReadsAndRecovers
   const std::size_t listed = ListPoints(g, &read);
   EXPECT_TRUE(read.ok()) << read.error_message();
   EXPECT_EQ(listed, static_cast<std::size_t>(5 + succeeded_full));
+  // A calibration run cannot be committed either: refused the same way, nothing left reserved.
+  const grpc::Status run = CreateRun(g);
+  EXPECT_EQ(run.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << run.error_message();
+  EXPECT_EQ(ListRuns(g, &read), 0u);
+  EXPECT_TRUE(read.ok()) << read.error_message();
   // The log says why.
   EXPECT_TRUE(Eventually(
       [&] {
@@ -228,6 +254,10 @@ TEST(FaultsStore, AFullDiskFailsWritesWithResourceExhaustedKeepsReadsAndRecovers
   const double resume_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - freed).count();
   EXPECT_EQ(ListPoints(g, &read), static_cast<std::size_t>(5 + succeeded_full + 1));
+  // The tracker was not left reserved by the refused run: a run is accepted now.
+  const grpc::Status run_after = CreateRun(g);
+  EXPECT_TRUE(run_after.ok()) << run_after.error_message();
+  EXPECT_EQ(ListRuns(g, &read), 1u);
   std::printf(
       "faults_disk: tmpfs 2 MiB, ballast %zu bytes; writes on the full disk: %d "
       "RESOURCE_EXHAUSTED, %d fitted; reads ok; first write after freeing space after "
