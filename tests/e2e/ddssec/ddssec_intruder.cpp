@@ -36,7 +36,7 @@ struct IntruderFlags {
   std::string calibration_id = "intruder";
   long version = 1000;
   std::string target_id = "intruder";
-  std::optional<std::string> partition_tracker;  ///< unset: tracker; "site": the site's
+  std::string partition_tracker;  ///< "": --tracker's; "site": the site's partition
   double seconds = 2;
   double match_wait_s = 0;
 };
@@ -112,7 +112,7 @@ int Run(const IntruderFlags& f) {
   std::optional<bus::Topic<ldst_CalibrationParameters>> calibration_topic;
   std::optional<bus::Topic<ldst_Observation>> observation_topic;
   auto calibrations = TryWriter(*participant, &calibration_topic, "calibration");
-  const std::string partition = f.partition_tracker.value_or(f.tracker);
+  const std::string partition = f.partition_tracker.empty() ? f.tracker : f.partition_tracker;
   auto observations = TryWriter(*participant, &observation_topic, "observation",
                                 partition == "site" ? std::string() : partition);
   bus::Owned<ldst_CalibrationParameters> calibration;
