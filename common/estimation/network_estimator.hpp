@@ -45,6 +45,15 @@ struct NetworkTrackerSpec {
   std::vector<Param> params;                      ///< empty: DefaultParams(model)
   ParamVector prior_mean = ParamVector::Zero();   ///< also the start point
   ParamVector prior_sigma = DefaultPriorSigma();  ///< scales, and the prior (always applied)
+  /// The LDS's linearity bound (data sheet, a fraction: 0.0015 = 0.15 %): a range error of up to
+  /// range_linearity * range on readings beyond linearity_threshold_m, the same fraction for
+  /// every sighting of this tracker (systematic, not noise). The sightings' stated range sigma
+  /// is expected to include it (as the simulator's hypot(noise, linearity * range)); the fit
+  /// weights them by it, and the covariances carry it as one bias per tracker with sigma =
+  /// range_linearity, fully correlated over its sightings (docs/model.md 11.5). 0: none stated;
+  /// every sigma is then white.
+  double range_linearity = 0.0;
+  double linearity_threshold_m = 300.0;  ///< range reading (m) beyond which it applies
 };
 
 /// The data: trackers, sightings (Observation.tracker_id names the tracker; target_id a common

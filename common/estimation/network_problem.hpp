@@ -98,6 +98,20 @@ std::vector<NetworkGauge> NameGauge(const Layout& layout, const State& state,
                                     const Eigen::MatrixXd& null_basis,
                                     const Eigen::MatrixXd& reduced_information);
 
+/// What the trackers' LDS linearity biases (NetworkTrackerSpec::range_linearity) change in the
+/// covariances: the fit whitened each sighting's share as white noise, but one tracker's
+/// sightings share one bias fraction. cov_a is added to the trackers' covariance (scaled
+/// coordinates, P x P); cov_x[j] to target j's beyond what flows through cov_a (its direct
+/// part and the cross terms). gain_a: the map from a reduced right-hand side to the tracker
+/// step (determined basis B: B (B^T R B + I)^-1 B^T). Zero when no tracker states a linearity.
+struct SystematicCorrection {
+  Eigen::MatrixXd cov_a;
+  std::vector<Eigen::Matrix3d> cov_x;
+};
+SystematicCorrection LinearityCorrection(const Layout& layout, const State& state,
+                                         const Normal& normal, const Eigen::MatrixXd& gain_a,
+                                         const std::vector<double>& weights);
+
 /// Fills the solution from the final state: covariances (determined part from the final
 /// information, held part at the prior), per-tracker summaries, targets, sighting fits.
 void FillSolution(const Layout& layout, const State& state, const Eigen::MatrixXd& determined,

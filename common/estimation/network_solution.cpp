@@ -78,7 +78,8 @@ EstimationSummary TrackerSummary(const Layout& layout, std::size_t t, const Stat
 }
 
 NetworkTargetEstimate TargetEstimate(const Layout& layout, std::size_t j, const State& state,
-                                     const Eigen::MatrixXd& cov_a, const Normal& n,
+                                     const Eigen::MatrixXd& cov_a,
+                                     const Eigen::Matrix3d& systematic_cov_x, const Normal& n,
                                      const std::vector<double>& weights) {
   const TargetBlock& target = layout.targets[j];
   NetworkTargetEstimate est;
@@ -104,7 +105,7 @@ NetworkTargetEstimate TargetEstimate(const Layout& layout, std::size_t j, const 
   }
   const Eigen::Matrix3d v_inv = n.v[j].inverse();
   const Eigen::MatrixXd dx_da = -v_inv * n.w[j].transpose();  // 3 x P
-  est.covariance_ecef_m2 = v_inv + dx_da * cov_a * dx_da.transpose();
+  est.covariance_ecef_m2 = v_inv + dx_da * cov_a * dx_da.transpose() + systematic_cov_x;
   const Eigen::Matrix3d e_R_t =
       geo::EcefFromEnuRotation(est.geodetic.lat_deg, est.geodetic.lon_deg);
   est.covariance_enu_m2 = e_R_t.transpose() * est.covariance_ecef_m2 * e_R_t;
@@ -128,9 +129,11 @@ void FillSolution(const Layout& layout, const State& state, const Eigen::MatrixX
   const Eigen::Index r = determined.cols();
   const Eigen::MatrixXd info_c =
       determined.transpose() * ReducedInformation(n) * determined + Eigen::MatrixXd::Identity(r, r);
-  const Eigen::MatrixXd cov_a =
-      determined * Eigen::MatrixXd(info_c.inverse()) * determined.transpose() +
-      held * held.transpose();
+  const Eigen::MatrixXd gain_a =
+      determined * Eigen::MatrixXd(info_c.inverse()) * determined.transpose();
+  // The trackers' shared LDS linearity biases (network_linearity.cpp).
+  const SystematicCorrection linearity = LinearityCorrection(layout, state, n, gain_a, weights);
+  const Eigen::MatrixXd cov_a = gain_a + held * held.transpose() + linearity.cov_a;
   for (std::size_t t = 0; t < layout.trackers.size(); ++t)
     solution->trackers.push_back(
         {layout.trackers[t].spec.tracker_id,
@@ -138,7 +141,8 @@ void FillSolution(const Layout& layout, const State& state, const Eigen::MatrixX
   for (std::size_t t = 0; t < solution->trackers.size(); ++t)
     solution->trackers[t].summary.iterations = solution->iterations;
   for (std::size_t j = 0; j < layout.targets.size(); ++j) {
-    solution->targets.push_back(TargetEstimate(layout, j, state, cov_a, n, weights));
+    solution->targets.push_back(
+        TargetEstimate(layout, j, state, cov_a, linearity.cov_x[j], n, weights));
     if (!solution->targets.back().constrains_trackers)
       solution->unconstraining_targets.push_back(layout.targets[j].Label());
   }

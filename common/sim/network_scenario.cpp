@@ -119,6 +119,11 @@ Result<NetworkScenario> NetworkFamilyScenario(const NetworkFamily& family, std::
     const Eigen::Vector3d enu = centroid + Eigen::Vector3d(d * std::sin(az), d * std::cos(az), h);
     s.points.push_back({fmt::format("T{:02d}", j + 1), origin.GeodeticFromEnu(enu), false, 0.0});
   }
+  // Each tracker's LDS has its own linearity error (different units): the data sheet's
+  // magnitude, its sign drawn from the seed (docs/model.md 11.6).
+  std::mt19937_64 units(seed ^ 0x6c696e6561726974ULL);
+  for (NetworkTrackerSim& tracker : s.trackers)
+    if (units() % 2 == 1) tracker.noise.range_linearity = -tracker.noise.range_linearity;
   for (int r = 0; r < family.surveyed; ++r) {
     const double* ref = kReferences[r];
     const Eigen::Vector3d enu = ref[0] * geo::BeamDirectionEnu({ref[1] * kDeg, ref[2] * kDeg, 0.0});

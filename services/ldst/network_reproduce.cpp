@@ -1,247 +1,241 @@
 #include "network_reproduce.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
 
-#include <Eigen/LU>
 #include <fmt/format.h>
 
 #include "base/exit_codes.hpp"
 #include "cli/command_line.hpp"
-#include "estimation/batch_estimator.hpp"
-#include "estimation/network_estimator.hpp"
 #include "io/file_io.hpp"
-#include "sim/network_scenario.hpp"
+#include "io/json.hpp"
+#include "network_reproduce_cases.hpp"
+#include "network_reproduce_figures.hpp"
 
 namespace ldst::cli {
 namespace {
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using io::JsonValue;
 
-// The paper model's unknowns in truth: psi_u absorbs gamma (docs/model.md 11.6).
-ParamVector PaperTruth(const ParamVector& errors) {
-  ParamVector truth = errors;
-  truth(Index(Param::kPsiU)) -= errors(Index(Param::kGamma));
-  truth(Index(Param::kGamma)) = 0.0;
-  return truth;
-}
+constexpr double kReferenceFactor = 1.2;  // network within 1.2x of the 2-point calibration
+constexpr double kFloorFactor = 1.3;      // and within 1.3x of the sensor floor
 
-// Mean position error (m) of 8 fresh sightings at 1000 m (azimuths 0, 45, ..., elevation 1 deg)
-// by the tracker, positioned with corrections theta.
-double ErrorAt1Km(const sim::NetworkTrackerSim& tracker, const ParamVector& theta,
-                  std::uint64_t seed) {
-  sim::NoiseSource noise(seed);
-  const TargetLocator locator(theta);
-  double sum = 0.0;
-  for (int k = 0; k < 8; ++k) {
-    sim::SightingInput input;
-    input.tracker_id = tracker.tracker_id;
-    input.observer = tracker.observer;
-    input.errors = tracker.errors;
-    input.noise = tracker.noise;
-    input.offset_enu_m =
-        1000.0 * geo::BeamDirectionEnu({geo::DegToRad(45.0 * k), geo::DegToRad(1.0), 0.0});
-    Observation o;
-    sim::TruthRow truth;
-    if (!sim::SimulateSighting(input, noise, &o, &truth).ok()) return NAN;
-    Result<TargetFix> fix = LocateTarget(o, locator, {false, nullptr});
-    if (!fix.ok()) return NAN;
-    sum += (fix->ecef_m - truth.point_ecef_m).norm();
-  }
-  return sum / 8.0;
-}
-
-struct NetworkRun {
-  sim::NetworkScenario scenario;
-  NetworkSolution solution;
-  sim::SimulatedRun run;
-};
-std::optional<NetworkRun> SolveFamily(const sim::NetworkFamily& family, std::uint64_t seed) {
-  Result<sim::NetworkScenario> scenario = sim::NetworkFamilyScenario(family, seed);
-  if (!scenario.ok()) return std::nullopt;
-  Result<sim::SimulatedRun> run = sim::SimulateNetwork(*scenario, seed);
-  if (!run.ok()) return std::nullopt;
-  NetworkProblem problem;
-  for (const sim::NetworkTrackerSim& t : scenario->trackers)
-    problem.trackers.push_back(
-        {t.tracker_id, AttitudeModel::kPaper, {}, ParamVector::Zero(), DefaultPriorSigma()});
-  problem.sightings = run->observations;
-  problem.references = run->references;
-  NetworkRun out{*scenario, EstimateNetwork(problem), std::move(run).value()};
-  return out;
-}
-
-// Reference-point calibration of each tracker from 2 surveyed points, `sightings` sightings.
-std::vector<ParamVector> ReferenceCalibration(int sightings, std::uint64_t seed,
-                                              sim::NetworkScenario* scenario_out) {
-  sim::NetworkFamily family{3, 0, 2, false, sightings / 2};
-  sim::NetworkScenario scenario = sim::NetworkFamilyScenario(family, seed).value();
-  const sim::SimulatedRun run = sim::SimulateNetwork(scenario, seed).value();
-  std::vector<ParamVector> out;
-  for (const sim::NetworkTrackerSim& t : scenario.trackers) {
-    std::vector<Observation> mine;
-    for (const Observation& o : run.observations)
-      if (o.tracker_id == t.tracker_id) mine.push_back(o);
-    BatchOptions options;
-    options.model = AttitudeModel::kPaper;
-    const EstimationSummary s =
-        EstimateBatch(PrepareReferenceSightings(mine, run.references).value(), options);
-    out.push_back(s.estimate);
-  }
-  *scenario_out = scenario;
-  return out;
-}
-
-struct Headline {
-  std::vector<std::vector<double>> before, network, reference, floor;  // [tracker][run]
-  double nees_params = 0.0, nees_targets = 0.0;
-  int nees_param_samples = 0, nees_target_samples = 0;
+struct Cases {
+  HeadlineCase headline;
+  TargetSweepCase sweep;
+  std::vector<GaugeCase> gauge;
 };
 
-void AddNees(const NetworkRun& r, Headline* h) {
-  for (std::size_t t = 0; t < r.solution.trackers.size(); ++t) {
-    const EstimationSummary& s = r.solution.trackers[t].summary;
-    const ParamVector truth = PaperTruth(r.scenario.trackers[t].errors);
-    Eigen::Vector3d e;
-    Eigen::Matrix3d c;
-    for (int a = 0; a < 3; ++a) {
-      const int i = Index(s.estimated[static_cast<std::size_t>(a)]);
-      e(a) = s.estimate(i) - truth(i);
-      for (int b = 0; b < 3; ++b)
-        c(a, b) = s.covariance(i, Index(s.estimated[static_cast<std::size_t>(b)]));
-    }
-    h->nees_params += e.dot(c.inverse() * e);
-    ++h->nees_param_samples;
+std::vector<NetworkCheck> Checks(const Cases& c) {
+  std::vector<NetworkCheck> checks;
+  const HeadlineCase& h = c.headline;
+  bool ref = true, floor = true;
+  std::string ref_detail, floor_detail;
+  for (std::size_t t = 0; t < h.network_m.size(); ++t) {
+    ref = ref && h.network_m[t] <= kReferenceFactor * h.reference_m[t];
+    floor = floor && h.network_m[t] <= kFloorFactor * h.floor_m[t];
+    const char name = static_cast<char>('a' + t);
+    ref_detail +=
+        fmt::format("{}trk-{} {:.3f}", t ? ", " : "", name, h.network_m[t] / h.reference_m[t]);
+    floor_detail +=
+        fmt::format("{}trk-{} {:.3f}", t ? ", " : "", name, h.network_m[t] / h.floor_m[t]);
   }
-  for (const NetworkTargetEstimate& t : r.solution.targets) {
-    for (const sim::NetworkPointSim& p : r.scenario.points) {
-      if (p.id != t.target_id) continue;
-      const Eigen::Vector3d e = t.ecef_m - geo::EcefFromGeodetic(p.position);
-      h->nees_targets += e.dot(t.covariance_ecef_m2.inverse() * e);
-      ++h->nees_target_samples;
-    }
+  checks.push_back({fmt::format("3 trackers + 20 targets, no surveyed point: network error at 1 km "
+                                "within {}x of the 2-point reference calibration",
+                                kReferenceFactor),
+                    ref, "network/reference: " + ref_detail});
+  checks.push_back({fmt::format("3 trackers + 20 targets, no surveyed point: network error at 1 km "
+                                "within {}x of the sensor floor",
+                                kFloorFactor),
+                    floor, "network/floor: " + floor_detail});
+  bool gauge = true;
+  std::string gauge_detail;
+  for (const GaugeCase& g : c.gauge) {
+    gauge = gauge && g.runs_as_expected == g.runs;
+    gauge_detail += fmt::format("{}{}: {}/{} runs as expected", gauge_detail.empty() ? "" : "; ",
+                                g.name, g.runs_as_expected, g.runs);
   }
+  checks.push_back({"a gauge (held direction) only for two static trackers", gauge, gauge_detail});
+  for (const auto& [label, nees] : {std::pair{"tracker parameters", h.tracker_nees},
+                                    std::pair{"target positions", h.target_nees}})
+    checks.push_back({fmt::format("NEES of the {} inside its 95 % chi-square band", label),
+                      nees.Inside(),
+                      fmt::format("{:.3f} in [{:.3f}, {:.3f}] over {} runs", nees.mean,
+                                  nees.band_low, nees.band_high, h.runs)});
+  return checks;
 }
 
-std::string Check(bool pass) { return pass ? "PASS" : "FAIL"; }
+std::string Markdown(const Cases& c, const std::vector<NetworkCheck>& checks) {
+  const HeadlineCase& h = c.headline;
+  const TargetSweepCase& s = c.sweep;
+  std::ostringstream md;
+  md << "# Network self-calibration, " << h.runs << " Monte Carlo runs per case\n\n"
+     << "Error at 1 km: the mean position error of 8 fresh sightings at 1000 m (azimuths 0, 45, "
+        "..., 315 deg, elevation 1 deg), median over the runs. Reference calibration: the batch "
+        "estimator per tracker (paper model) on surveyed points with the same number of "
+        "sightings per tracker. Sensor floor: the true parameters (what is left is the GNSS "
+        "noise and the LDS linearity, docs/model.md 2.4).\n\n"
+     << "## Error at 1 km per tracker (3 trackers, 20 common targets x 5 sightings, no surveyed "
+        "point)\n\n![error per tracker](network_error_per_tracker.svg)\n\n"
+     << "| tracker | before | network | reference (2 points) | sensor floor | network/reference "
+        "| network/floor |\n|---|---|---|---|---|---|---|\n";
+  for (std::size_t t = 0; t < h.network_m.size(); ++t)
+    md << fmt::format("| trk-{} | {:.2f} m | {:.2f} m | {:.2f} m | {:.2f} m | {:.3f} | {:.3f} |\n",
+                      static_cast<char>('a' + t), h.before_m[t], h.network_m[t], h.reference_m[t],
+                      h.floor_m[t], h.network_m[t] / h.reference_m[t],
+                      h.network_m[t] / h.floor_m[t]);
+  md << "\n## Error after calibration against the number of common targets\n\n"
+     << "![error vs targets](network_error_vs_targets.svg)\n\n"
+     << "Mean of the 3 trackers' errors, median over the runs; the reference calibrations use "
+     << s.reference_sightings
+     << " sightings per tracker.\n\n| common targets | network |\n|---|---|\n";
+  for (std::size_t i = 0; i < s.targets.size(); ++i)
+    md << fmt::format("| {} | {:.2f} m |\n", s.targets[i], s.network_m[i]);
+  md << fmt::format(
+      "| reference, 1 surveyed point | {:.2f} m |\n| reference, 2 surveyed points | "
+      "{:.2f} m |\n| sensor floor | {:.2f} m |\n\n",
+      s.one_point_m, s.two_points_m, s.floor_m);
+  auto worth = [](int n, const char* what) {
+    return n > 0 ? fmt::format("**{} common targets are worth {}**", n, what)
+                 : fmt::format("no tested number of common targets is worth {}", what);
+  };
+  md << worth(s.worth_one_point, "one surveyed point") << "; "
+     << worth(s.worth_two_points, "two surveyed points")
+     << " (the smallest tested number of common targets whose network error is no larger than "
+        "the reference calibration's on that many surveyed points).\n\n";
+  md << "## Gauge cases (15 common targets)\n\n![gauge cases](network_gauge.svg)\n\n"
+     << "| case | rank | undetermined (first run) | along the baseline | across it |\n"
+     << "|---|---|---|---|---|\n";
+  for (const GaugeCase& g : c.gauge)
+    md << fmt::format("| {} | {} of {} | {} | {:.2f} m | {:.2f} m |\n", g.name,
+                      g.rank_min == g.rank_max ? fmt::format("{}", g.rank_min)
+                                               : fmt::format("{}-{}", g.rank_min, g.rank_max),
+                      g.parameters, g.gauge, g.along_m, g.across_m);
+  md << fmt::format(
+      "\n## NEES (3 dof, one sample per run)\n\n![NEES](network_nees.svg)\n\n"
+      "| NEES of | mean | 95 % band |\n|---|---|---|\n"
+      "| tracker parameters | {:.3f} | [{:.3f}, {:.3f}] |\n| target positions | {:.3f} | "
+      "[{:.3f}, {:.3f}] |\n\nRun k samples tracker k mod 3 and target k mod 20, so the samples "
+      "are independent; over every tracker and target of every run (correlated within a run, "
+      "no band) the means are {:.3f} and {:.3f}.\n\n## Checks\n\n",
+      h.tracker_nees.mean, h.tracker_nees.band_low, h.tracker_nees.band_high, h.target_nees.mean,
+      h.target_nees.band_low, h.target_nees.band_high, h.tracker_nees_all, h.target_nees_all);
+  for (const NetworkCheck& check : checks)
+    md << "- " << (check.pass ? "PASS" : "FAIL") << ": " << check.name << " (" << check.detail
+       << ")\n";
+  return md.str();
+}
+
+JsonValue Json(const Cases& c, const std::vector<NetworkCheck>& checks, bool all_pass) {
+  JsonValue j;
+  j.Set("format", "ldst.network_reproduce.v1");
+  j.Set("monte_carlo_runs", c.headline.runs);
+  JsonValue headline;
+  auto array = [](const std::vector<double>& v) {
+    JsonValue a = JsonValue::Array{};
+    for (double x : v) a.Push(x);
+    return a;
+  };
+  headline.Set("before_m", array(c.headline.before_m));
+  headline.Set("network_m", array(c.headline.network_m));
+  headline.Set("reference_m", array(c.headline.reference_m));
+  headline.Set("floor_m", array(c.headline.floor_m));
+  headline.Set("tracker_nees", c.headline.tracker_nees.mean);
+  headline.Set("target_nees", c.headline.target_nees.mean);
+  j.Set("headline", std::move(headline));
+  j.Set("worth_one_surveyed_point_targets", c.sweep.worth_one_point);
+  JsonValue list = JsonValue::Array{};
+  for (const NetworkCheck& check : checks) {
+    JsonValue item;
+    item.Set("name", check.name);
+    item.Set("pass", check.pass);
+    item.Set("detail", check.detail);
+    list.Push(std::move(item));
+  }
+  j.Set("checks", std::move(list));
+  j.Set("all_checks_pass", all_pass);
+  return j;
+}
 
 }  // namespace
+
+bool NetworkReproduceReport::AllPass() const {
+  return std::all_of(checks.begin(), checks.end(), [](const NetworkCheck& c) { return c.pass; });
+}
+
+Result<NetworkReproduceReport> ReproduceNetwork(const NetworkReproduceOptions& options,
+                                                std::ostream& log) {
+  if (options.runs < 1) return InvalidArgument("network-reproduce: runs must be >= 1");
+  std::error_code ec;
+  std::filesystem::create_directories(options.out_dir, ec);
+  if (ec)
+    return IoError("network-reproduce: cannot create " + options.out_dir + ": " + ec.message());
+  Cases c;
+  log << "network-reproduce: 3 trackers + 20 targets, " << options.runs << " runs\n";
+  Result<HeadlineCase> headline = RunHeadlineCase(options.runs, options.first_seed);
+  if (!headline.ok()) return headline.status();
+  c.headline = std::move(headline).value();
+  log << "network-reproduce: error against the number of common targets\n";
+  Result<TargetSweepCase> sweep = RunTargetSweepCase(options.runs, options.first_seed + 100000);
+  if (!sweep.ok()) return sweep.status();
+  c.sweep = std::move(sweep).value();
+  log << "network-reproduce: gauge cases\n";
+  Result<std::vector<GaugeCase>> gauge = RunGaugeCases(options.runs, options.first_seed + 200000);
+  if (!gauge.ok()) return gauge.status();
+  c.gauge = std::move(gauge).value();
+
+  NetworkReproduceReport report;
+  report.checks = Checks(c);
+  const std::pair<const char*, plot::Figure> figures[] = {
+      {"network_error_per_tracker.svg", PerTrackerFigure(c.headline)},
+      {"network_error_vs_targets.svg", TargetSweepFigure(c.sweep)},
+      {"network_gauge.svg", GaugeFigure(c.gauge)},
+      {"network_nees.svg", NeesFigurePlot(c.headline)}};
+  for (const auto& [name, figure] : figures) {
+    if (Status st = plot::WriteSvg(figure, options.out_dir + "/" + name); !st.ok()) return st;
+    report.files.push_back(name);
+  }
+  if (Status st = io::WriteTextFileAtomic(options.out_dir + "/network_summary.md",
+                                          Markdown(c, report.checks));
+      !st.ok())
+    return st;
+  report.files.push_back("network_summary.md");
+  if (Status st = io::WriteJsonFile(options.out_dir + "/network_summary.json",
+                                    Json(c, report.checks, report.AllPass()));
+      !st.ok())
+    return st;
+  report.files.push_back("network_summary.json");
+  return report;
+}
 
 int RunNetworkReproduce(const std::vector<std::string>& args, std::ostream& out,
                         std::ostream& err) {
   auto flags = std::make_unique<CLI::App>(
-      "Monte Carlo runs of the network self-calibration scenarios; writes network_summary.md "
-      "with pass/fail checks.",
+      "Monte Carlo runs of the network self-calibration scenarios; writes network_summary.md, "
+      "network_summary.json and SVG figures. Exit code 1 when a check fails.",
       "ldst network-reproduce");
   Configure(*flags);
-  std::string dir = "out/network-reproduce";
-  int runs = 100;
-  flags->add_option("--out", dir, "output folder");
-  flags->add_option("--runs", runs, "Monte Carlo runs per case (>= 1)");
+  NetworkReproduceOptions options;
+  flags->add_option("--out", options.out_dir, "output folder");
+  flags->add_option("--runs", options.runs, "Monte Carlo runs per case (>= 1)");
+  flags->add_option("--seed", options.first_seed, "seed of the first run");
   if (std::optional<int> code = Parse(*flags, args, out, err)) return *code;
-  if (runs < 1) {
+  if (options.runs < 1) {
     err << "ldst network-reproduce: --runs must be >= 1\n";
     return kExitUsage;
   }
-  Headline h;
-  h.before.resize(3), h.network.resize(3), h.reference.resize(3), h.floor.resize(3);
-  for (int k = 0; k < runs; ++k) {
-    const std::uint64_t seed = 1000 + static_cast<std::uint64_t>(k);
-    const std::optional<NetworkRun> r = SolveFamily({3, 20, 0, false, 5}, seed);
-    if (!r || !r->solution.IsSolutionUsable()) {
-      err << "ldst network-reproduce: run " << k << " failed\n";
-      return kExitFailed;
-    }
-    AddNees(*r, &h);
-    sim::NetworkScenario ref_scenario;
-    const std::vector<ParamVector> reference = ReferenceCalibration(100, seed, &ref_scenario);
-    for (std::size_t t = 0; t < 3; ++t) {
-      const sim::NetworkTrackerSim& tracker = r->scenario.trackers[t];
-      const std::uint64_t probe = seed * 7 + t;
-      h.before[t].push_back(ErrorAt1Km(tracker, ParamVector::Zero(), probe));
-      h.network[t].push_back(ErrorAt1Km(tracker, r->solution.trackers[t].summary.estimate, probe));
-      h.reference[t].push_back(ErrorAt1Km(tracker, reference[t], probe));
-      h.floor[t].push_back(ErrorAt1Km(tracker, tracker.errors, probe));
-    }
-  }
-  std::ostringstream md;
-  md << "# Network self-calibration, " << runs << " Monte Carlo runs per case\n\n"
-     << "Error at 1 km (median over runs of the mean error of 8 fresh sightings at 1000 m), "
-        "3 trackers, 20 common targets x 5 sightings per tracker, no surveyed point; reference: "
-        "batch estimator per tracker on 2 surveyed points, 100 sightings per tracker.\n\n"
-     << "| tracker | before | network | reference (2 points) | sensor floor | network/reference | "
-        "network/floor |\n|---|---|---|---|---|---|---|\n";
-  bool pass_ref = true, pass_floor = true;
-  for (std::size_t t = 0; t < 3; ++t) {
-    const double b = Median(h.before[t]), n = Median(h.network[t]), r = Median(h.reference[t]),
-                 f = Median(h.floor[t]);
-    pass_ref = pass_ref && n <= 1.2 * r;
-    pass_floor = pass_floor && n <= 1.3 * f;
-    md << fmt::format("| trk-{} | {:.2f} m | {:.2f} m | {:.2f} m | {:.2f} m | {:.3f} | {:.3f} |\n",
-                      static_cast<char>('a' + t), b, n, r, f, n / r, n / f);
-  }
-  md << "\n- network within 1.2x of the reference-point calibration: " << Check(pass_ref)
-     << "\n- network within 1.3x of the sensor floor: " << Check(pass_floor) << "\n";
-
-  md << "\n## Error after calibration against the number of common targets (trk-a, median)\n\n"
-     << "| targets | network | \n|---|---|\n";
-  for (int targets : {5, 10, 20, 40}) {
-    std::vector<double> errors;
-    for (int k = 0; k < std::min(runs, 30); ++k) {
-      const std::uint64_t seed = 5000 + static_cast<std::uint64_t>(k);
-      const std::optional<NetworkRun> r = SolveFamily({3, targets, 0, false, 5}, seed);
-      if (!r || !r->solution.IsSolutionUsable()) continue;
-      errors.push_back(
-          ErrorAt1Km(r->scenario.trackers[0], r->solution.trackers[0].summary.estimate, seed));
-    }
-    md << fmt::format("| {} | {:.2f} m |\n", targets, Median(errors));
-  }
-
-  md << "\n## Gauge cases (one run each, 15 targets)\n\n| case | rank | undetermined "
-        "|\n|---|---|---|\n";
-  bool pass_gauge = true;
-  for (const auto& [name, family, expect_gauge] :
-       {std::tuple{"2 trackers", sim::NetworkFamily{2, 15, 0, false, 5}, true},
-        std::tuple{"2 trackers + 1 surveyed point", sim::NetworkFamily{2, 15, 1, false, 5}, false},
-        std::tuple{"2 trackers, one moving", sim::NetworkFamily{2, 15, 0, true, 5}, false},
-        std::tuple{"3 trackers", sim::NetworkFamily{3, 15, 0, false, 5}, false}}) {
-    const std::optional<NetworkRun> r = SolveFamily(family, 77);
-    if (!r) continue;
-    const NetworkObservability& o = r->solution.observability;
-    std::string held;
-    for (const NetworkGauge& g : o.undetermined) held += (held.empty() ? "" : "; ") + g.description;
-    pass_gauge = pass_gauge && (o.undetermined.empty() != expect_gauge);
-    md << fmt::format("| {} | {} of {} | {} |\n", name, o.rank, o.parameters,
-                      held.empty() ? "none" : held);
-  }
-  md << "\n- gauge only for two static trackers: " << Check(pass_gauge) << "\n";
-
-  const double np = h.nees_params / h.nees_param_samples,
-               nt = h.nees_targets / h.nees_target_samples;
-  const double bp = 1.96 * std::sqrt(6.0 / h.nees_param_samples),
-               bt = 1.96 * std::sqrt(6.0 / h.nees_target_samples);
-  const bool pass_np = std::abs(np - 3.0) <= bp, pass_nt = std::abs(nt - 3.0) <= bt;
-  md << fmt::format(
-      "\n## NEES (3 dof)\n\n- tracker parameters: {:.2f} over {} samples, 95 % band [{:.2f}, "
-      "{:.2f}]: {}\n- target positions: {:.2f} over {} samples, 95 % band [{:.2f}, {:.2f}]: {}\n",
-      np, h.nees_param_samples, 3.0 - bp, 3.0 + bp, Check(pass_np), nt, h.nees_target_samples,
-      3.0 - bt, 3.0 + bt, Check(pass_nt));
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (Status st = io::WriteTextFileAtomic(dir + "/network_summary.md", md.str()); !st.ok()) {
-    err << "ldst network-reproduce: " << st.message() << "\n";
+  Result<NetworkReproduceReport> report = ReproduceNetwork(options, err);
+  if (!report.ok()) {
+    err << "ldst network-reproduce: " << report.status().message() << "\n";
     return kExitFailed;
   }
-  out << md.str() << "\nwritten to " << dir << "/network_summary.md\n";
-  return kExitOk;
+  for (const NetworkCheck& check : report->checks)
+    out << (check.pass ? "PASS" : "FAIL") << ": " << check.name << " (" << check.detail << ")\n";
+  out << "written to " << options.out_dir << "/network_summary.md\n";
+  return report->AllPass() ? kExitOk : kExitFailed;
 }
 
 }  // namespace ldst::cli

@@ -1,0 +1,122 @@
+#include "network_reproduce_runs.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/LU>
+#include <fmt/format.h>
+
+#include "estimation/batch_estimator.hpp"
+#include "model/positioning.hpp"
+
+namespace ldst::cli {
+
+Result<NetworkRun> SolveNetworkFamily(const sim::NetworkFamily& family, std::uint64_t seed) {
+  Result<sim::NetworkScenario> scenario = sim::NetworkFamilyScenario(family, seed);
+  if (!scenario.ok()) return scenario.status();
+  Result<sim::SimulatedRun> run = sim::SimulateNetwork(*scenario, seed);
+  if (!run.ok()) return run.status();
+  NetworkProblem problem;
+  for (const sim::NetworkTrackerSim& t : scenario->trackers) {
+    NetworkTrackerSpec spec{
+        t.tracker_id, AttitudeModel::kPaper, {}, ParamVector::Zero(), DefaultPriorSigma()};
+    spec.range_linearity = std::abs(t.noise.range_linearity);  // the bound
+    spec.linearity_threshold_m = t.noise.linearity_threshold_m;
+    problem.trackers.push_back(std::move(spec));
+  }
+  problem.sightings = run->observations;
+  problem.references = run->references;
+  NetworkRun out{std::move(scenario).value(), std::move(run).value(), {}};
+  out.solution = EstimateNetwork(problem);
+  if (!out.solution.IsSolutionUsable())
+    return FailedPrecondition(fmt::format("{}, seed {}: no usable network solution: {}",
+                                          out.scenario.name, seed, out.solution.message));
+  return out;
+}
+
+Result<std::vector<ParamVector>> ReferenceCalibration(int surveyed, int sightings_per_tracker,
+                                                      std::uint64_t seed) {
+  if (surveyed < 1) return InvalidArgument("reference calibration: surveyed must be >= 1");
+  const sim::NetworkFamily family{3, 0, surveyed, false, sightings_per_tracker / surveyed};
+  Result<sim::NetworkScenario> scenario = sim::NetworkFamilyScenario(family, seed);
+  if (!scenario.ok()) return scenario.status();
+  Result<sim::SimulatedRun> run = sim::SimulateNetwork(*scenario, seed);
+  if (!run.ok()) return run.status();
+  std::vector<ParamVector> out;
+  for (const sim::NetworkTrackerSim& t : scenario->trackers) {
+    std::vector<Observation> mine;
+    for (const Observation& o : run->observations)
+      if (o.tracker_id == t.tracker_id) mine.push_back(o);
+    Result<std::vector<ReferenceSighting>> prepared =
+        PrepareReferenceSightings(mine, run->references);
+    if (!prepared.ok()) return prepared.status();
+    BatchOptions options;
+    options.model = AttitudeModel::kPaper;
+    const EstimationSummary s = EstimateBatch(*prepared, options);
+    if (!s.status.ok()) return s.status;
+    out.push_back(s.estimate);
+  }
+  return out;
+}
+
+std::vector<double> AllRoundAzimuthsDeg() { return {0, 45, 90, 135, 180, 225, 270, 315}; }
+std::vector<double> AlongBaselineAzimuthsDeg() { return {90, 270}; }
+std::vector<double> AcrossBaselineAzimuthsDeg() { return {0, 180}; }
+
+double ErrorAt1KmM(const sim::NetworkTrackerSim& tracker, const ParamVector& theta,
+                   const std::vector<double>& azimuths_deg, std::uint64_t seed) {
+  sim::NoiseSource noise(seed);
+  const TargetLocator locator(theta);
+  double sum = 0.0;
+  for (double azimuth_deg : azimuths_deg) {
+    sim::SightingInput input;
+    input.tracker_id = tracker.tracker_id;
+    input.observer = tracker.observer;
+    input.errors = tracker.errors;
+    input.noise = tracker.noise;
+    input.offset_enu_m =
+        1000.0 * geo::BeamDirectionEnu({geo::DegToRad(azimuth_deg), geo::DegToRad(1.0), 0.0});
+    Observation o;
+    sim::TruthRow truth;
+    if (!sim::SimulateSighting(input, noise, &o, &truth).ok())
+      return std::numeric_limits<double>::quiet_NaN();
+    Result<TargetFix> fix = LocateTarget(o, locator, {false, nullptr});
+    if (!fix.ok()) return std::numeric_limits<double>::quiet_NaN();
+    sum += (fix->ecef_m - truth.point_ecef_m).norm();
+  }
+  return sum / static_cast<double>(azimuths_deg.size());
+}
+
+ParamVector PaperTruth(const ParamVector& errors) {
+  ParamVector truth = errors;
+  truth(Index(Param::kPsiU)) -= errors(Index(Param::kGamma));
+  truth(Index(Param::kGamma)) = 0.0;
+  return truth;
+}
+
+double TrackerNees(const NetworkRun& r, std::size_t t) {
+  const EstimationSummary& s = r.solution.trackers.at(t).summary;
+  const ParamVector truth = PaperTruth(r.scenario.trackers.at(t).errors);
+  const Eigen::Index k = static_cast<Eigen::Index>(s.estimated.size());
+  Eigen::VectorXd e(k);
+  Eigen::MatrixXd c(k, k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    const int i = Index(s.estimated[static_cast<std::size_t>(a)]);
+    e(a) = s.estimate(i) - truth(i);
+    for (Eigen::Index b = 0; b < k; ++b)
+      c(a, b) = s.covariance(i, Index(s.estimated[static_cast<std::size_t>(b)]));
+  }
+  return e.dot(c.inverse() * e);
+}
+
+double TargetNees(const NetworkRun& r, std::size_t j) {
+  const NetworkTargetEstimate& t = r.solution.targets.at(j);
+  for (const sim::NetworkPointSim& p : r.scenario.points) {
+    if (p.id != t.target_id) continue;
+    const Eigen::Vector3d e = t.ecef_m - geo::EcefFromGeodetic(p.position);
+    return e.dot(t.covariance_ecef_m2.inverse() * e);
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace ldst::cli
