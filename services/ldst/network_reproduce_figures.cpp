@@ -7,14 +7,12 @@ namespace {
 
 plot::Series Line(std::string label, std::vector<double> x, std::vector<double> y,
                   std::string color, bool dashed, bool markers) {
-  plot::Series s;
-  s.label = std::move(label);
-  s.x = std::move(x);
-  s.y = std::move(y);
-  s.color = std::move(color);
-  s.dashed = dashed;
-  s.markers = markers;
-  return s;
+  return {.label = std::move(label),
+          .x = std::move(x),
+          .y = std::move(y),
+          .color = std::move(color),
+          .dashed = dashed,
+          .markers = markers};
 }
 
 std::vector<double> Indices(std::size_t n) {

@@ -8,6 +8,7 @@
 
 #include "estimation/batch_estimator.hpp"
 #include "model/positioning.hpp"
+#include "reproduce_nees.hpp"
 
 namespace ldst::cli {
 
@@ -95,18 +96,8 @@ ParamVector PaperTruth(const ParamVector& errors) {
 }
 
 double TrackerNees(const NetworkRun& r, std::size_t t) {
-  const EstimationSummary& s = r.solution.trackers.at(t).summary;
-  const ParamVector truth = PaperTruth(r.scenario.trackers.at(t).errors);
-  const Eigen::Index k = static_cast<Eigen::Index>(s.estimated.size());
-  Eigen::VectorXd e(k);
-  Eigen::MatrixXd c(k, k);
-  for (Eigen::Index a = 0; a < k; ++a) {
-    const int i = Index(s.estimated[static_cast<std::size_t>(a)]);
-    e(a) = s.estimate(i) - truth(i);
-    for (Eigen::Index b = 0; b < k; ++b)
-      c(a, b) = s.covariance(i, Index(s.estimated[static_cast<std::size_t>(b)]));
-  }
-  return e.dot(c.inverse() * e);
+  return ParameterNees(r.solution.trackers.at(t).summary,
+                       PaperTruth(r.scenario.trackers.at(t).errors));
 }
 
 double TargetNees(const NetworkRun& r, std::size_t j) {

@@ -49,7 +49,8 @@ Result<double> PositionNees(const sim::SimulatedRun& run, const TargetLocator& l
   return error_enu_m.dot(fix->covariance_enu_m2.ldlt().solve(error_enu_m));
 }
 
-// NEES of the selected parameters of an estimate.
+}  // namespace
+
 double ParameterNees(const EstimationSummary& e, const ParamVector& truth) {
   const auto k = static_cast<Eigen::Index>(e.estimated.size());
   Eigen::VectorXd error(k);
@@ -62,8 +63,6 @@ double ParameterNees(const EstimationSummary& e, const ParamVector& truth) {
   }
   return error.dot(cov.ldlt().solve(error));
 }
-
-}  // namespace
 
 double ChiSquareQuantile(double dof, double z) {
   const double a = 2.0 / (9.0 * dof);

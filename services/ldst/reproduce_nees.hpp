@@ -21,11 +21,16 @@
 #include <ostream>
 
 #include "base/result.hpp"
+#include "estimation/summary.hpp"
+#include "model/parameters.hpp"
 
 namespace ldst::cli {
 
 /// Wilson-Hilferty chi-square quantile at standard-normal quantile z (dof degrees of freedom).
 double ChiSquareQuantile(double dof, double z);
+
+/// NEES of an estimate's selected parameters (dimension: their number) against `truth`.
+double ParameterNees(const EstimationSummary& estimate, const ParamVector& truth);
 
 /// A mean NEES over runs and its two-sided 95 % band.
 struct NeesFigure {
