@@ -68,10 +68,11 @@ fuzz_one() {
     -rss_limit_mb="${rss_mb}" -max_len=8192 -print_final_stats=1 \
     -artifact_prefix="${out}/artifacts/" "${out}/corpus" "${corpus_root}/${target}") \
     >"${out}/fuzz.log" 2>&1 || rc=$?
-  local execs cov done_line
+  local execs cov ft done_line
   execs="$(grep -m1 -o 'stat::number_of_executed_units: [0-9]*' "${out}/fuzz.log" | grep -o '[0-9]*$' || echo 0)"
   done_line="$(grep -E '^#[0-9]+.*(DONE|INITED)' "${out}/fuzz.log" | tail -n 1 || true)"
   cov="$(grep -o 'cov: [0-9]*' <<<"${done_line}" | grep -o '[0-9]*' || echo '?')"
+  ft="$(grep -o 'ft: [0-9]*' <<<"${done_line}" | grep -o '[0-9]*' || echo '?')"
   if ((rc != 0)); then
     printf '%-20s FAILED (exit %d) execs=%s cov=%s; artifacts: %s\n' "${target}" "${rc}" \
       "${execs}" "${cov}" "$(ls "${out}/artifacts" | tr '\n' ' ')"
@@ -79,9 +80,9 @@ fuzz_one() {
       "${out}/fuzz.log" | head -n 5 | sed 's/^/    /'
     return 1
   fi
-  printf '%-20s ok  %ds execs=%s (%s/s) cov=%s new_inputs=%s\n' "${target}" "${seconds}" \
-    "${execs}" "$((execs / (seconds > 0 ? seconds : 1)))" "${cov}" \
-    "$(find "${out}/corpus" -type f | wc -l)"
+  printf '%-20s ok  %ds execs=%s (%s/s) cov=%s ft=%s corpus=%s new_inputs=%s\n' "${target}" \
+    "${seconds}" "${execs}" "$((execs / (seconds > 0 ? seconds : 1)))" "${cov}" "${ft}" \
+    "$(find "${corpus_root}/${target}" -type f | wc -l)" "$(find "${out}/corpus" -type f | wc -l)"
 }
 export -f fuzz_one
 export build_dir out_root corpus_root seconds timeout_s rss_mb

@@ -26,7 +26,7 @@ std::string TemporaryPathFor(const std::string& path) {
 
 }  // namespace
 
-Result<std::string> ReadTextFile(const std::string& path) {
+Result<std::string> ReadTextFile(const std::string& path, std::size_t max_bytes) {
   errno = 0;
   FilePtr file(std::fopen(path.c_str(), "rb"));
   if (!file) {
@@ -39,6 +39,9 @@ Result<std::string> ReadTextFile(const std::string& path) {
   char buffer[1 << 16];
   while (true) {
     const size_t count = std::fread(buffer, 1, sizeof(buffer), file.get());
+    if (count > max_bytes - contents.size()) {
+      return InvalidArgument(path + ": larger than " + std::to_string(max_bytes) + " bytes");
+    }
     contents.append(buffer, count);
     if (count < sizeof(buffer)) break;
   }

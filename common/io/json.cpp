@@ -693,7 +693,9 @@ std::string WriteJson(const JsonValue& value, int indent) {
 }
 
 Result<JsonValue> ReadJsonFile(const std::string& path) {
-  Result<std::string> text = ReadTextFile(path);
+  // A config, scenario or report file; 64 MiB bounds what a wrong path (/dev/zero) can take.
+  constexpr std::size_t kMaxJsonFileBytes = 64u << 20;
+  Result<std::string> text = ReadTextFile(path, kMaxJsonFileBytes);
   if (!text.ok()) return text.status();
   Result<JsonValue> value = ParseJson(*text);
   if (!value.ok()) return Status(value.status().code(), path + ":" + value.status().message());

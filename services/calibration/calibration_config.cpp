@@ -1,4 +1,5 @@
 // The calibration service's config file: reading, checking and its --help text.
+#include "base/config_limits.hpp"
 #include "calibration_run.hpp"
 #include "calibration_service.hpp"
 #include "model/param_set.hpp"
@@ -43,10 +44,11 @@ Status ValidateCalibrationConfig(const CalibrationConfig& c) {
   if (c.process_id.size() > 63) return InvalidArgument("calibration.process_id: at most 63 bytes");
   if (c.database.empty()) return InvalidArgument("calibration.database: must not be empty");
   if (c.min_sightings < 1) return InvalidArgument("calibration.min_sightings: must be >= 1");
-  if (c.default_timeout_ms < 1)
-    return InvalidArgument("calibration.default_timeout_ms: must be >= 1");
-  if (c.progress_interval_ms < 0)
-    return InvalidArgument("calibration.progress_interval_ms: must be >= 0");
+  // Durations at most a day (base/config_limits.hpp): `now + milliseconds(x)` fits int64 ns.
+  if (c.default_timeout_ms < 1 || c.default_timeout_ms > kMaxConfigDurationMs)
+    return InvalidArgument("calibration.default_timeout_ms: must be in [1, 86400000]");
+  if (c.progress_interval_ms < 0 || c.progress_interval_ms > kMaxConfigDurationMs)
+    return InvalidArgument("calibration.progress_interval_ms: must be in [0, 86400000]");
   if (c.status_period_ms < 100 || c.status_period_ms > 60000) {
     return InvalidArgument("calibration.status_period_ms: must be in [100, 60000]");
   }

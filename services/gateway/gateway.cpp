@@ -6,6 +6,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include "base/config_limits.hpp"
 #include "base/status_macros.hpp"
 #include "gateway/api_util.hpp"
 #include "gateway/convert.hpp"
@@ -39,15 +40,20 @@ Status ValidateOptions(const GatewayOptions& o) {
   if (o.store.path.empty()) return InvalidArgument("db: must not be empty");
   if (o.stream_queue_depth < 1 || o.stream_queue_depth > 1000000)
     return InvalidArgument("streams.queue_depth: must be in [1, 1000000]");
-  if (o.activate_timeout_ms <= 0)
-    return InvalidArgument("calibration.activate_timeout_ms: must be > 0");
-  if (o.window_run_timeout_ms <= 0)
-    return InvalidArgument("calibration.window_run_timeout_ms: must be > 0");
-  if (o.run_reply_grace_ms < 0)
-    return InvalidArgument("calibration.run_reply_grace_ms: must be >= 0");
-  if (o.run_persist_interval_ms < 0)
-    return InvalidArgument("calibration.run_persist_interval_ms: must be >= 0");
-  if (o.shutdown_grace_ms < 0) return InvalidArgument("shutdown_grace_ms: must be >= 0");
+  // Durations at most a day (base/config_limits.hpp): `now + milliseconds(x)` fits int64 ns.
+  const auto duration_ms = [](std::int64_t ms, std::int64_t min) {
+    return ms >= min && ms <= kMaxConfigDurationMs;
+  };
+  if (!duration_ms(o.activate_timeout_ms, 1))
+    return InvalidArgument("calibration.activate_timeout_ms: must be in [1, 86400000]");
+  if (!duration_ms(o.window_run_timeout_ms, 1))
+    return InvalidArgument("calibration.window_run_timeout_ms: must be in [1, 86400000]");
+  if (!duration_ms(o.run_reply_grace_ms, 0))
+    return InvalidArgument("calibration.run_reply_grace_ms: must be in [0, 86400000]");
+  if (!duration_ms(o.run_persist_interval_ms, 0))
+    return InvalidArgument("calibration.run_persist_interval_ms: must be in [0, 86400000]");
+  if (!duration_ms(o.shutdown_grace_ms, 0))
+    return InvalidArgument("shutdown_grace_ms: must be in [0, 86400000]");
   if (Status s = ValidateTls(o.tls); !s.ok()) return s;
   if (!o.tls.enabled() && !o.insecure && !IsLoopbackListen(o.listen)) {
     return FailedPrecondition("listen: " + o.listen +
@@ -58,15 +64,7 @@ Status ValidateOptions(const GatewayOptions& o) {
   if (o.max_receive_message_bytes < 1024 || o.max_receive_message_bytes > 64 * 1024 * 1024)
     return InvalidArgument("max_receive_message_bytes: must be in [1024, 67108864]");
   if (Status s = service::ValidateScreenConfig(o.observations, "gateway"); !s.ok()) return s;
-  if (o.store.flush_interval_ms <= 0)
-    return InvalidArgument("store.flush_interval_ms: must be > 0");
-  if (o.store.flush_rows <= 0) return InvalidArgument("store.flush_rows: must be > 0");
-  if (o.store.queue_max_rows < o.store.flush_rows)
-    return InvalidArgument("store.queue_max_rows: must be >= store.flush_rows");
-  if (o.store.retention.max_age_s < 0) return InvalidArgument("retention.max_age_s: must be >= 0");
-  if (o.store.retention.max_rows < 0) return InvalidArgument("retention.max_rows: must be >= 0");
-  if (o.store.retention.prune_interval_ms <= 0)
-    return InvalidArgument("retention.prune_interval_ms: must be > 0");
+  if (Status s = ValidateStoreOptions(o.store); !s.ok()) return s;
   return ValidateWebOptions(o.http);
 }
 

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <functional>
 
+#include "base/config_limits.hpp"
 #include "bus/strings.hpp"
 #include "io/json.hpp"
 #include "messages/row_major.hpp"
@@ -288,16 +289,23 @@ Store::Store(StoreOptions options, sqlite::Database writer, sqlite::Database rea
       writer_(std::move(writer)),
       reader_(std::move(reader)) {}
 
+Status ValidateStoreOptions(const StoreOptions& o) {
+  if (o.flush_interval_ms <= 0 || o.flush_interval_ms > kMaxConfigDurationMs)
+    return InvalidArgument("store.flush_interval_ms: must be in [1, 86400000]");
+  if (o.flush_rows <= 0) return InvalidArgument("store.flush_rows: must be > 0");
+  if (o.queue_max_rows < o.flush_rows)
+    return InvalidArgument("store.queue_max_rows: must be >= store.flush_rows");
+  if (o.retention.max_age_s < 0 || o.retention.max_age_s > kMaxConfigAgeS)
+    return InvalidArgument("retention.max_age_s: must be in [0, 3153600000] (100 years)");
+  if (o.retention.max_rows < 0) return InvalidArgument("retention.max_rows: must be >= 0");
+  if (o.retention.prune_interval_ms <= 0 || o.retention.prune_interval_ms > kMaxConfigDurationMs)
+    return InvalidArgument("retention.prune_interval_ms: must be in [1, 86400000]");
+  return Status::Ok();
+}
+
 Result<std::unique_ptr<Store>> Store::Open(const StoreOptions& options, service::Counters* counters,
                                            service::Logger* logger) {
-  if (options.flush_interval_ms <= 0) return InvalidArgument("store.flush_interval_ms must be > 0");
-  if (options.flush_rows <= 0) return InvalidArgument("store.flush_rows must be > 0");
-  if (options.queue_max_rows < options.flush_rows)
-    return InvalidArgument("store.queue_max_rows must be >= store.flush_rows");
-  if (options.retention.max_age_s < 0) return InvalidArgument("retention.max_age_s must be >= 0");
-  if (options.retention.max_rows < 0) return InvalidArgument("retention.max_rows must be >= 0");
-  if (options.retention.prune_interval_ms <= 0)
-    return InvalidArgument("retention.prune_interval_ms must be > 0");
+  if (Status s = ValidateStoreOptions(options); !s.ok()) return s;
 
   if (Status s = sqlite::CheckStoreFile(options.path, kIdentity); !s.ok()) return s;
   Result<sqlite::Database> writer = sqlite::Database::Open(options.path, /*durable=*/true);

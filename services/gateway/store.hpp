@@ -155,6 +155,10 @@ struct PositionQuery {
   int limit = 100;
 };
 
+/// The store's options in range (every duration at most base/config_limits.hpp's bounds, so that
+/// `now + interval` and `now_ns - max_age_s * 1e9` fit int64 ns); the error names the member.
+Status ValidateStoreOptions(const StoreOptions& options);
+
 class Store {
  public:
   /// Opens (creating) the database, checks/creates the schema and starts the writer thread.

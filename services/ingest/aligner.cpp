@@ -5,6 +5,8 @@
 #include <iterator>
 #include <limits>
 
+#include "base/config_limits.hpp"
+
 namespace ldst::ingest {
 namespace {
 
@@ -111,13 +113,14 @@ PoseRangeAligner::PoseRangeAligner(AlignerOptions options)
       max_extrapolation_ns_(SecondsToNs(options_.max_extrapolation_s)) {}
 
 std::string PoseRangeAligner::Validate(const AlignerOptions& o) {
-  const auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  // Durations are at most a day (base/config_limits.hpp): SecondsToNs must not overflow.
+  const auto positive = [](double v) { return v > 0.0 && v <= kMaxConfigDurationS; };
   const auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
   const auto latency = [](double v) { return std::isfinite(v) && std::abs(v) <= 60.0; };
-  if (!positive(o.attitude_max_gap_s)) return "attitude.max_gap_s: must be a finite number > 0";
-  if (!positive(o.position_max_gap_s)) return "position.max_gap_s: must be a finite number > 0";
-  if (!non_negative(o.max_extrapolation_s)) {
-    return "max_extrapolation_s: must be a finite number >= 0";
+  if (!positive(o.attitude_max_gap_s)) return "attitude.max_gap_s: must be in (0, 86400]";
+  if (!positive(o.position_max_gap_s)) return "position.max_gap_s: must be in (0, 86400]";
+  if (!non_negative(o.max_extrapolation_s) || o.max_extrapolation_s > kMaxConfigDurationS) {
+    return "max_extrapolation_s: must be a number in [0, 86400]";
   }
   if (!latency(o.pose_latency_offset_s)) return "pose latency_offset_s: must be within +-60 s";
   if (!latency(o.position_latency_offset_s)) {
@@ -129,8 +132,8 @@ std::string PoseRangeAligner::Validate(const AlignerOptions& o) {
     return "sigma growth rates: must be finite numbers >= 0";
   }
   if (!(o.pose_history_s > std::max(o.attitude_max_gap_s, o.position_max_gap_s)) ||
-      !std::isfinite(o.pose_history_s)) {
-    return "pose_history_s: must be finite and > both max gaps";
+      !(o.pose_history_s <= kMaxConfigDurationS)) {
+    return "pose_history_s: must be > both max gaps and at most one day";
   }
   if (o.max_pending_ranges == 0) return "max_pending_ranges: must be > 0";
   return "";

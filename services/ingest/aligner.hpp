@@ -89,8 +89,9 @@ class PoseRangeAligner {
  public:
   explicit PoseRangeAligner(AlignerOptions options = {});
 
-  /// Validates options: gaps > 0, max_extrapolation_s >= 0, pose_history_s > both gaps, finite
-  /// latencies within +-60 s, sigma rates >= 0. Returns an error text naming the option, or "".
+  /// Validates options: gaps in (0, 1 day], max_extrapolation_s in [0, 1 day], pose_history_s
+  /// > both gaps and at most 1 day (so that every duration fits int64 ns), finite latencies within
+  /// +-60 s, sigma rates >= 0. Returns an error text naming the option, or "".
   static std::string Validate(const AlignerOptions& options);
 
   /// The stamps after the latency correction of each sensor.

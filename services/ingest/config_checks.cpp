@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "base/config_limits.hpp"
 #include "io/number_text.hpp"
 
 namespace ldst::ingest::config {
@@ -32,9 +33,13 @@ Status CheckRange(const std::string& where, double value, double lo, double hi) 
   return Status::Ok();
 }
 
-Status CheckPositive(const std::string& where, double value) {
-  if (!(value > 0.0) || !std::isfinite(value)) {
-    return Bad(where, "must be > 0, got " + io::FormatShortest(value));
+Status CheckDurationS(const std::string& where, double value_s) {
+  if (!(value_s > 0.0) || !std::isfinite(value_s)) {
+    return Bad(where, "must be > 0, got " + io::FormatShortest(value_s));
+  }
+  if (value_s > kMaxConfigDurationS) {
+    return Bad(where, "must be at most " + io::FormatShortest(kMaxConfigDurationS) +
+                          " s (one day), got " + io::FormatShortest(value_s));
   }
   return Status::Ok();
 }

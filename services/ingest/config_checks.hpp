@@ -31,8 +31,8 @@ std::string Member(const std::string& where, const char* key);
 Status CheckId(const std::string& where, const std::string& id, bool allow_empty);
 /// lo <= value <= hi (NaN fails).
 Status CheckRange(const std::string& where, double value, double lo, double hi);
-/// A finite value > 0.
-Status CheckPositive(const std::string& where, double value);
+/// A duration in seconds: > 0 and at most kMaxConfigDurationS (one day, base/config_limits.hpp).
+Status CheckDurationS(const std::string& where, double value_s);
 /// A decimal int64 ("-" allowed), nullopt when the text is not exactly one.
 std::optional<std::int64_t> ParseInt64(const std::string& text);
 /// A UTC ns stamp: an integer JSON number (exact to 2^53) or a decimal string; null = absent.

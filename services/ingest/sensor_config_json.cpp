@@ -80,7 +80,7 @@ Status ReadPose(const io::JsonValue& json, const std::string& where, bool positi
   LDST_RETURN_IF_ERROR(CheckRange(Member(where, "pitch_deg"), pose->nmea.pitch_deg, -90, 90));
   LDST_RETURN_IF_ERROR(CheckRange(Member(where, "roll_deg"), pose->nmea.roll_deg, -180, 180));
   LDST_RETURN_IF_ERROR(CheckRange(Member(where, "heading_deg"), pose->nmea.heading_deg, -360, 360));
-  LDST_RETURN_IF_ERROR(CheckPositive(Member(where, "attitude_max_gap_s"), attitude_max_gap_s));
+  LDST_RETURN_IF_ERROR(CheckDurationS(Member(where, "attitude_max_gap_s"), attitude_max_gap_s));
   alignment->attitude_max_gap_s = attitude_max_gap_s;  // the older name of attitude.max_gap_s
   if (pose->geoid.empty())
     return Bad(Member(where, "geoid"), "must be \"auto\", \"none\" or a path");
@@ -128,7 +128,7 @@ Status ReadAttitudeStream(const io::JsonValue& json, const std::string& where, A
   r.Number("max_gap_s", &a->attitude_max_gap_s)
       .Number("sigma_accel_rad_s2", &a->attitude_sigma_accel_rad_s2);
   LDST_RETURN_IF_ERROR(r.Finish());
-  LDST_RETURN_IF_ERROR(CheckPositive(Member(where, "max_gap_s"), a->attitude_max_gap_s));
+  LDST_RETURN_IF_ERROR(CheckDurationS(Member(where, "max_gap_s"), a->attitude_max_gap_s));
   return CheckRange(Member(where, "sigma_accel_rad_s2"), a->attitude_sigma_accel_rad_s2, 0, 1e3);
 }
 
@@ -140,7 +140,7 @@ Status ReadPositionStream(const io::JsonValue& json, const std::string& where, A
       .Number("sigma_velocity_mps", &a->sigma_velocity_mps)
       .Number("sigma_velocity_differenced_mps", &a->sigma_velocity_differenced_mps);
   LDST_RETURN_IF_ERROR(r.Finish());
-  LDST_RETURN_IF_ERROR(CheckPositive(Member(where, "max_gap_s"), a->position_max_gap_s));
+  LDST_RETURN_IF_ERROR(CheckDurationS(Member(where, "max_gap_s"), a->position_max_gap_s));
   if (!interpolation.empty()) {
     LDST_RETURN_IF_ERROR(
         ReadInterpolation(interpolation, Member(where, "interpolation"), &a->position));
@@ -166,7 +166,7 @@ Status ReadAlignment(const io::JsonValue& json, const std::string& where, Aligne
   const io::JsonValue* position = r.Child("position");
   LDST_RETURN_IF_ERROR(r.Finish());
   if (!std::isnan(max_gap_s)) {  // both streams at once (the single gap of earlier versions)
-    LDST_RETURN_IF_ERROR(CheckPositive(Member(where, "max_gap_s"), max_gap_s));
+    LDST_RETURN_IF_ERROR(CheckDurationS(Member(where, "max_gap_s"), max_gap_s));
     a->attitude_max_gap_s = a->position_max_gap_s = max_gap_s;
   }
   if (!interpolation.empty()) {
@@ -177,6 +177,7 @@ Status ReadAlignment(const io::JsonValue& json, const std::string& where, Aligne
   if (position) LDST_RETURN_IF_ERROR(ReadPositionStream(*position, Member(where, "position"), a));
   LDST_RETURN_IF_ERROR(
       CheckRange(Member(where, "max_extrapolation_s"), a->max_extrapolation_s, 0, 60));
+  LDST_RETURN_IF_ERROR(CheckDurationS(Member(where, "pose_history_s"), a->pose_history_s));
   if (!(a->pose_history_s > std::max(a->attitude_max_gap_s, a->position_max_gap_s)))
     return Bad(Member(where, "pose_history_s"), "must be > both max_gap_s");
   return Status::Ok();

@@ -94,8 +94,8 @@ Status ReadTransport(const io::JsonValue& json, const std::string& where, Transp
   t->port = static_cast<int>(port);
   if (t->type == TransportConfig::Type::kTcp || t->type == TransportConfig::Type::kSerial) {
     LDST_RETURN_IF_ERROR(
-        CheckPositive(Member(where, "reconnect_initial_s"), t->reconnect_initial_s));
-    LDST_RETURN_IF_ERROR(CheckPositive(Member(where, "reconnect_max_s"), t->reconnect_max_s));
+        CheckDurationS(Member(where, "reconnect_initial_s"), t->reconnect_initial_s));
+    LDST_RETURN_IF_ERROR(CheckDurationS(Member(where, "reconnect_max_s"), t->reconnect_max_s));
     if (t->reconnect_max_s < t->reconnect_initial_s) {
       return Bad(Member(where, "reconnect_max_s"), "must be >= reconnect_initial_s");
     }
@@ -105,7 +105,7 @@ Status ReadTransport(const io::JsonValue& json, const std::string& where, Transp
   }
   if (t->type == TransportConfig::Type::kFile) {
     if (t->path.empty()) return Bad(Member(where, "path"), "must not be empty");
-    LDST_RETURN_IF_ERROR(CheckPositive(Member(where, "follow_poll_s"), t->follow_poll_s));
+    LDST_RETURN_IF_ERROR(CheckDurationS(Member(where, "follow_poll_s"), t->follow_poll_s));
   }
   return Status::Ok();
 }

@@ -4,10 +4,12 @@
 // a property of the code under test does not hold: an error without a message, a non-finite
 // value accepted, a round trip that changes the value.
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string_view>
 
 #define LDST_FUZZ_CHECK(condition, what)                                                 \
@@ -23,6 +25,20 @@ namespace ldst::fuzz {
 
 inline std::string_view AsText(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
+}
+
+/// A duration an accepted config gives (`seconds`) can be added to a clock reading in int64 ns
+/// since the epoch (`now + milliseconds(timeout_ms)`) without overflow: the property that every
+/// config target checks for each duration member it accepts.
+inline bool FitsClockNs(double seconds) {
+  const double now_ns = static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                std::chrono::system_clock::now().time_since_epoch())
+                                                .count());
+  return seconds >= 0.0 &&
+         seconds * 1e9 < static_cast<double>(std::numeric_limits<std::int64_t>::max()) - now_ns;
+}
+inline bool FitsClockNs(std::int64_t milliseconds) {
+  return FitsClockNs(static_cast<double>(milliseconds) * 1e-3);
 }
 
 /// The stream targets' input: up to 4 bytes of read sizes, then the stream.

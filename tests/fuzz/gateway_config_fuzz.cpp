@@ -1,7 +1,8 @@
 // libFuzzer target: an ldst-gateway config file, through the gateway's own command line
 // (ParseCommandLine with --config FILE: the file read, every member checked, the options
 // validated). The input is written to one file in a private temp folder per process.
-// Property: a rejection is an InvalidArgument that names the member or the flag.
+// Properties: a rejection is an InvalidArgument that names the member or the flag; each duration
+// an accepted config gives fits a clock reading in int64 ns (fuzz::FitsClockNs).
 
 #include <unistd.h>
 
@@ -45,5 +46,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   LDST_FUZZ_CHECK(!cl->exit_code.has_value(), "no exit for a plain --config");
+  const gateway::GatewayOptions& o = cl->options;
+  for (const std::int64_t ms :
+       {o.activate_timeout_ms, o.window_run_timeout_ms, o.run_reply_grace_ms,
+        o.run_persist_interval_ms, o.shutdown_grace_ms, o.store.flush_interval_ms,
+        o.store.retention.prune_interval_ms})
+    LDST_FUZZ_CHECK(fuzz::FitsClockNs(ms), "a duration in ms fits");
+  LDST_FUZZ_CHECK(fuzz::FitsClockNs(static_cast<double>(o.store.retention.max_age_s)),
+                  "retention.max_age_s fits");
   return 0;
 }

@@ -207,6 +207,28 @@ TEST(IngestConfig, BadValuesAreNamed) {
       std::string::npos);
 }
 
+// Found by ingest_config_fuzz (tests/fuzz/corpus/ingest_config/regress-*): durations without an
+// upper bound overflowed int64 ns when the service added them to a clock reading.
+TEST(IngestConfig, DurationsLongerThanADayAreRejectedNamingTheMember) {
+  EXPECT_NE(ErrorOf(R"({"trackers": [{"tracker_id": "a", "range": {"transport": {"type": "tcp",
+              "host": "127.0.0.1", "port": 4001, "reconnect_max_s": 1e300}}}]})")
+                .find("config.trackers[0].range.transport.reconnect_max_s: must be at most 86400"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"trackers": [{"tracker_id": "a", "sim": {},
+              "alignment": {"attitude": {"max_gap_s": 1e12}, "pose_history_s": 1e13}}]})")
+                .find("config.trackers[0].alignment.attitude.max_gap_s: must be at most 86400"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"trackers": [{"tracker_id": "a", "sim": {},
+              "alignment": {"pose_history_s": 86401}}]})")
+                .find("config.trackers[0].alignment.pose_history_s: must be at most 86400"),
+            std::string::npos);
+  AlignerOptions options;
+  options.pose_history_s = 1e13;
+  EXPECT_NE(PoseRangeAligner::Validate(options), "");
+  options.pose_history_s = 86400;
+  EXPECT_EQ(PoseRangeAligner::Validate(options), "");
+}
+
 TEST(IngestConfig, SensorsTrackerIsRead) {
   Result<IngestConfig> config = FromText(R"({"domain": 9, "trackers": [{"tracker_id": "m1",
     "target_id": "T1",

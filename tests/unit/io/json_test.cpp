@@ -328,5 +328,14 @@ TEST(JsonFileTest, ErrorsNameThePath) {
   EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
 }
 
+// A config member naming a scenario file (ldst-ingest's "scenario") may point anywhere; an
+// endless file is an error that names it, not a process that fills the memory.
+TEST(JsonFileTest, AnEndlessFileIsAnErrorNamingThePath) {
+  Result<JsonValue> read = ReadJsonFile("/dev/zero");
+  ASSERT_FALSE(read.ok());
+  EXPECT_EQ(read.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(read.status().message(), "/dev/zero: larger than 67108864 bytes");
+}
+
 }  // namespace
 }  // namespace ldst::io

@@ -1,0 +1,86 @@
+// The positioning service's config file: reading, checking and its --help text.
+#include <string>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "positioning_service.hpp"
+#include "service/config.hpp"
+#include "service/screen_config.hpp"
+
+namespace ldst::positioning {
+
+Status ReadPositioningConfig(const io::JsonValue& json, PositioningConfig* config) {
+  service::ConfigReader reader(json, "positioning");
+  reader.Integer("domain", &config->domain)
+      .String("log_level", &config->log_level)
+      .String("process_id", &config->process_id)
+      .Bool("include_references", &config->include_references)
+      .Bool("per_tracker_counters", &config->per_tracker_counters)
+      .Integer("take_batch", &config->take_batch)
+      .Bool("write_batch", &config->write_batch)
+      .Integer("status_period_ms", &config->status_period_ms)
+      .Integer("reject_log_per_s", &config->reject_log_per_s)
+      .Number("uncalibrated_attitude_sigma_deg", &config->uncalibrated_attitude_sigma_deg)
+      .Number("uncalibrated_installation_sigma_deg", &config->uncalibrated_installation_sigma_deg);
+  if (Status s = service::ReadScreenConfig(reader, "positioning", &config->observations); !s.ok())
+    return s;
+  return reader.Finish();
+}
+
+Status ValidatePositioningConfig(const PositioningConfig& c) {
+  if (c.domain < 0 || c.domain > 230)
+    return InvalidArgument("positioning.domain: must be in [0, 230]");
+  service::LogLevel level = service::LogLevel::kInfo;
+  if (!service::ParseLogLevel(c.log_level, &level)) {
+    return InvalidArgument("positioning.log_level: must be debug, info, warn or error, not \"" +
+                           c.log_level + "\"");
+  }
+  if (c.take_batch < 1 || c.take_batch > 65536)
+    return InvalidArgument("positioning.take_batch: must be in [1, 65536]");
+  if (c.status_period_ms < 100 || c.status_period_ms > 60000) {
+    return InvalidArgument("positioning.status_period_ms: must be in [100, 60000]");
+  }
+  if (c.reject_log_per_s < 0) return InvalidArgument("positioning.reject_log_per_s: must be >= 0");
+  if (c.process_id.size() > 63) return InvalidArgument("positioning.process_id: at most 63 bytes");
+  for (const auto& [name, value] :
+       {std::pair{"uncalibrated_attitude_sigma_deg", c.uncalibrated_attitude_sigma_deg},
+        std::pair{"uncalibrated_installation_sigma_deg", c.uncalibrated_installation_sigma_deg}}) {
+    if (!(value >= 0.0 && value <= 90.0))
+      return InvalidArgument(
+          fmt::format("positioning.{}: must be in [0, 90], not {}", name, value));
+  }
+  return service::ValidateScreenConfig(c.observations, "positioning");
+}
+
+const char* PositioningConfigHelp() {
+  static const std::string text =
+      std::string(
+          "config file (--config FILE): a JSON object, every member optional; flags override it:\n"
+          "  {\n"
+          "    \"domain\": 0,                  DDS domain id (as --domain)\n"
+          "    \"log_level\": \"info\",          debug | info | warn | error (as --log-level)\n"
+          "    \"process_id\": \"\",             ProcessStatus key; \"\" = "
+          "positioning@<host>/<pid>\n"
+          "    \"include_references\": false,  also publish positions of reference sightings\n"
+          "    \"per_tracker_counters\": true, counters \"<tracker_id>/<name>\" beside the totals\n"
+          "    \"take_batch\": 1024,           Observations taken per read, 1..65536\n"
+          "    \"write_batch\": true,          send a taken batch's positions packed, at its end\n"
+          "    \"status_period_ms\": 1000,     ProcessStatus heartbeat period, 100..60000\n"
+          "    \"reject_log_per_s\": 10,       log lines per second for rejected observations\n"
+          "    \"uncalibrated_attitude_sigma_deg\": 0.2,      prior tilt error, 1 sigma per axis, "
+          "in\n"
+          "    \"uncalibrated_installation_sigma_deg\": 0.2,  prior alpha/beta/gamma error: the\n"
+          "                                   covariance of positions made with no calibration\n") +
+      service::ScreenConfigHelp() +
+      "  }\n"
+      "counters: observations_in, positions_out, rejected_invalid, rejected.<field>,\n"
+      "  references_skipped,\n"
+      "  sequence_gaps, sequence_restarts, calibrations_applied, calibrations_ignored,\n"
+      "  write_failed, take_batches (non-empty takes); per tracker: <id>/observations_in, "
+      "<id>/positions_out,\n"
+      "  <id>/rejected_invalid, <id>/sequence_gaps.\n";
+  return text.c_str();
+}
+
+}  // namespace ldst::positioning
