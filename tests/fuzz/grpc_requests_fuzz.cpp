@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include <google/protobuf/stubs/logging.h>
 #include <google/protobuf/util/message_differencer.h>
 
 #include "fuzz_check.hpp"
@@ -108,6 +109,10 @@ void Fuzz(std::string_view bytes, Check check) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  // ParseFromArray logs each string field that is not UTF-8 (and rejects it, as gRPC does):
+  // without the log a run is faster and its output readable.
+  static const bool quiet = (google::protobuf::SetLogHandler(nullptr), true);
+  (void)quiet;
   if (size == 0) return 0;
   const std::string_view bytes = fuzz::AsText(data + 1, size - 1);
   switch (data[0] % 17) {
