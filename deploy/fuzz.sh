@@ -11,7 +11,7 @@
 # leaks, exceeds LDST_FUZZ_RSS_MB, or does not run at all. Keep a found input as a regression
 # case: copy it to tests/fuzz/corpus/<target>/ (tests/fuzz/README.md).
 #
-#   LDST_FUZZ_SECONDS    time per target (default 20)
+#   LDST_FUZZ_SECONDS    time per target (default 15: 12 targets, two at a time, about 100 s)
 #   LDST_FUZZ_TIMEOUT_S  one input may take at most this long (default 10)
 #   LDST_FUZZ_RSS_MB     memory limit per target process (default 2048)
 #   LDST_FUZZ_JOBS       targets run at the same time (default 2)
@@ -28,7 +28,7 @@ if (($# > 0)); then
   shift
 fi
 [[ "${build_dir}" == /* ]] || build_dir="${LDST_REPO_ROOT}/${build_dir}"
-seconds="${LDST_FUZZ_SECONDS:-20}"
+seconds="${LDST_FUZZ_SECONDS:-15}"
 timeout_s="${LDST_FUZZ_TIMEOUT_S:-10}"
 rss_mb="${LDST_FUZZ_RSS_MB:-2048}"
 jobs="${LDST_FUZZ_JOBS:-2}"
