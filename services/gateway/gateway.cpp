@@ -71,10 +71,7 @@ Status ValidateOptions(const GatewayOptions& o) {
 // ---- Core: lifecycle -------------------------------------------------------------------------
 
 Core::Core(GatewayOptions options, service::Logger* logger)
-    : options_(std::move(options)),
-      logger_(logger),
-      observation_screen_(options_.observations),
-      hub_(&counters_) {}
+    : options_(std::move(options)), logger_(logger), observation_screen_(options_.observations) {}
 
 Core::~Core() { Shutdown(); }
 

@@ -60,7 +60,7 @@ class PositionStream : public QueuedWriter<v1::TargetPosition> {
 
 class PositionHub {
  public:
-  explicit PositionHub(service::Counters* counters) : counters_(counters) {}
+  // The stream counters (streams_opened, ...) are each PositionStream's, not the hub's.
   /// Converts the sample once and queues it on every matching stream.
   void Publish(const PositionRecord& position);
   /// Ends every stream (shutdown); later Add()s are finished at once.
@@ -73,7 +73,6 @@ class PositionHub {
   bool Add(PositionStream* stream);
   void Remove(PositionStream* stream);
 
-  service::Counters* counters_;
   mutable std::mutex mutex_;
   std::set<PositionStream*> streams_;
   bool closed_ = false;
