@@ -73,13 +73,13 @@ State DampedStep(const Normal& n, const Eigen::MatrixXd& basis, const State& sta
   Eigen::MatrixXd s = basis.transpose() * n.u * basis + Eigen::MatrixXd::Identity(r, r);
   Eigen::VectorXd rhs = -(basis.transpose() * (n.g_a + state.a));
   s.diagonal() *= 1.0 + lambda;
-  std::vector<Eigen::Matrix3d> v_inv(n.v.size());
+  std::vector<network::TargetMatrix> v_inv(n.v.size());
   std::vector<Eigen::MatrixXd> wb(n.v.size());
   for (std::size_t j = 0; j < n.v.size(); ++j) {
-    Eigen::Matrix3d v = n.v[j];
+    network::TargetMatrix v = n.v[j];
     if (v.isZero(0.0)) continue;
     v.diagonal() *= 1.0 + lambda;
-    v_inv[j] = v.inverse();
+    v_inv[j] = network::InverseOfTarget(v);
     wb[j] = basis.transpose() * n.w[j];
     s.noalias() -= wb[j] * v_inv[j] * wb[j].transpose();
     rhs.noalias() += wb[j] * (v_inv[j] * n.g_x[j]);
@@ -89,16 +89,20 @@ State DampedStep(const Normal& n, const Eigen::MatrixXd& basis, const State& sta
   next.a += basis * dc;
   for (std::size_t j = 0; j < n.v.size(); ++j) {
     if (n.v[j].isZero(0.0)) continue;
-    Eigen::Vector3d b = -n.g_x[j];
+    network::TargetVector b = -n.g_x[j];
     if (r > 0) b.noalias() -= wb[j].transpose() * dc;
-    next.x[j] += v_inv[j] * b;
+    const network::TargetVector step = v_inv[j] * b;
+    next.x[j] += step.head<3>();
+    if (step.size() == 6) next.v[j] += step.tail<3>();
   }
   return next;
 }
 
+// Norm of a step: prior-scaled parameters, metres of positions, m/s of velocities.
 double StepNorm(const State& a, const State& b) {
   double sq = (a.a - b.a).squaredNorm();
-  for (std::size_t j = 0; j < a.x.size(); ++j) sq += (a.x[j] - b.x[j]).squaredNorm();
+  for (std::size_t j = 0; j < a.x.size(); ++j)
+    sq += (a.x[j] - b.x[j]).squaredNorm() + (a.v[j] - b.v[j]).squaredNorm();
   return std::sqrt(sq);
 }
 

@@ -4,15 +4,19 @@
 // more surveyed reference points.
 //
 // Unknowns: per tracker the parameters of its set (prior-scaled, as the batch estimator), per
-// target its ECEF position (m); a moving target has one position per epoch. Each sighting i of
-// target j by tracker t gives the residual, in the observer's ENU (m),
-//   r_i = OffsetEnu_theta_t(attitude reading, range reading) - n_R_e(observer) (X_j - X_o)
+// target its ECEF position (m); a moving target has one position per epoch, a constant-velocity
+// target its ECEF position X_0 (m) at its reference stamp t_0 (the mean stamp of its
+// sightings) and its ECEF velocity V (m/s). Each sighting i of target j by tracker t gives the
+// residual, in the observer's ENU (m),
+//   r_i = OffsetEnu_theta_t(attitude reading, range reading) - n_R_e(observer) (X_j(t_i) - X_o)
+// with X_j(t) = X_j for a static target and X_0 + V (t - t_0) for a constant-velocity one,
 // whitened by the sighting's noise covariance at the start point (as the batch estimator does).
 // A reference point is a target with a prior: its surveyed position, sigma = its survey sigma
 // (at least 1 mm).
 //
 // Solver: Levenberg-Marquardt on the exact model; every iteration eliminates the 3x3 target
-// blocks (Schur complement), solves the small tracker system and back-substitutes the targets.
+// blocks (Schur complement; 3x3, or 6x6 for a constant-velocity target), solves the small
+// tracker system and back-substitutes the targets.
 // Robust stages as EstimateBatch: plain fit; if any sighting's chi2 exceeds outlier_chi2, robust
 // reweighting, exclusion of the sightings still above it, and a refit on the inliers.
 // Observability: eigen-decomposition of the reduced (Schur) information of the tracker
@@ -24,6 +28,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -58,14 +63,19 @@ struct NetworkProblem {
   /// Targets that move: target_id -> epoch length (s). Their sightings are grouped by epoch
   /// index round(stamp_s / epoch_s), one position per epoch.
   std::map<std::string, double> moving_targets_epoch_s;
+  /// Targets that move on a straight line at constant speed (target_ids): 6 unknowns each, the
+  /// ECEF position at the mean stamp of its sightings and the ECEF velocity. An id that no
+  /// sighting has, that is also in moving_targets_epoch_s, or whose sightings all share one
+  /// stamp_s is an InvalidArgument naming it.
+  std::set<std::string> constant_velocity_targets;
 };
 
 struct NetworkOptions {
   RobustLoss loss = RobustLoss::kCauchy;
-  double loss_scale = 3.0;       ///< robust scale, in units of sqrt(chi2)
-  double outlier_chi2 = 16.27;   ///< 3 degrees of freedom, 0.1 % false alarm
-  int max_iterations = 50;       ///< per stage
-  double step_tolerance = 1e-6;  ///< step norm (prior-scaled parameters and metres of targets)
+  double loss_scale = 3.0;             ///< robust scale, in units of sqrt(chi2)
+  double outlier_chi2 = 16.27;         ///< 3 degrees of freedom, 0.1 % false alarm
+  int max_iterations = 50;             ///< per stage
+  double step_tolerance = 1e-6;        ///< step norm (prior-scaled parameters, target m and m/s)
   double determined_threshold = 10.0;  ///< as BatchOptions::determined_threshold
   double initial_lambda = 1e-6;        ///< Levenberg-Marquardt damping at the start
 
@@ -112,6 +122,15 @@ struct NetworkTargetEstimate {
   int sightings = 0;                                            ///< inliers
   int trackers = 0;                                             ///< distinct trackers among them
   bool constrains_trackers = true;  ///< false: its sightings say nothing about the trackers
+  /// A constant-velocity target: ecef_m (and its covariances) is its position at stamp_s, the
+  /// mean stamp of its sightings; the velocity and its covariance below (zero for the others).
+  bool constant_velocity = false;
+  Eigen::Vector3d velocity_ecef_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_enu_mps = Eigen::Vector3d::Zero();  ///< ENU at the target
+  Eigen::Matrix3d velocity_covariance_ecef_m2ps2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d velocity_covariance_enu_m2ps2 = Eigen::Matrix3d::Zero();  ///< ENU at the target
+  /// E[dX dV^T] (ECEF, m^2/s): position error by velocity error.
+  Eigen::Matrix3d position_velocity_covariance_ecef_m2ps = Eigen::Matrix3d::Zero();
 };
 
 /// One sighting's fit, with the tracker and target it belongs to.

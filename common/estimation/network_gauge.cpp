@@ -60,8 +60,7 @@ std::vector<Eigen::MatrixXd> SightingJacobians(const Layout& layout, const State
     const SightingBlock& s = layout.sightings[i];
     const TrackerBlock& tracker = layout.trackers[static_cast<std::size_t>(s.tracker)];
     OffsetJacobians jac;
-    locators[static_cast<std::size_t>(s.tracker)].OffsetEnu(s.observation->attitude,
-                                                            s.observation->range_m, &jac);
+    SightingOffset(s, locators[static_cast<std::size_t>(s.tracker)], &jac);
     g[i].resize(3, tracker.size());
     for (Eigen::Index c = 0; c < tracker.size(); ++c)
       g[i].col(c) = jac.d_params.col(Index(tracker.spec.params[static_cast<std::size_t>(c)])) *
@@ -83,8 +82,7 @@ Eigen::VectorXd Imitate(const Layout& layout, const State& state,
       const SightingBlock& s = layout.sightings[i];
       if (static_cast<std::size_t>(s.tracker) != t) continue;
       const Eigen::Vector3d moved =
-          s.whiten * s.n_R_e *
-          c.axis_ecef.cross(state.x[static_cast<std::size_t>(s.target)] - c.point_ecef_m);
+          s.whiten * s.n_R_e * c.axis_ecef.cross(PositionAt(state, s) - c.point_ecef_m);
       normal.noalias() += g[i].transpose() * g[i];
       rhs.noalias() += g[i].transpose() * moved;
     }

@@ -4,7 +4,9 @@
 // Private to common/estimation; nothing outside it includes this header.
 //
 // Coordinates: a (P) stacks every tracker's selected parameters in prior-scaled units,
-// theta_t = prior_mean_t + prior_sigma_t * a_t; targets are ECEF positions (m).
+// theta_t = prior_mean_t + prior_sigma_t * a_t; targets are ECEF positions (m), and a
+// constant-velocity target adds its ECEF velocity (m/s): X(t) = X_0 + V (t - t_0), t_0 its
+// reference stamp. A target's block has 3 or 6 unknowns, [X_0; V].
 
 #include <string>
 #include <vector>
@@ -22,6 +24,7 @@ struct TrackerBlock {
   Eigen::VectorXd scale;    ///< prior sigma of each selected parameter
   Eigen::Vector3d mean_observer_ecef_m = Eigen::Vector3d::Zero();
   int sightings = 0;
+  bool estimates_attitude_bias = false;  ///< params hold kDeltaHeading, kDeltaPitch or kDeltaRoll
   Eigen::Index size() const { return scale.size(); }
 };
 
@@ -29,10 +32,13 @@ struct TargetBlock {
   std::string target_id;
   bool is_reference = false;
   int epoch = 0;
+  bool constant_velocity = false;
+  double reference_stamp_s = 0.0;  ///< t_0: mean stamp of its sightings (constant velocity)
   Eigen::Vector3d prior_ecef_m = Eigen::Vector3d::Zero();  ///< references only
   double prior_sigma_m = 0.0;                              ///< references only
   std::vector<std::size_t> sightings;                      ///< indices into Layout::sightings
   std::string Label() const;                               ///< "id" or "id@epoch"
+  Eigen::Index Dim() const { return constant_velocity ? 6 : 3; }
 };
 
 struct SightingBlock {
@@ -41,8 +47,13 @@ struct SightingBlock {
   int target = 0;
   const Observation* observation = nullptr;
   Eigen::Vector3d observer_ecef_m = Eigen::Vector3d::Zero();
+  double dt_s = 0.0;  ///< stamp_s - the target's reference stamp (constant velocity; else 0)
   Eigen::Matrix3d n_R_e = Eigen::Matrix3d::Identity();   ///< ECEF -> observer ENU
   Eigen::Matrix3d whiten = Eigen::Matrix3d::Identity();  ///< L^-1, L L^T = noise covariance
+  /// The reading's attitude frame, made once when its tracker estimates no attitude bias (the
+  /// frame is then the same at every state).
+  bool has_frame = false;
+  TargetLocator::AttitudeFrame frame;
 };
 
 struct Layout {
@@ -52,11 +63,25 @@ struct Layout {
   Eigen::Index parameters = 0;  ///< P
 };
 
-/// The state: scaled tracker parameters and target positions.
+/// The state: scaled tracker parameters, target positions (at the reference stamp for a
+/// constant-velocity target) and velocities (ECEF m/s; zero for the others).
 struct State {
   Eigen::VectorXd a;
   std::vector<Eigen::Vector3d> x;
+  std::vector<Eigen::Vector3d> v;
 };
+
+/// A target's position (ECEF, m) at a sighting: x + v dt.
+inline Eigen::Vector3d PositionAt(const State& state, const SightingBlock& sighting) {
+  const std::size_t j = static_cast<std::size_t>(sighting.target);
+  return state.x[j] + sighting.dt_s * state.v[j];
+}
+
+/// A target block's matrices and vectors: 3 or 6 rows, never on the heap.
+using TargetMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+using TargetVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
+/// The inverse of a target's (symmetric positive definite) information block.
+TargetMatrix InverseOfTarget(const TargetMatrix& v);
 
 /// Blocks from the problem: validates sightings, groups them into targets (epochs for moving
 /// ones), whitening at the prior, targets started at the mean of their located sightings.
@@ -68,17 +93,23 @@ ParamVector TrackerTheta(const TrackerBlock& tracker, const Eigen::VectorXd& a);
 /// One locator per tracker, at the state's parameters.
 std::vector<TargetLocator> Locators(const Layout& layout, const State& state);
 
+/// A sighting's offset (observer ENU, m) from its tracker's locator, with Jacobians when
+/// `jacobians` is not null; uses the sighting's attitude frame when it has one.
+Eigen::Vector3d SightingOffset(const SightingBlock& sighting, const TargetLocator& locator,
+                               OffsetJacobians* jacobians = nullptr);
+
 /// Whitened residual of every sighting at the state (no Jacobians).
 std::vector<Eigen::Vector3d> WhitenedResiduals(const Layout& layout, const State& state);
 
 /// The normal equations at a state with per-sighting weights, targets not yet eliminated:
-/// U (P x P, data only), per target V_j (3x3, with a reference's prior), W_j (P x 3), gradients.
+/// U (P x P, data only), per target V_j (d x d, d = 3 or 6, with a reference's prior), W_j
+/// (P x d), gradients.
 struct Normal {
   Eigen::MatrixXd u;
   Eigen::VectorXd g_a;
-  std::vector<Eigen::Matrix3d> v;
+  std::vector<TargetMatrix> v;
   std::vector<Eigen::MatrixXd> w;
-  std::vector<Eigen::Vector3d> g_x;
+  std::vector<TargetVector> g_x;
   double cost = 0.0;  ///< 0.5 * (weighted chi2 + reference priors), tracker prior not included
   std::vector<double> chi2;                     ///< per sighting, unweighted
   std::vector<Eigen::Vector3d> residual_enu_m;  ///< per sighting, observer ENU (m)

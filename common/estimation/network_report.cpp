@@ -51,6 +51,14 @@ std::string NetworkSolution::Report() const {
         t.is_reference ? "reference " : "", t.target_id,
         t.epoch != 0 ? fmt::format("@{}", t.epoch) : "", t.geodetic.lat_deg, t.geodetic.lon_deg,
         t.geodetic.height_m, sigma(0), sigma(1), sigma(2), t.sightings, t.trackers);
+    if (!t.constant_velocity) continue;
+    const Eigen::Vector3d v = t.velocity_enu_mps;
+    const Eigen::Vector3d v_sigma =
+        t.velocity_covariance_enu_m2ps2.diagonal().cwiseMax(0.0).cwiseSqrt();
+    out << fmt::format(
+        "    constant velocity, position above at stamp_s {:.3f}: velocity ENU {:.3f} {:.3f} "
+        "{:.3f} m/s, sigma {:.3f} {:.3f} {:.3f} m/s\n",
+        t.stamp_s, v(0), v(1), v(2), v_sigma(0), v_sigma(1), v_sigma(2));
   }
   return out.str();
 }

@@ -96,18 +96,34 @@ NetworkTargetEstimate TargetEstimate(const Layout& layout, std::size_t j, const 
   }
   est.stamp_s /= static_cast<double>(target.sightings.size());
   est.trackers = static_cast<int>(trackers.size());
+  est.constant_velocity = target.constant_velocity;
+  est.velocity_ecef_mps = state.v[j];
+  const Eigen::Matrix3d e_R_t =
+      geo::EcefFromEnuRotation(est.geodetic.lat_deg, est.geodetic.lon_deg);
+  est.velocity_enu_mps = e_R_t.transpose() * est.velocity_ecef_mps;
   if (n.v[j].isZero(0.0)) {  // every sighting of it excluded
     est.covariance_ecef_m2.setConstant(std::numeric_limits<double>::quiet_NaN());
     est.covariance_enu_m2 = est.covariance_ecef_m2;
+    if (est.constant_velocity) {
+      est.velocity_covariance_ecef_m2ps2 = est.covariance_ecef_m2;
+      est.velocity_covariance_enu_m2ps2 = est.covariance_ecef_m2;
+      est.position_velocity_covariance_ecef_m2ps = est.covariance_ecef_m2;
+    }
     est.constrains_trackers = false;
     return est;
   }
-  const Eigen::Matrix3d v_inv = n.v[j].inverse();
-  const Eigen::MatrixXd dx_da = -v_inv * n.w[j].transpose();  // 3 x P
-  est.covariance_ecef_m2 = v_inv + dx_da * cov_a * dx_da.transpose();
-  const Eigen::Matrix3d e_R_t =
-      geo::EcefFromEnuRotation(est.geodetic.lat_deg, est.geodetic.lon_deg);
+  // [X_0; V] moves with a as -V_j^-1 W_j^T (d x P).
+  const TargetMatrix v_inv = InverseOfTarget(n.v[j]);
+  const Eigen::MatrixXd dx_da = -v_inv * n.w[j].transpose();
+  const Eigen::MatrixXd covariance = v_inv + dx_da * cov_a * dx_da.transpose();
+  est.covariance_ecef_m2 = covariance.topLeftCorner<3, 3>();
   est.covariance_enu_m2 = e_R_t.transpose() * est.covariance_ecef_m2 * e_R_t;
+  if (est.constant_velocity) {
+    est.velocity_covariance_ecef_m2ps2 = covariance.bottomRightCorner<3, 3>();
+    est.velocity_covariance_enu_m2ps2 =
+        e_R_t.transpose() * est.velocity_covariance_ecef_m2ps2 * e_R_t;
+    est.position_velocity_covariance_ecef_m2ps = covariance.topRightCorner<3, 3>();
+  }
   // What this target tells about the trackers: its share of the reduced information.
   const Eigen::MatrixXd share = n.u_by_target[j] - n.w[j] * v_inv * n.w[j].transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (share + share.transpose()),

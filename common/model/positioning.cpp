@@ -69,19 +69,32 @@ Eigen::Vector3d TargetLocator::OffsetEnu(const Attitude& reading, double range_r
   return CorrectedEnuFromBody(reading) * body;
 }
 
+TargetLocator::AttitudeFrame TargetLocator::FrameOf(const Attitude& reading) const {
+  AttitudeFrame frame;
+  geo::EnuFromBodyRotationWithJacobian(DebiasedAttitude(reading, corrections_), &frame.n_R_m,
+                                       &frame.d_n_R_m);
+  return frame;
+}
+
 Eigen::Vector3d TargetLocator::OffsetEnu(const Attitude& reading, double range_reading_m,
                                          OffsetJacobians* jac) const {
-  const Attitude debiased = DebiasedAttitude(reading, corrections_);
+  if (jac == nullptr) {
+    const Eigen::Vector3d body = CorrectedRange(range_reading_m) * beam_body_ + lever_body_m_;
+    const Eigen::Matrix3d m = geo::EnuFromBodyRotation(DebiasedAttitude(reading, corrections_));
+    return has_tilt_ ? Eigen::Vector3d(undo_tilt_ * (m * body)) : Eigen::Vector3d(m * body);
+  }
+  return OffsetEnu(FrameOf(reading), range_reading_m, jac);
+}
+
+Eigen::Vector3d TargetLocator::OffsetEnu(const AttitudeFrame& frame, double range_reading_m,
+                                         OffsetJacobians* jac) const {
   const double scale = 1.0 + corrections_(Index(Param::kRangeScale));
   const double range_m = (range_reading_m - corrections_(Index(Param::kRangeBias))) / scale;
   const Eigen::Vector3d body = range_m * beam_body_ + lever_body_m_;
-  if (jac == nullptr) {
-    const Eigen::Matrix3d m = geo::EnuFromBodyRotation(debiased);
+  const Eigen::Matrix3d& m = frame.n_R_m;
+  if (jac == nullptr)
     return has_tilt_ ? Eigen::Vector3d(undo_tilt_ * (m * body)) : Eigen::Vector3d(m * body);
-  }
-  Eigen::Matrix3d m;
-  geo::AttitudeRotationJacobian dm;
-  geo::EnuFromBodyRotationWithJacobian(debiased, &m, &dm);
+  const geo::AttitudeRotationJacobian& dm = frame.d_n_R_m;
   const Eigen::Matrix3d n_R_m = has_tilt_ ? Eigen::Matrix3d(undo_tilt_ * m) : m;
   Eigen::Vector3d offset = n_R_m * body;
 

@@ -36,6 +36,20 @@ class TargetLocator {
   Eigen::Vector3d OffsetEnu(const Attitude& reading, double range_reading_m,
                             OffsetJacobians* jacobians) const;
 
+  /// An attitude reading's rotation before the tilt correction, geo::EnuFromBodyRotation of the
+  /// reading minus the attitude biases, with its derivatives. It depends on the corrections only
+  /// through kDeltaHeading, kDeltaPitch and kDeltaRoll: a solver that does not estimate those
+  /// computes it once per sighting and passes it to the OffsetEnu overload below.
+  struct AttitudeFrame {
+    Eigen::Matrix3d n_R_m = Eigen::Matrix3d::Identity();
+    geo::AttitudeRotationJacobian d_n_R_m;
+  };
+  AttitudeFrame FrameOf(const Attitude& reading) const;
+  /// OffsetEnu from a frame made by FrameOf (of a locator with the same attitude biases);
+  /// Jacobians when `jacobians` is not null.
+  Eigen::Vector3d OffsetEnu(const AttitudeFrame& frame, double range_reading_m,
+                            OffsetJacobians* jacobians) const;
+
   /// The corrected attitude n_R_m for an attitude reading.
   Eigen::Matrix3d CorrectedEnuFromBody(const Attitude& reading) const;
   /// The corrected range (m) for a range reading.

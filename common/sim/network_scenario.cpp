@@ -38,14 +38,23 @@ bool NetworkScenario::IsValid(std::string* error) const {
     if (!t.errors.allFinite() || !t.velocity_enu_mps.allFinite())
       return fail("tracker " + t.tracker_id + ": errors and velocity must be finite");
   }
-  for (const NetworkPointSim& p : points)
+  for (const NetworkPointSim& p : points) {
     if (p.id.empty()) return fail("a point id is empty");
+    if (!p.velocity_enu_mps.allFinite()) return fail("point " + p.id + ": velocity must be finite");
+    if (p.surveyed && !p.velocity_enu_mps.isZero(0.0))
+      return fail("point " + p.id + ": a surveyed point cannot move");
+  }
   return true;
 }
 
 geo::Geodetic TrackerPositionAt(const NetworkTrackerSim& tracker, double t_s) {
   if (tracker.velocity_enu_mps.isZero(0.0)) return tracker.observer;
   return geo::LocalEnu(tracker.observer).GeodeticFromEnu(tracker.velocity_enu_mps * t_s);
+}
+
+geo::Geodetic PointPositionAt(const NetworkPointSim& point, double t_s) {
+  if (point.velocity_enu_mps.isZero(0.0)) return point.position;
+  return geo::LocalEnu(point.position).GeodeticFromEnu(point.velocity_enu_mps * t_s);
 }
 
 Result<SimulatedRun> SimulateNetwork(const NetworkScenario& scenario, std::uint64_t seed) {
@@ -70,7 +79,8 @@ Result<SimulatedRun> SimulateNetwork(const NetworkScenario& scenario, std::uint6
       input.observer = TrackerPositionAt(tracker, stamp_s);
       input.errors = tracker.errors;
       input.noise = tracker.noise;
-      input.offset_enu_m = geo::LocalEnu(input.observer).EnuFromGeodetic(point.position);
+      input.offset_enu_m =
+          geo::LocalEnu(input.observer).EnuFromGeodetic(PointPositionAt(point, stamp_s));
       Observation o;
       TruthRow truth;
       if (Status made = SimulateSighting(input, noise, &o, &truth); !made.ok()) return made;

@@ -34,6 +34,9 @@ struct NetworkPointSim {
   geo::Geodetic position;
   bool surveyed = false;  ///< a reference point: in the catalog, sighted with reference_id
   double survey_sigma_m = 0.0;
+  /// A target on a straight line at constant speed, in the ENU frame at `position` (m/s):
+  /// at time t_s it is at `position` + velocity * t_s. 0 = static; never for a surveyed point.
+  Eigen::Vector3d velocity_enu_mps = Eigen::Vector3d::Zero();
 };
 
 struct NetworkScenario {
@@ -68,5 +71,7 @@ Result<NetworkScenario> NetworkFamilyScenario(const NetworkFamily& family, std::
 
 /// The tracker's true antenna position at time t_s (it moves along velocity_enu_mps).
 geo::Geodetic TrackerPositionAt(const NetworkTrackerSim& tracker, double t_s);
+/// The point's true position at time t_s (it moves along velocity_enu_mps).
+geo::Geodetic PointPositionAt(const NetworkPointSim& point, double t_s);
 
 }  // namespace ldst::sim

@@ -2,7 +2,8 @@
 //
 // Targets (the performance issue): LocateTarget >= 2 million positions/s on one core (no
 // covariance), EstimateBatch <= 2 ms at 1000 reference sightings, EstimateNetwork <= 20 ms for
-// 3 trackers x 40 targets x 20 sightings each (issue 13; BM_NetworkCalibration/40).
+// 3 trackers x 40 targets x 20 sightings each (issue 13; BM_NetworkCalibration/40; with 10
+// constant-velocity targets BM_NetworkCalibrationConstantVelocity/40).
 //
 // All inputs come from the simulator (the paper's condition 12: constant attitude and
 // installation errors, GNSS and LDS noise) and are prepared once, outside the timed loops.
@@ -327,6 +328,34 @@ void BM_NetworkCalibration(benchmark::State& state) {
   state.counters["sightings"] = static_cast<double>(problem.sightings.size());
 }
 BENCHMARK(BM_NetworkCalibration)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
+
+// The same with every fourth target driving at 5 m/s (a different heading each) and marked
+// constant-velocity: 6 unknowns each (10 of 40 at 40 targets; /10 runs in core_bench_smoke).
+void BM_NetworkCalibrationConstantVelocity(benchmark::State& state) {
+  sim::NetworkScenario scenario =
+      Take(sim::NetworkFamilyScenario({3, static_cast<int>(state.range(0)), 0, false, 20}, kSeed),
+           "scenario");
+  NetworkProblem problem;
+  for (std::size_t j = 0; j < scenario.points.size(); j += 4) {
+    const double heading_rad = 0.7 * static_cast<double>(j);
+    scenario.points[j].velocity_enu_mps =
+        5.0 * Eigen::Vector3d(std::sin(heading_rad), std::cos(heading_rad), 0.0);
+    problem.constant_velocity_targets.insert(scenario.points[j].id);
+  }
+  const sim::SimulatedRun run = Take(sim::SimulateNetwork(scenario, kSeed), "network run");
+  for (const sim::NetworkTrackerSim& t : scenario.trackers)
+    problem.trackers.push_back(
+        {t.tracker_id, AttitudeModel::kPaper, {}, ParamVector::Zero(), DefaultPriorSigma()});
+  problem.sightings = run.observations;
+  for (auto _ : state) {
+    NetworkSolution solution = EstimateNetwork(problem);
+    if (!solution.IsSolutionUsable()) Fail("network calibration: " + solution.status.ToString());
+    benchmark::DoNotOptimize(solution);
+  }
+  state.counters["sightings"] = static_cast<double>(problem.sightings.size());
+  state.counters["cv_targets"] = static_cast<double>(problem.constant_velocity_targets.size());
+}
+BENCHMARK(BM_NetworkCalibrationConstantVelocity)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace ldst

@@ -1,8 +1,10 @@
 // The network estimator against simulator truth: recovery, the gauge cases, a target that
-// constrains nothing, a mis-tagged sighting, moving targets per epoch, bad input.
+// constrains nothing, a mis-tagged sighting, moving targets per epoch, constant-velocity
+// targets, bad input.
 #include "estimation/network_estimator.hpp"
 
 #include <cmath>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -17,10 +19,17 @@ struct Case {
   sim::SimulatedRun run;
 };
 
+// `moving`: points given a constant velocity (ENU at the point, m/s) before the simulation;
+// `linear_lds`: no LDS linearity error (it is systematic and not in the model).
 Case MakeCase(const sim::NetworkFamily& family, AttitudeModel model, std::uint64_t seed,
-              std::vector<Param> params = {}) {
+              std::vector<Param> params = {},
+              const std::map<std::string, Eigen::Vector3d>& moving = {}, bool linear_lds = false) {
   Case c;
   c.scenario = sim::NetworkFamilyScenario(family, seed).value();
+  for (sim::NetworkPointSim& point : c.scenario.points)
+    if (auto v = moving.find(point.id); v != moving.end()) point.velocity_enu_mps = v->second;
+  if (linear_lds)
+    for (sim::NetworkTrackerSim& tracker : c.scenario.trackers) tracker.noise.range_linearity = 0.0;
   c.run = sim::SimulateNetwork(c.scenario, seed).value();
   for (const sim::NetworkTrackerSim& t : c.scenario.trackers) {
     NetworkTrackerSpec spec;
@@ -226,6 +235,125 @@ TEST(NetworkEstimator, BadInputIsAnErrorNamingIt) {
   EXPECT_EQ(s.status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(s.status.message().find("max_iterations"), std::string::npos);
   EXPECT_FALSE(s.IsSolutionUsable());
+}
+
+const NetworkTargetEstimate* FindTarget(const NetworkSolution& s, const std::string& id) {
+  for (const NetworkTargetEstimate& t : s.targets)
+    if (t.target_id == id) return &t;
+  return nullptr;
+}
+
+// T01 drives at 4 m/s east, 3 m/s north, 0.2 m/s up (its ENU) over the 100 s run.
+const Eigen::Vector3d kTrackVelocityEnuMps(4.0, 3.0, 0.2);
+
+TEST(NetworkEstimator, AConstantVelocityTargetIsRecoveredWithinThreeSigma) {
+  // Without the LDS linearity error, which biases every target by up to 2.7 m at 1.8 km.
+  Case c = MakeCase({3, 10, 0, false, 20}, AttitudeModel::kPaper, 31, {},
+                    {{"T01", kTrackVelocityEnuMps}}, /*linear_lds=*/true);
+  c.problem.constant_velocity_targets = {"T01"};
+  const NetworkSolution s = EstimateNetwork(c.problem);
+  ASSERT_TRUE(s.IsSolutionUsable()) << s.Report();
+  EXPECT_EQ(s.observability.rank, 9) << s.observability.ToString();
+  EXPECT_LE(s.outliers.size(), 2u) << s.Report();
+  const NetworkTargetEstimate* track = FindTarget(s, "T01");
+  ASSERT_NE(track, nullptr);
+  ASSERT_TRUE(track->constant_velocity);
+  EXPECT_EQ(track->trackers, 3);
+  const sim::NetworkPointSim& truth = c.scenario.points[0];
+  ASSERT_EQ(truth.id, "T01");
+  // Position at its reference stamp (the mean stamp), velocity: each ENU axis within 3 sigma.
+  const Eigen::Vector3d true_ecef_m =
+      geo::EcefFromGeodetic(sim::PointPositionAt(truth, track->stamp_s));
+  const Eigen::Matrix3d e_R_t =
+      geo::EcefFromEnuRotation(track->geodetic.lat_deg, track->geodetic.lon_deg);
+  const Eigen::Matrix3d e_R_p =
+      geo::EcefFromEnuRotation(truth.position.lat_deg, truth.position.lon_deg);
+  const Eigen::Vector3d position_error_enu_m = e_R_t.transpose() * (track->ecef_m - true_ecef_m);
+  const Eigen::Vector3d velocity_error_enu_mps =
+      e_R_t.transpose() * (track->velocity_ecef_mps - e_R_p * kTrackVelocityEnuMps);
+  for (int axis = 0; axis < 3; ++axis) {
+    const double sigma_m = std::sqrt(track->covariance_enu_m2(axis, axis));
+    const double sigma_mps = std::sqrt(track->velocity_covariance_enu_m2ps2(axis, axis));
+    EXPECT_GT(sigma_m, 0.0);
+    EXPECT_GT(sigma_mps, 0.0);
+    EXPECT_LT(sigma_mps, 0.1) << axis;
+    EXPECT_LT(std::abs(position_error_enu_m(axis)), 3.0 * sigma_m) << axis;
+    EXPECT_LT(std::abs(velocity_error_enu_mps(axis)), 3.0 * sigma_mps) << axis;
+  }
+  EXPECT_NEAR(track->velocity_enu_mps.norm(), kTrackVelocityEnuMps.norm(), 0.1);
+  // The static targets and the trackers are as good as without the track.
+  for (std::size_t t = 0; t < 3; ++t) {
+    const EstimationSummary& summary = s.trackers[t].summary;
+    const ParamVector truth_t = PaperTruth(c.scenario.trackers[t].errors);
+    for (Param p : summary.estimated)
+      EXPECT_NEAR(summary.estimate(Index(p)), truth_t(Index(p)),
+                  4.5 * std::sqrt(summary.covariance(Index(p), Index(p))))
+          << s.trackers[t].tracker_id << " " << ParamName(p);
+  }
+  const NetworkTargetEstimate* fixed = FindTarget(s, "T02");
+  ASSERT_NE(fixed, nullptr);
+  EXPECT_FALSE(fixed->constant_velocity);
+  EXPECT_EQ(fixed->velocity_ecef_mps, Eigen::Vector3d::Zero());
+  EXPECT_NE(s.Report().find("velocity ENU"), std::string::npos);
+}
+
+TEST(NetworkEstimator, AConstantVelocityTargetLeavesTheGaugeAsItIs) {
+  const NetworkSolution plain =
+      EstimateNetwork(MakeCase({2, 10, 0, false, 8}, AttitudeModel::kPaper, 37).problem);
+  Case c = MakeCase({2, 10, 0, false, 8}, AttitudeModel::kPaper, 37, {},
+                    {{"T02", kTrackVelocityEnuMps}});
+  c.problem.constant_velocity_targets = {"T02"};
+  const NetworkSolution s = EstimateNetwork(c.problem);
+  ASSERT_TRUE(s.status.ok()) << s.status.ToString();
+  EXPECT_EQ(s.observability.rank, plain.observability.rank) << s.observability.ToString();
+  ASSERT_EQ(s.observability.undetermined.size(), 1u) << s.observability.ToString();
+  EXPECT_TRUE(HasGauge(s, "common rotation about the baseline trk-a\u2013trk-b"))
+      << s.observability.ToString();
+  EXPECT_TRUE(HasGauge(plain, "common rotation about the baseline trk-a\u2013trk-b"));
+}
+
+TEST(NetworkEstimator, AConstantVelocityTargetFittedAsStaticIsFlagged) {
+  // 1 m/s: about 50 m either side of its mean place over the run.
+  const Case c = MakeCase({3, 10, 0, false, 20}, AttitudeModel::kPaper, 31, {},
+                          {{"T01", Eigen::Vector3d(0.8, -0.6, 0.0)}});
+  const NetworkSolution s = EstimateNetwork(c.problem);
+  ASSERT_TRUE(s.status.ok()) << s.status.ToString();
+  int of_track = 0, others = 0;
+  for (std::size_t i : s.outliers)
+    (c.problem.sightings[i].target_id == std::string("T01") ? of_track : others) += 1;
+  EXPECT_GE(of_track, 30) << s.Report();  // of its 60 sightings
+  EXPECT_LE(others, 2) << s.Report();
+  // Marked, it fits.
+  NetworkProblem marked = c.problem;
+  marked.constant_velocity_targets = {"T01"};
+  const NetworkSolution fit = EstimateNetwork(marked);
+  ASSERT_TRUE(fit.status.ok()) << fit.status.ToString();
+  EXPECT_LE(fit.outliers.size(), 2u) << fit.Report();
+}
+
+TEST(NetworkEstimator, ABadConstantVelocityTargetIsAnErrorNamingIt) {
+  Case c = MakeCase({2, 3, 0, false, 2}, AttitudeModel::kPaper, 41);
+  NetworkProblem unknown = c.problem;
+  unknown.constant_velocity_targets = {"T99"};
+  NetworkSolution s = EstimateNetwork(unknown);
+  EXPECT_EQ(s.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.status.message().find("T99"), std::string::npos) << s.status.message();
+
+  NetworkProblem twice = c.problem;
+  twice.constant_velocity_targets = {"T01"};
+  twice.moving_targets_epoch_s["T01"] = 1.0;
+  s = EstimateNetwork(twice);
+  EXPECT_EQ(s.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.status.message().find("also a moving target"), std::string::npos)
+      << s.status.message();
+
+  NetworkProblem instant = c.problem;
+  instant.constant_velocity_targets = {"T01"};
+  for (Observation& o : instant.sightings)
+    if (o.target_id == std::string("T01")) o.stamp_s = 7.0;
+  s = EstimateNetwork(instant);
+  EXPECT_EQ(s.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.status.message().find("share one stamp_s"), std::string::npos) << s.status.message();
 }
 
 }  // namespace
