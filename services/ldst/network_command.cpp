@@ -1,9 +1,11 @@
 #include "network_command.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -23,11 +25,21 @@ namespace {
 struct NetworkFlags {
   bool network = false;
   std::string observations_path, references_path, model_name = "tilt", out_dir;
+  std::vector<std::string> cv_targets;
 };
 
+// With constant-velocity targets the file gains their reference stamp and velocity (ENU at the
+// target) columns, empty for the static targets.
 Status WriteTargetsCsv(const std::string& path, const NetworkSolution& solution) {
-  io::CsvWriter csv({"target_id", "lat_deg", "lon_deg", "height_m", "ecef_x_m", "ecef_y_m",
-                     "ecef_z_m", "sigma_e_m", "sigma_n_m", "sigma_u_m"});
+  std::vector<std::string> header = {"target_id", "lat_deg",  "lon_deg",  "height_m",
+                                     "ecef_x_m",  "ecef_y_m", "ecef_z_m", "sigma_e_m",
+                                     "sigma_n_m", "sigma_u_m"};
+  const bool tracks = std::any_of(solution.targets.begin(), solution.targets.end(),
+                                  [](const auto& t) { return t.constant_velocity; });
+  if (tracks)
+    header.insert(header.end(), {"stamp_s", "vel_e_mps", "vel_n_mps", "vel_u_mps",
+                                 "sigma_vel_e_mps", "sigma_vel_n_mps", "sigma_vel_u_mps"});
+  io::CsvWriter csv(header);
   for (const NetworkTargetEstimate& t : solution.targets) {
     if (t.is_reference) continue;
     const Eigen::Vector3d sigma = t.covariance_enu_m2.diagonal().cwiseMax(0.0).cwiseSqrt();
@@ -36,6 +48,15 @@ Status WriteTargetsCsv(const std::string& path, const NetworkSolution& solution)
     csv.AddFixed(t.geodetic.height_m, 4);
     csv.AddFixed(t.ecef_m.x(), 4).AddFixed(t.ecef_m.y(), 4).AddFixed(t.ecef_m.z(), 4);
     csv.AddFixed(sigma(0), 4).AddFixed(sigma(1), 4).AddFixed(sigma(2), 4);
+    if (tracks && t.constant_velocity) {
+      const Eigen::Vector3d v = t.velocity_enu_mps;
+      const Eigen::Vector3d v_sigma =
+          t.velocity_covariance_enu_m2ps2.diagonal().cwiseMax(0.0).cwiseSqrt();
+      csv.AddFixed(t.stamp_s, 3).AddFixed(v(0), 4).AddFixed(v(1), 4).AddFixed(v(2), 4);
+      csv.AddFixed(v_sigma(0), 4).AddFixed(v_sigma(1), 4).AddFixed(v_sigma(2), 4);
+    } else if (tracks) {
+      for (int c = 0; c < 7; ++c) csv.Add("");
+    }
     if (Status st = csv.EndRow(); !st.ok()) return st;
   }
   return csv.WriteFile(path);
@@ -72,6 +93,7 @@ Result<NetworkProblem> LoadProblem(const NetworkFlags& f, std::ostream& err) {
   for (const io::RowIssue& issue : report.issues)
     err << f.observations_path << ": skipped: " << issue.message << "\n";
   problem.sightings = std::move(observations).value();
+  problem.constant_velocity_targets.insert(f.cv_targets.begin(), f.cv_targets.end());
   if (!f.references_path.empty()) {
     Result<std::vector<ReferencePoint>> references =
         io::ReadReferencesCsv(f.references_path, &report);
@@ -99,7 +121,10 @@ int RunCalibrateNetwork(const std::vector<std::string>& args, std::ostream& out,
   auto flags = std::make_unique<CLI::App>(
       "Network self-calibration: estimates every tracker's errors and the common targets'\n"
       "positions from the targets the trackers sight in common (target_id), with any surveyed\n"
-      "points (reference_id).",
+      "points (reference_id). A target marked with --cv-target moves at constant velocity:\n"
+      "its position at the mean stamp of its sightings and its velocity are estimated, and\n"
+      "targets.csv gains stamp_s, vel_e_mps, vel_n_mps, vel_u_mps (ENU at the target) and\n"
+      "their sigmas (empty for the static targets).",
       "ldst calibrate --network");
   Configure(*flags);
   flags->add_flag("--network", f.network, "calibrate the network (required for this form)");
@@ -107,6 +132,8 @@ int RunCalibrateNetwork(const std::vector<std::string>& args, std::ostream& out,
   flags->add_option("--references", f.references_path, "reference points CSV (optional)");
   flags->add_option("--model", f.model_name, "attitude-error model: tilt, paper or euler");
   flags->add_option("--out", f.out_dir, "output folder")->required();
+  flags->add_option("--cv-target", f.cv_targets,
+                    "a target_id that moves at constant velocity (repeatable)");
   if (std::optional<int> code = Parse(*flags, args, out, err)) return *code;
 
   Result<NetworkProblem> problem = LoadProblem(f, err);

@@ -310,33 +310,14 @@ void BM_KalmanUpdate(benchmark::State& state) {
 BENCHMARK(BM_KalmanUpdate);
 
 // The network solver: 3 trackers (paper model), `targets` unsurveyed common targets, every
-// tracker sighting every target 20 times (2400 sightings at 40 targets).
-void BM_NetworkCalibration(benchmark::State& state) {
-  const sim::NetworkFamily family{3, static_cast<int>(state.range(0)), 0, false, 20};
-  const sim::NetworkScenario scenario = Take(sim::NetworkFamilyScenario(family, kSeed), "scenario");
-  const sim::SimulatedRun run = Take(sim::SimulateNetwork(scenario, kSeed), "network run");
-  NetworkProblem problem;
-  for (const sim::NetworkTrackerSim& t : scenario.trackers)
-    problem.trackers.push_back(
-        {t.tracker_id, AttitudeModel::kPaper, {}, ParamVector::Zero(), DefaultPriorSigma()});
-  problem.sightings = run.observations;
-  for (auto _ : state) {
-    NetworkSolution solution = EstimateNetwork(problem);
-    if (!solution.IsSolutionUsable()) Fail("network calibration: " + solution.status.ToString());
-    benchmark::DoNotOptimize(solution);
-  }
-  state.counters["sightings"] = static_cast<double>(problem.sightings.size());
-}
-BENCHMARK(BM_NetworkCalibration)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
-
-// The same with every fourth target driving at 5 m/s (a different heading each) and marked
-// constant-velocity: 6 unknowns each (10 of 40 at 40 targets; /10 runs in core_bench_smoke).
-void BM_NetworkCalibrationConstantVelocity(benchmark::State& state) {
+// tracker sighting every target 20 times (2400 sightings at 40 targets); every `cv_every`-th
+// target (0: none) drives at 5 m/s (a different heading each) and is marked constant-velocity.
+void TimeNetwork(benchmark::State& state, std::size_t cv_every) {
   sim::NetworkScenario scenario =
       Take(sim::NetworkFamilyScenario({3, static_cast<int>(state.range(0)), 0, false, 20}, kSeed),
            "scenario");
   NetworkProblem problem;
-  for (std::size_t j = 0; j < scenario.points.size(); j += 4) {
+  for (std::size_t j = 0; cv_every > 0 && j < scenario.points.size(); j += cv_every) {
     const double heading_rad = 0.7 * static_cast<double>(j);
     scenario.points[j].velocity_enu_mps =
         5.0 * Eigen::Vector3d(std::sin(heading_rad), std::cos(heading_rad), 0.0);
@@ -355,6 +336,13 @@ void BM_NetworkCalibrationConstantVelocity(benchmark::State& state) {
   state.counters["sightings"] = static_cast<double>(problem.sightings.size());
   state.counters["cv_targets"] = static_cast<double>(problem.constant_velocity_targets.size());
 }
+
+void BM_NetworkCalibration(benchmark::State& state) { TimeNetwork(state, 0); }
+BENCHMARK(BM_NetworkCalibration)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
+
+// Every fourth target constant-velocity: 6 unknowns each (10 of 40; /10 runs in
+// core_bench_smoke).
+void BM_NetworkCalibrationConstantVelocity(benchmark::State& state) { TimeNetwork(state, 4); }
 BENCHMARK(BM_NetworkCalibrationConstantVelocity)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
 
 }  // namespace

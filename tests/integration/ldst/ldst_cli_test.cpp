@@ -307,3 +307,37 @@ TEST_F(LdstCli, NetworkCalibrationWritesEveryTrackerTheTargetsAndTheReport) {
             2);
   EXPECT_EQ(Ldst("simulate --scenario network:x:10 --out " + Path("y")).exit_code, 2);
 }
+
+TEST_F(LdstCli, NetworkCalibrationEstimatesAConstantVelocityTarget) {
+  ASSERT_EQ(Ldst("simulate --scenario network:3:10 --seed 8 --out " + Path("cv")).exit_code, 0);
+  // T01 does not move in this scenario: marked, its velocity comes out zero within 4 sigma.
+  const Outcome cal = Ldst("calibrate --network --observations " + Path("cv/observations.csv") +
+                           " --model paper --cv-target T01 --out " + Path("cvcal"));
+  ASSERT_EQ(cal.exit_code, 0) << cal.out << cal.err;
+  const auto table = ldst::io::CsvReader::ReadFile(Path("cvcal/targets.csv")).value();
+  ASSERT_EQ(table.rows().size(), 10u);
+  int tracks = 0;
+  for (const ldst::io::CsvRecord& row : table.rows()) {
+    const auto speed = row.GetOptionalDouble("vel_e_mps");
+    ASSERT_TRUE(speed.ok()) << speed.status().ToString();
+    if (row.GetString("target_id").value() != "T01") {
+      EXPECT_FALSE(speed->has_value());
+      continue;
+    }
+    ++tracks;
+    ASSERT_TRUE(speed->has_value());
+    const double sigma = row.GetDouble("sigma_vel_e_mps").value();
+    EXPECT_GT(sigma, 0.0);
+    EXPECT_LT(std::abs(**speed), 4.0 * sigma);
+    EXPECT_LT(sigma, 0.5);
+    EXPECT_GT(row.GetDouble("stamp_s").value(), 0.0);
+  }
+  EXPECT_EQ(tracks, 1);
+  EXPECT_NE(ldst::io::ReadTextFile(Path("cvcal/report.txt")).value().find("constant velocity"),
+            std::string::npos);
+  // An id no sighting has is named.
+  const Outcome typo = Ldst("calibrate --network --observations " + Path("cv/observations.csv") +
+                            " --cv-target T99 --out " + Path("cvbad"));
+  EXPECT_NE(typo.exit_code, 0);
+  EXPECT_NE(typo.err.find("T99"), std::string::npos) << typo.err;
+}
