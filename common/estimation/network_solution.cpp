@@ -78,7 +78,8 @@ EstimationSummary TrackerSummary(const Layout& layout, std::size_t t, const Stat
 }
 
 NetworkTargetEstimate TargetEstimate(const Layout& layout, std::size_t j, const State& state,
-                                     const Eigen::MatrixXd& cov_a, const Normal& n,
+                                     const Eigen::MatrixXd& cov_a,
+                                     const TargetMatrix& systematic_cov_x, const Normal& n,
                                      const std::vector<double>& weights) {
   const TargetBlock& target = layout.targets[j];
   NetworkTargetEstimate est;
@@ -115,7 +116,8 @@ NetworkTargetEstimate TargetEstimate(const Layout& layout, std::size_t j, const 
   // [X_0; V] moves with a as -V_j^-1 W_j^T (d x P).
   const TargetMatrix v_inv = InverseOfTarget(n.v[j]);
   const Eigen::MatrixXd dx_da = -v_inv * n.w[j].transpose();
-  const Eigen::MatrixXd covariance = v_inv + dx_da * cov_a * dx_da.transpose();
+  const Eigen::MatrixXd covariance =
+      v_inv + dx_da * cov_a * dx_da.transpose() + Eigen::MatrixXd(systematic_cov_x);
   est.covariance_ecef_m2 = covariance.topLeftCorner<3, 3>();
   est.covariance_enu_m2 = e_R_t.transpose() * est.covariance_ecef_m2 * e_R_t;
   if (est.constant_velocity) {
@@ -144,9 +146,11 @@ void FillSolution(const Layout& layout, const State& state, const Eigen::MatrixX
   const Eigen::Index r = determined.cols();
   const Eigen::MatrixXd info_c =
       determined.transpose() * ReducedInformation(n) * determined + Eigen::MatrixXd::Identity(r, r);
-  const Eigen::MatrixXd cov_a =
-      determined * Eigen::MatrixXd(info_c.inverse()) * determined.transpose() +
-      held * held.transpose();
+  const Eigen::MatrixXd gain_a =
+      determined * Eigen::MatrixXd(info_c.inverse()) * determined.transpose();
+  // The trackers' shared LDS linearity biases (network_linearity.cpp).
+  const SystematicCorrection linearity = LinearityCorrection(layout, state, n, gain_a, weights);
+  const Eigen::MatrixXd cov_a = gain_a + held * held.transpose() + linearity.cov_a;
   for (std::size_t t = 0; t < layout.trackers.size(); ++t)
     solution->trackers.push_back(
         {layout.trackers[t].spec.tracker_id,
@@ -154,7 +158,8 @@ void FillSolution(const Layout& layout, const State& state, const Eigen::MatrixX
   for (std::size_t t = 0; t < solution->trackers.size(); ++t)
     solution->trackers[t].summary.iterations = solution->iterations;
   for (std::size_t j = 0; j < layout.targets.size(); ++j) {
-    solution->targets.push_back(TargetEstimate(layout, j, state, cov_a, n, weights));
+    solution->targets.push_back(
+        TargetEstimate(layout, j, state, cov_a, linearity.cov_x[j], n, weights));
     if (!solution->targets.back().constrains_trackers)
       solution->unconstraining_targets.push_back(layout.targets[j].Label());
   }
