@@ -57,10 +57,11 @@ Result<SimulatedRun> SimulateNetwork(const NetworkScenario& scenario, std::uint6
 /// the origin (45 N, 120 E, 50 m), with the paper's error magnitudes different per tracker
 /// (0.05-0.1 deg tilt, 0.1-0.2 deg heading, 0.1-0.2 deg installation) and the paper's sensor
 /// noise, each tracker's LDS with its own linearity error (0.15 % of the range beyond 300 m, its
-/// sign drawn from `seed`: NoiseSpec::range_linearity is then negative); `targets` unsurveyed targets 0.6-1.8 km from the trackers' centroid (0.3-2 km from
-/// each), heights 0-40 m, drawn from `seed`; `surveyed` reference points (R1 at 600 m, azimuth
-/// 20 deg; R2 at 800 m, azimuth 110 deg; ...) sighted by every tracker; with `moving_tracker`
-/// the last tracker drives north at 8 m/s (off the line of the others).
+/// sign drawn from `seed`: NoiseSpec::range_linearity is then negative); `targets` unsurveyed
+/// targets 0.6-1.8 km from the trackers' centroid (0.3-2 km from each), heights 0-40 m, drawn from
+/// `seed`; `surveyed` reference points (R1 at 600 m, azimuth 20 deg; R2 at 800 m, azimuth 110 deg;
+/// ...) sighted by every tracker; with `moving_tracker` the last tracker drives north at 8 m/s (off
+/// the line of the others).
 struct NetworkFamily {
   int trackers = 3;
   int targets = 20;
