@@ -36,14 +36,19 @@ SystematicCorrection LinearityCorrection(const Layout& layout, const State& stat
   const std::size_t targets = layout.targets.size();
   const Eigen::Index trackers = static_cast<Eigen::Index>(layout.trackers.size());
   SystematicCorrection out;
-  out.cov_x.assign(targets, Eigen::Matrix3d::Zero());
-  std::vector<Eigen::Matrix3d> v_inv(targets, Eigen::Matrix3d::Zero());
-  for (std::size_t j = 0; j < targets; ++j)
-    if (!normal.v[j].isZero(0.0)) v_inv[j] = normal.v[j].inverse();
+  std::vector<TargetMatrix> v_inv;
+  for (std::size_t j = 0; j < targets; ++j) {
+    const Eigen::Index d = layout.targets[j].Dim();
+    out.cov_x.push_back(TargetMatrix::Zero(d, d));
+    v_inv.push_back(normal.v[j].isZero(0.0) ? TargetMatrix::Zero(d, d)
+                                            : InverseOfTarget(normal.v[j]));
+  }
   Eigen::MatrixXd white_a = Eigen::MatrixXd::Zero(p, p);
   Eigen::MatrixXd shared_a = Eigen::MatrixXd::Zero(p, trackers);  // column t: tracker t's bias
   // Per target, column t: the direct part of the target's response to tracker t's bias.
-  std::vector<Eigen::Matrix3Xd> shared_u(targets, Eigen::Matrix3Xd::Zero(3, trackers));
+  std::vector<Eigen::MatrixXd> shared_u;
+  for (const TargetBlock& target : layout.targets)
+    shared_u.push_back(Eigen::MatrixXd::Zero(target.Dim(), trackers));
   Eigen::VectorXd b_a(p), delta_a(p);
   const std::vector<TargetLocator> locators = Locators(layout, state);
   for (std::size_t i = 0; i < layout.sightings.size(); ++i) {
@@ -53,8 +58,7 @@ SystematicCorrection LinearityCorrection(const Layout& layout, const State& stat
     const double bias_m = LinearityBiasM(tracker, *s.observation);
     if (bias_m == 0.0 || weights[i] == 0.0 || normal.v[j].isZero(0.0)) continue;
     OffsetJacobians jac;
-    locators[static_cast<std::size_t>(s.tracker)].OffsetEnu(s.observation->attitude,
-                                                            s.observation->range_m, &jac);
+    SightingOffset(s, locators[static_cast<std::size_t>(s.tracker)], &jac);
     const Eigen::Vector3d q = weights[i] * bias_m * (s.whiten * jac.d_range);
     b_a.setZero();
     for (Eigen::Index c = 0; c < tracker.size(); ++c)
@@ -62,11 +66,14 @@ SystematicCorrection LinearityCorrection(const Layout& layout, const State& stat
           (s.whiten * jac.d_params.col(Index(tracker.spec.params[static_cast<std::size_t>(c)])))
               .dot(q) *
           tracker.scale(c);
-    const Eigen::Vector3d b_x = -(s.whiten * s.n_R_e).transpose() * q;
-    const Eigen::Vector3d u = v_inv[j] * b_x;
+    // d residual / d [X_0; V] = [F, F dt] (network_layout.cpp).
+    TargetVector b_x(layout.targets[j].Dim());
+    b_x.head<3>() = -(s.whiten * s.n_R_e).transpose() * q;
+    if (b_x.size() == 6) b_x.tail<3>() = s.dt_s * b_x.head<3>();
+    const TargetVector u = v_inv[j] * b_x;
     b_a.noalias() -= normal.w[j] * u;
     delta_a.noalias() = gain_a * b_a;
-    const Eigen::Vector3d coupled = -v_inv[j] * (normal.w[j].transpose() * delta_a);
+    const TargetVector coupled = -v_inv[j] * (normal.w[j].transpose() * delta_a);
     white_a.noalias() += delta_a * delta_a.transpose();
     out.cov_x[j] -= u * u.transpose() + u * coupled.transpose() + coupled * u.transpose();
     shared_a.col(s.tracker) += delta_a;
@@ -75,7 +82,7 @@ SystematicCorrection LinearityCorrection(const Layout& layout, const State& stat
   out.cov_a = shared_a * shared_a.transpose() - white_a;
   for (std::size_t j = 0; j < targets; ++j) {
     if (normal.v[j].isZero(0.0)) continue;
-    const Eigen::Matrix3Xd coupled = -v_inv[j] * (normal.w[j].transpose() * shared_a);
+    const Eigen::MatrixXd coupled = -v_inv[j] * (normal.w[j].transpose() * shared_a);
     out.cov_x[j] += shared_u[j] * shared_u[j].transpose() + shared_u[j] * coupled.transpose() +
                     coupled * shared_u[j].transpose();
   }
