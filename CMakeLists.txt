@@ -35,12 +35,17 @@ find_package(GTest REQUIRED)
 find_package(fmt REQUIRED)      # fmt::fmt: messages with numbers, locale-independent
 find_package(CLI11 REQUIRED)    # CLI11::CLI11: the one command-line parser (header-only)
 
+# The sanitizer builds: -O1 and line tables with function names (-g1; both win over
+# RelWithDebInfo's -O2 -g): less compile time for the CI stages, and the sanitizers' stacks keep
+# file:line. Empty (-DLDST_SANITIZER_OPT_FLAGS=) keeps RelWithDebInfo's flags.
+set(LDST_SANITIZER_OPT_FLAGS "-O1;-g1" CACHE STRING "optimisation flags of the sanitizer builds")
 if(LDST_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      ${LDST_SANITIZER_OPT_FLAGS})
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(LDST_TSAN)
-  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer ${LDST_SANITIZER_OPT_FLAGS})
   add_link_options(-fsanitize=thread)
 endif()
 if(LDST_FUZZ)
