@@ -8,11 +8,13 @@
 #                    through systemd-analyze verify, the compose file through docker-compose config
 #   3. standalone  : a clone of HEAD alone in a fresh temp folder builds and passes the tests
 #                    that read data files (deploy/check-standalone.sh)
-#   4. build-asan/ : ASan + UBSan (gcc), the suites of LDST_SANITIZED_SUITES (default "unit";
-#                    "unit;integration" adds the integration tests, which spawn the sanitized
-#                    service binaries of build-asan/), no e2e, no benchmarks
-#   5. build-tsan/ : only with LDST_TSAN_STAGE=1 (not yet run by CI: README, Sanitizers):
-#                    ThreadSanitizer (gcc), the same suites, with deploy/tsan.supp
+#   4. build-asan/ : ASan + UBSan (gcc, -O1 -g1), the suites of LDST_SANITIZED_SUITES (default
+#                    "unit"; "unit;integration" adds the integration tests, which spawn the
+#                    sanitized service binaries of build-asan/), no e2e, no benchmarks; deploy/lsan.supp
+#   5. build-tsan/ : only with LDST_TSAN_STAGE=1: ThreadSanitizer (gcc, -O1 -g1), the same
+#                    suites, with deploy/tsan.supp (LDST_ASAN_STAGE=0 skips the ASan stage).
+#                    A sanitizer report from any process, a spawned service's too, fails the
+#                    stage (BUILD_DIR/sanitizer-reports/)
 #   6. fuzz        : only with LDST_FUZZ_STAGE=1 (not yet run by CI): deploy/fuzz.sh: the libFuzzer targets of tests/fuzz built with clang
 #                    (build-fuzz/, ASan + UBSan) and each run for LDST_FUZZ_SECONDS (20 s) from
 #                    tests/fuzz/corpus; a crash, hang, leak or OOM fails the stage
@@ -85,13 +87,44 @@ else
 fi
 sanitized_tests=(-L "^(${sanitized_suites//;/|})\$" --output-on-failure --no-tests=error -j2 --timeout 600)
 
-if stage build-asan bash deploy/build.sh build-asan -DLDST_SANITIZE=ON "${sanitized_build[@]}"; then
-  stage ctest-asan ctest --test-dir build-asan "${sanitized_tests[@]}" || true
+# sanitized_ctest BUILD_DIR OPTION_VAR...: the sanitized suites of BUILD_DIR, in a subshell. Every
+# process's report goes to BUILD_DIR/sanitizer-reports/report.<pid> (log_path appended to each
+# OPTION_VAR): the test's own and those of the services it spawns, whose stderr is a log in a
+# temp folder the test deletes. Any report fails the stage, even one from a child whose exit
+# status its test does not check; the reports are printed.
+sanitized_ctest() (
+  dir="$1"
+  shift
+  reports="${dir}/sanitizer-reports"
+  rm -rf "${reports}"
+  mkdir -p "${reports}"
+  for var in "$@"; do
+    export "${var}=${!var:-}:log_path=${reports}/report"
+  done
+  rc=0
+  ctest --test-dir "${dir}" "${sanitized_tests[@]}" || rc=$?
+  if compgen -G "${reports}/report.*" >/dev/null; then
+    ldst_log "test: sanitizer reports in ${reports}:"
+    for file in "${reports}"/report.*; do
+      printf '\n==> %s <==\n' "${file}" >&2
+      cat "${file}" >&2
+    done
+    ((rc != 0)) || rc=1
+  fi
+  exit "${rc}"
+)
+
+# LDST_ASAN_STAGE=0 skips the ASan stage (local use); LDST_TSAN_STAGE=1 adds the TSan stage.
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=${LDST_REPO_ROOT}/deploy/lsan.supp:print_suppressions=0}"
+if [[ "${LDST_ASAN_STAGE:-1}" == 1 ]] &&
+  stage build-asan bash deploy/build.sh build-asan -DLDST_SANITIZE=ON "${sanitized_build[@]}"; then
+  stage ctest-asan sanitized_ctest build-asan ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS || true
 fi
 
-if [[ "${LDST_TSAN_STAGE:-0}" == 1 ]] && stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}"; then
-  TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=${LDST_REPO_ROOT}/deploy/tsan.supp}" \
-    stage ctest-tsan ctest --test-dir build-tsan "${sanitized_tests[@]}" || true
+export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=${LDST_REPO_ROOT}/deploy/tsan.supp}"
+if [[ "${LDST_TSAN_STAGE:-0}" == 1 ]] &&
+  stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}"; then
+  stage ctest-tsan sanitized_ctest build-tsan TSAN_OPTIONS || true
 fi
 
 # Opt-in until every target has been built with clang and run through (README, Bad input).
