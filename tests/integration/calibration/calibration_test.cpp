@@ -141,7 +141,10 @@ class CalibrationTest : public ::testing::Test {
     ASSERT_TRUE(bus::CopyToFixed(request.tracker_id, tracker_).ok());
     ASSERT_TRUE(bus::CopyToFixed(request.calibration_id, calibration_id).ok());
     request.kind = ldst_CALIBRATION_REQUEST_ACTIVATE;
-    request.params = bus::BorrowForWrite("");
+    // Borrowed text must outlive the Write: a temporary std::string("") died at the end of
+    // this statement (ASan: stack-use-after-scope in dds_write's strlen).
+    const std::string no_params;
+    request.params = bus::BorrowForWrite(no_params);
     request.created_ns = msg::NowNs();
     ASSERT_TRUE(requests_->writer.Write(request).ok());
   }
