@@ -72,6 +72,18 @@ void CalibrationService::HandleRequest(const ldst_CalibrationRequest& request) {
     ReplyError(request_id, spec.status());
     return;
   }
+  if (!spec->network_trackers.empty()) {
+    StartNetworkRun(std::move(spec).value());
+    return;
+  }
+  if (const std::string holder = RunHolding(spec->tracker_id);
+      !holder.empty() && runs_.find(spec->tracker_id) == runs_.end() && !spec->activate) {
+    counters_.Increment("runs_failed");
+    ReplyError(request_id, Status(StatusCode::kAborted,
+                                  "a network calibration run for tracker \"" + spec->tracker_id +
+                                      "\" is in progress (request " + holder + ")"));
+    return;
+  }
   if (auto it = runs_.find(spec->tracker_id); it != runs_.end()) {
     counters_.Increment("runs_failed");
     const ActiveRun& run = *it->second;
@@ -136,6 +148,11 @@ void CalibrationService::AnswerRepeated(const std::string& request_id,
     ReplyProgress(*run);
     return;
   }
+  if (auto it = network_runs_.find(request_id); it != network_runs_.end()) {
+    logger_->Info("request_repeated", {{"request_id", request_id}, {"answer", "progress"}});
+    ReplyNetworkProgress(*it->second);
+    return;
+  }
   logger_->Warn("request_repeated", {{"request_id", request_id}, {"answer", "none"}});
 }
 
@@ -150,7 +167,7 @@ void CalibrationService::ReplyProgress(const ActiveRun& run) {
       run.computing ? fmt::format("estimating over {} sightings", progress.sightings_collected)
                     : fmt::format("collecting {}/{}", progress.sightings_collected,
                                   progress.sightings_needed);
-  SendReply(run.spec.request_id, FinalReply{0, message, "", ""}, &progress);
+  SendReply(run.spec.request_id, FinalReply{0, message, "", "", {}, {}}, &progress);
 }
 
 void CalibrationService::StartWorker(ActiveRun& run, std::vector<Observation> sightings) {
@@ -256,9 +273,12 @@ void CalibrationService::FinishRuns() {
                    {"sightings_used", outcome.summary.sightings_used},
                    {"sightings_skipped", static_cast<double>(outcome.sightings_skipped)},
                    {"took_ms", took_ms}});
-    ReplyFinal(spec.request_id,
-               FinalReply{Code(StatusCode::kOk), "", outcome.calibration.calibration_id,
-                          io::WriteJson(outcome.report, 0)});
+    ReplyFinal(spec.request_id, FinalReply{Code(StatusCode::kOk),
+                                           "",
+                                           outcome.calibration.calibration_id,
+                                           io::WriteJson(outcome.report, 0),
+                                           {},
+                                           {}});
   }
 }
 
@@ -296,35 +316,17 @@ void CalibrationService::Activate(const RunSpec& spec) {
                               {"tracker_id", spec.tracker_id},
                               {"calibration_id", id},
                               {"version", *version}});
-  ReplyFinal(spec.request_id, FinalReply{Code(StatusCode::kOk), "", id, io::WriteJson(result, 0)});
+  ReplyFinal(spec.request_id,
+             FinalReply{Code(StatusCode::kOk), "", id, io::WriteJson(result, 0), {}, {}});
 }
 
 Result<std::int64_t> CalibrationService::MakeCurrent(StoredCalibration calibration,
                                                      io::JsonValue report) {
-  const std::string& tracker = calibration.published.calibration.tracker_id;
-  Result<std::int64_t> version = store_.NextVersion(tracker);
-  if (!version.ok()) {
-    NoteStoreError(version.status());
-    return version.status();
-  }
-  calibration.published.version = *version;
-  if (calibration.published.created_ns == 0) calibration.published.created_ns = msg::NowNs();
-  report.Set("version", *version);
-  calibration.report_json = io::WriteJson(report, 0);
-  // Stored first: what was published is never lost by a restart.
-  if (Status s = store_.AddCurrentCalibration(calibration); !s.ok()) {
-    NoteStoreError(s);
-    return s;
-  }
-  bus::Owned<ldst_CalibrationParameters> sample;
-  if (Status s = msg::CalibrationToIdl(calibration.published, &sample); !s.ok()) return s;
-  if (Status s = bus_->calibrations.Write(sample); !s.ok()) {
-    logger_->Error("calibration_publish_failed",
-                   {{"tracker_id", tracker}, {"reason", s.ToString()}});
-    return s;
-  }
-  counters_.Increment("calibrations_published");
-  return *version;
+  std::vector<StoredCalibration> one;
+  one.push_back(std::move(calibration));
+  Result<std::vector<std::int64_t>> versions = MakeCurrentTogether(std::move(one), {report});
+  if (!versions.ok()) return versions.status();
+  return versions->front();
 }
 
 void CalibrationService::ReplyFinal(const std::string& request_id, FinalReply reply) {
@@ -340,6 +342,11 @@ void CalibrationService::SendReply(const std::string& request_id, const FinalRep
   if (s.ok()) s = bus::CopyToFixed(reply.calibration_id, r.calibration_id, "calibration_id");
   if (s.ok()) s = bus::AssignDds(reply.message, r.message);
   if (s.ok()) s = bus::AssignDds(reply.result, r.result);
+  if (s.ok())
+    s = bus::AssignSequence(reply.calibrations,
+                            std::span<const ldst_NetworkCalibrationResult>(r.calibrations));
+  if (s.ok())
+    s = bus::AssignSequence(reply.targets, std::span<const ldst_NetworkTargetResult>(r.targets));
   reply.status_code = r.status_code;
   reply.kind = progress != nullptr ? ldst_CALIBRATION_REPLY_PROGRESS : ldst_CALIBRATION_REPLY_FINAL;
   if (progress != nullptr) reply.progress = *progress;
@@ -353,7 +360,7 @@ void CalibrationService::ReplyError(const std::string& request_id, const Status&
   logger_->Warn("request_failed", {{"request_id", request_id},
                                    {"status", StatusCodeName(status.code())},
                                    {"reason", status.message()}});
-  ReplyFinal(request_id, FinalReply{Code(status.code()), status.message(), "", ""});
+  ReplyFinal(request_id, FinalReply{Code(status.code()), status.message(), "", "", {}, {}});
 }
 
 }  // namespace ldst::calibration

@@ -1,5 +1,7 @@
 #include "calibration_run.hpp"
 
+#include <algorithm>
+
 #include "bus/strings.hpp"
 #include "estimation/sighting.hpp"
 #include "model/param_set.hpp"
@@ -7,6 +9,28 @@
 #include "service/config.hpp"
 
 namespace ldst::calibration {
+namespace {
+
+// kind NETWORK: tracker_id "", tracker_ids >= 1 distinct non-empty ids.
+Status ParseNetworkTrackers(const ldst_CalibrationRequest& request, RunSpec* spec) {
+  if (!spec->tracker_id.empty())
+    return InvalidArgument(
+        "tracker_id: must be empty for kind CALIBRATION_REQUEST_NETWORK (the "
+        "trackers are in tracker_ids)");
+  for (const auto& id : bus::ViewSequence(request.tracker_ids)) {
+    std::string tracker = bus::FromFixed(id);
+    if (tracker.empty()) return InvalidArgument("tracker_ids: an empty tracker id");
+    if (std::find(spec->network_trackers.begin(), spec->network_trackers.end(), tracker) !=
+        spec->network_trackers.end())
+      return InvalidArgument("tracker_ids: \"" + tracker + "\" is listed twice");
+    spec->network_trackers.push_back(std::move(tracker));
+  }
+  if (spec->network_trackers.empty())
+    return InvalidArgument("tracker_ids: at least one tracker is needed");
+  return Status::Ok();
+}
+
+}  // namespace
 
 Result<RunSpec> ParseRequest(const ldst_CalibrationRequest& request,
                              std::int64_t default_timeout_ms) {
@@ -14,7 +38,13 @@ Result<RunSpec> ParseRequest(const ldst_CalibrationRequest& request,
   spec.request_id = bus::FromFixed(request.request_id);
   spec.tracker_id = bus::FromFixed(request.tracker_id);
   if (spec.request_id.empty()) return InvalidArgument("request_id: must not be empty");
-  if (spec.tracker_id.empty()) return InvalidArgument("tracker_id: must not be empty");
+  if (request.kind == ldst_CALIBRATION_REQUEST_NETWORK) {
+    if (Status s = ParseNetworkTrackers(request, &spec); !s.ok()) return s;
+  } else if (spec.tracker_id.empty()) {
+    return InvalidArgument("tracker_id: must not be empty");
+  } else if (!bus::ViewSequence(request.tracker_ids).empty()) {
+    return InvalidArgument("tracker_ids: only meaningful for kind CALIBRATION_REQUEST_NETWORK");
+  }
   spec.calibration_id = bus::FromFixed(request.calibration_id);
   switch (request.kind) {
     case ldst_CALIBRATION_REQUEST_ACTIVATE:
@@ -23,6 +53,7 @@ Result<RunSpec> ParseRequest(const ldst_CalibrationRequest& request,
       spec.activate = true;
       return spec;
     case ldst_CALIBRATION_REQUEST_RUN:
+    case ldst_CALIBRATION_REQUEST_NETWORK:
       break;
     default:
       return InvalidArgument("kind: unknown CalibrationRequestKind value " +

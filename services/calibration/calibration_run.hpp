@@ -28,7 +28,9 @@ namespace ldst::calibration {
 struct RunSpec {
   std::string request_id;
   std::string tracker_id;
-  bool activate = false;       ///< kind ACTIVATE: make calibration_id current again
+  bool activate = false;  ///< kind ACTIVATE: make calibration_id current again
+  /// kind NETWORK: the trackers calibrated together (tracker_id is then ""); empty otherwise.
+  std::vector<std::string> network_trackers;
   std::string calibration_id;  ///< activate: the id to roll back to
   AttitudeModel model = AttitudeModel::kTilt;
   std::vector<Param> params;  ///< resolved parameter set
@@ -39,7 +41,9 @@ struct RunSpec {
   bool window = false;           ///< true: stored sightings in [window_start_ns, window_end_ns)
   std::int64_t window_start_ns = 0;
   std::int64_t window_end_ns = 0;
-  std::uint32_t collect_count = 0;  ///< collect mode: the next collect_count reference sightings
+  /// collect mode: the next collect_count reference sightings (NETWORK: common-target sightings
+  /// of every tracker)
+  std::uint32_t collect_count = 0;
   std::int64_t timeout_ms = 60000;  ///< collect mode: give up after this long
 };
 
@@ -47,7 +51,8 @@ struct RunSpec {
 inline constexpr std::uint32_t kMaxCollectCount = 100000;
 
 /// Parses and checks a request. InvalidArgument naming the field ("kind: ...", "model: ...",
-/// "params.loss: ...", "collect_count: ..."). timeout_ms 0 becomes default_timeout_ms.
+/// "params.loss: ...", "collect_count: ...", "tracker_ids: ..."). timeout_ms 0 becomes
+/// default_timeout_ms.
 Result<RunSpec> ParseRequest(const ldst_CalibrationRequest& request,
                              std::int64_t default_timeout_ms);
 

@@ -183,6 +183,7 @@ Status CalibrationService::Run() {
   const auto period = std::chrono::milliseconds(config_.status_period_ms);
   while (!bus_->stop->requested()) {
     const bool collecting =
+        !network_runs_.empty() ||
         std::any_of(runs_.begin(), runs_.end(), [](const auto& r) { return !r.second->computing; });
     Result<std::vector<dds_attach_t>> woke =
         bus_->waitset.Wait(collecting ? std::chrono::nanoseconds(20ms) : period);
@@ -193,12 +194,14 @@ Status CalibrationService::Run() {
     if (Status s = DrainObservations(); !s.ok()) return s;
     if (Status s = DrainRequests(); !s.ok()) return s;
     CheckCollecting(false);
+    CheckNetworkRuns(false);
     FinishRuns();
     const service::ProcessState state =
         last_error_.empty() ? service::ProcessState::kRunning : service::ProcessState::kDegraded;
     (void)bus_->status->MaybePublish(state, last_error_);
   }
   CheckCollecting(true);
+  CheckNetworkRuns(true);
   for (auto& [tracker, run] : runs_) {
     if (run->worker.joinable()) run->worker.join();
   }
@@ -279,6 +282,7 @@ Status CalibrationService::DrainObservations() {
       (reference ? sightings : common).push_back(std::move(s));
     }
     StoreCommonTargetSightings(common);
+    FeedNetwork(common, sightings);
     if (!sightings.empty()) {
       Result<std::int64_t> added = store_.AddSightings(sightings, msg::NowNs());
       if (added.ok())

@@ -11,6 +11,13 @@
 //     N ms with k of M sightings" after timeout_ms).
 //   kind ACTIVATE with calibration_id: that calibration becomes current again under a NEW
 //     version (NOT_FOUND when the tracker has no such id).
+//   kind NETWORK with tracker_ids (calibration_network.cpp): the listed trackers together, by
+//     EstimateNetwork over their stored common-target and reference sightings in the window, or
+//     over the next collect_count common-target sightings of EVERY listed tracker (PROGRESS
+//     with the fewest collected); FINAL OK with calibrations (one per tracker, stored in one
+//     transaction before any is published) and targets; FAILED_PRECONDITION when a tracker has
+//     no sighting or no usable estimate (nothing stored or published); ABORTED when a listed
+//     tracker has a run in progress (and a RUN for a tracker of a network run in progress).
 //   A repeated request_id (the gateway re-sends runs not finished) is the same request: the
 //     run's latest progress, or its final reply, is sent again (the last 1024 request ids).
 //   FINAL reply: OK with calibration_id and result = cal.json (CalibrationToJson) plus "version";
@@ -95,12 +102,15 @@ class CalibrationService {
   struct ActiveRun;
   struct Finished;
   struct Continuous;
-  /// A reply's text members (a FINAL reply as remembered for a repeated request).
+  struct NetworkRun;
+  /// A reply's members (a FINAL reply as remembered for a repeated request).
   struct FinalReply {
     int status_code = 0;
     std::string message;
     std::string calibration_id;
     std::string result;
+    std::vector<ldst_NetworkCalibrationResult> calibrations;  ///< NETWORK OK
+    std::vector<ldst_NetworkTargetResult> targets;            ///< NETWORK OK
   };
 
   CalibrationService(const CalibrationConfig& config, service::Logger* logger,
@@ -128,6 +138,25 @@ class CalibrationService {
   void AnswerRepeated(const std::string& request_id, const std::optional<FinalReply>& final_reply);
   void ReplyError(const std::string& request_id, const Status& status);
   std::vector<ReferencePoint> Catalog() const;
+
+  // ---- network runs (calibration_network.cpp) ----------------------------------------------
+  /// The request id of the run (single or network) holding `tracker_id`, or "".
+  std::string RunHolding(const std::string& tracker_id) const;
+  void StartNetworkRun(RunSpec spec);
+  /// Hands new sightings to the network runs collecting them.
+  void FeedNetwork(const std::vector<StoredSighting>& common,
+                   const std::vector<StoredSighting>& references);
+  /// Starts the estimation of the collect runs that have their sightings; fails the ones past
+  /// their timeout (or all, when stopping); sends progress.
+  void CheckNetworkRuns(bool stopping);
+  void ReplyNetworkProgress(const NetworkRun& run);
+  /// Estimates, stores every tracker's calibration in one transaction, then publishes them and
+  /// replies; on any failure nothing is stored or published.
+  void FinishNetworkRun(const RunSpec& spec, const std::vector<Observation>& sightings);
+  /// Stores the calibrations as their trackers' current sets (one transaction), then publishes
+  /// each. Returns their versions.
+  Result<std::vector<std::int64_t>> MakeCurrentTogether(std::vector<StoredCalibration> all,
+                                                        const std::vector<io::JsonValue>& reports);
   void NoteStoreError(const Status& status);
 
   CalibrationConfig config_;
@@ -138,6 +167,7 @@ class CalibrationService {
   std::unique_ptr<Bus> bus_;
   std::map<std::string, ReferencePoint> catalog_;           ///< not deleted, by reference_id
   std::map<std::string, std::unique_ptr<ActiveRun>> runs_;  ///< by tracker_id
+  std::map<std::string, std::unique_ptr<NetworkRun>> network_runs_;  ///< by request_id
   msg::ObservationScreen screen_;  ///< every received Observation passes it
   std::map<std::string, std::unique_ptr<Continuous>> continuous_;
   /// Request ids seen (the last kRecentRequests), with their final reply once sent.

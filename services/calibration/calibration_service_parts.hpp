@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -53,6 +54,18 @@ struct CalibrationService::ActiveRun {
   std::size_t reported = 0;              ///< collected count of the last progress reply
   std::size_t estimating_sightings = 0;  ///< handed to the estimator (computing)
   std::thread worker;
+};
+
+/// A network run in collect mode (window runs are estimated when they arrive).
+struct CalibrationService::NetworkRun {
+  RunSpec spec;
+  std::map<std::string, std::size_t> common_collected;  ///< per tracker: common-target sightings
+  std::vector<Observation> collected;                   ///< common-target and reference ones
+  std::chrono::steady_clock::time_point deadline;
+  std::chrono::steady_clock::time_point last_progress;
+  std::size_t reported = 0;  ///< the fewest collected, as last reported
+  /// The fewest common-target sightings collected by any listed tracker.
+  std::size_t Fewest() const;
 };
 
 struct CalibrationService::Finished {

@@ -252,9 +252,20 @@ Result<std::int64_t> CalibrationStore::NextVersion(const std::string& tracker_id
 }
 
 Status CalibrationStore::AddCurrentCalibration(const StoredCalibration& c) {
-  const msg::PublishedCalibration& p = c.published;
+  return AddCurrentCalibrations({c});
+}
+
+Status CalibrationStore::AddCurrentCalibrations(const std::vector<StoredCalibration>& all) {
   Result<sqlite::Transaction> tx = sqlite::Transaction::Begin(db_);
   if (!tx.ok()) return tx.status();
+  for (const StoredCalibration& c : all) {
+    if (Status s = InsertCurrent(c); !s.ok()) return s;  // the transaction rolls back
+  }
+  return tx->Commit();
+}
+
+Status CalibrationStore::InsertCurrent(const StoredCalibration& c) {
+  const msg::PublishedCalibration& p = c.published;
   Result<sqlite::Statement> insert = db_.Prepare(
       "INSERT INTO calibrations (tracker_id, version, calibration_id, model, created_ns, "
       "values_f64, "
@@ -284,8 +295,7 @@ Status CalibrationStore::AddCurrentCalibration(const StoredCalibration& c) {
       "excluded.updated_ns");
   if (!current.ok()) return current.status();
   current->Bind(1, p.calibration.tracker_id).Bind(2, p.version).Bind(3, msg::NowNs());
-  if (Status s = current->Run(); !s.ok()) return s;
-  return tx->Commit();
+  return current->Run();
 }
 
 Result<std::vector<StoredCalibration>> CalibrationStore::QueryCalibrations(

@@ -75,6 +75,9 @@ class CalibrationStore {
   Result<std::int64_t> NextVersion(const std::string& tracker_id);
   /// Stores a calibration version and makes it the tracker's current one, in one transaction.
   Status AddCurrentCalibration(const StoredCalibration& calibration);
+  /// Stores several versions (of different trackers) and makes each its tracker's current one,
+  /// all in one transaction: on any error none is stored (network runs, all or none).
+  Status AddCurrentCalibrations(const std::vector<StoredCalibration>& calibrations);
   /// The current calibration of every tracker.
   Result<std::vector<StoredCalibration>> CurrentCalibrations();
   /// The newest stored version with this id for the tracker, or nullopt.
@@ -88,6 +91,8 @@ class CalibrationStore {
 
  private:
   explicit CalibrationStore(sqlite::Database db) : db_(std::move(db)) {}
+  /// One version into calibrations and current_calibrations (inside the caller's transaction).
+  Status InsertCurrent(const StoredCalibration& calibration);
   Result<std::vector<StoredCalibration>> QueryCalibrations(const std::string& where,
                                                            const std::vector<std::string>& args);
   sqlite::Database db_;

@@ -14,7 +14,7 @@ include(GNUInstallDirs)
 ldst_add_library(ldst_gateway
   SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp store_audit.cpp gaps.cpp
           streams.cpp gateway.cpp runs.cpp service.cpp audit_service.cpp options.cpp access_policy.cpp
-          grpc_access.cpp
+          grpc_access.cpp network_runs.cpp run_request.cpp
           web/default_root.cpp web/feed.cpp web/json_api.cpp web/sources.cpp web/server.cpp
   DEPS ldst_proto ldst_service ldst_messages ldst_sqlite ldst_io ldst_flags fmt::fmt
        OpenSSL::Crypto ${GRPCPP_REFLECTION_LIB} ${HTTPLIB_LIB})

@@ -191,12 +191,24 @@ Result<std::string> ParseReferencePointName(std::string_view field, std::string_
   return std::string(id);
 }
 
+Result<std::string> ParseNetworkRunName(std::string_view field, std::string_view name) {
+  constexpr std::string_view kPrefix = "networkCalibrationRuns/";
+  if (name.substr(0, kPrefix.size()) != kPrefix)
+    return Bad(field, "expected \"networkCalibrationRuns/{run}\", got " + Quoted(name));
+  const std::string_view id = name.substr(kPrefix.size());
+  if (Status s = CheckId(field, id); !s.ok()) return s;
+  return std::string(id);
+}
+
 std::string TrackerName(std::string_view tracker) { return "trackers/" + std::string(tracker); }
 std::string CalibrationName(std::string_view tracker, std::string_view calibration_id) {
   return TrackerName(tracker) + "/calibrations/" + std::string(calibration_id);
 }
 std::string RunName(std::string_view tracker, std::string_view run_id) {
   return TrackerName(tracker) + "/calibrationRuns/" + std::string(run_id);
+}
+std::string NetworkRunName(std::string_view run_id) {
+  return "networkCalibrationRuns/" + std::string(run_id);
 }
 std::string ReferencePointName(std::string_view id) { return "referencePoints/" + std::string(id); }
 

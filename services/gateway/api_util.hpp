@@ -50,6 +50,10 @@ Result<std::string> ParseReferencePointName(std::string_view field, std::string_
 std::string TrackerName(std::string_view tracker);
 std::string CalibrationName(std::string_view tracker, std::string_view calibration_id);
 std::string RunName(std::string_view tracker, std::string_view run_id);
+/// "networkCalibrationRuns/{run}".
+std::string NetworkRunName(std::string_view run_id);
+/// "networkCalibrationRuns/{run}" -> run (an id as CheckId checks it).
+Result<std::string> ParseNetworkRunName(std::string_view field, std::string_view name);
 std::string ReferencePointName(std::string_view id);
 
 /// page_size: < 0 is an error; 0 = kDefaultPageSize; capped at kMaxPageSize.

@@ -1,6 +1,7 @@
 // TrackerApiService::ListAuditRecords: the audit log (store_audit.cpp) through the API.
 #include "gateway/api_util.hpp"
 #include "gateway/convert.hpp"
+#include "gateway/grpc_access.hpp"
 #include "gateway/service.hpp"
 
 namespace ldst::gateway {
@@ -21,9 +22,7 @@ v1::AuditRecord AuditProto(const AuditRecordRow& row) {
 }
 
 grpc::ServerUnaryReactor* Finish(grpc::CallbackServerContext* context, const grpc::Status& status) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  reactor->Finish(status);
-  return reactor;
+  return FinishUnary(context, status);
 }
 
 }  // namespace

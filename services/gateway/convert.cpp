@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <google/protobuf/util/json_util.h>
 
 #include "bus/strings.hpp"
 #include "gateway/api_util.hpp"
@@ -175,31 +176,54 @@ v1::Calibration ToProto(const CalibrationRow& row, bool active) {
   return out;
 }
 
+namespace {
+
+// The members CalibrationRun and NetworkCalibrationRun share, from a run row.
+template <typename Run>
+void FillRunCommon(const RunRow& row, Run* run) {
+  run->set_model(ModelToProto(AttitudeModelFromName(row.model).value_or(AttitudeModel::kTilt)));
+  for (const std::string& p : row.params) run->add_params(p);
+  if (row.window_end_ns > 0) {
+    *run->mutable_window()->mutable_start_time() = TimestampOf(row.window_start_ns);
+    *run->mutable_window()->mutable_end_time() = TimestampOf(row.window_end_ns);
+  } else {
+    run->mutable_collect()->set_count(row.collect_count);
+    run->mutable_collect()->mutable_timeout()->set_seconds(row.timeout_ms / 1000);
+    run->mutable_collect()->mutable_timeout()->set_nanos(
+        static_cast<std::int32_t>(row.timeout_ms % 1000) * 1000000);
+  }
+  run->set_state(static_cast<v1::CalibrationRun::State>(static_cast<int>(row.state)));
+  run->set_sightings_collected(row.sightings_collected);
+  run->set_sightings_needed(row.sightings_needed);
+  run->set_error_code(row.error_code);
+  run->set_error_message(row.error_message);
+  *run->mutable_create_time() = TimestampOf(row.create_ns);
+  *run->mutable_update_time() = TimestampOf(row.update_ns);
+}
+
+}  // namespace
+
 v1::CalibrationRun ToProto(const RunRow& row) {
   v1::CalibrationRun run;
   run.set_name(RunName(row.tracker_id, row.run_id));
-  run.set_model(ModelToProto(AttitudeModelFromName(row.model).value_or(AttitudeModel::kTilt)));
-  for (const std::string& p : row.params) run.add_params(p);
-  if (row.window_end_ns > 0) {
-    *run.mutable_window()->mutable_start_time() = TimestampOf(row.window_start_ns);
-    *run.mutable_window()->mutable_end_time() = TimestampOf(row.window_end_ns);
-  } else {
-    run.mutable_collect()->set_count(row.collect_count);
-    run.mutable_collect()->mutable_timeout()->set_seconds(row.timeout_ms / 1000);
-    run.mutable_collect()->mutable_timeout()->set_nanos(
-        static_cast<std::int32_t>(row.timeout_ms % 1000) * 1000000);
-  }
-  run.set_state(static_cast<v1::CalibrationRun::State>(static_cast<int>(row.state)));
-  run.set_sightings_collected(row.sightings_collected);
-  run.set_sightings_needed(row.sightings_needed);
+  FillRunCommon(row, &run);
   if (!row.calibration_id.empty())
     run.set_calibration(CalibrationName(row.tracker_id, row.calibration_id));
-  run.set_error_code(row.error_code);
-  run.set_error_message(row.error_message);
   if (!row.result_json.empty())
     *run.mutable_observability() = ObservabilityFromJsonText(row.result_json);
-  *run.mutable_create_time() = TimestampOf(row.create_ns);
-  *run.mutable_update_time() = TimestampOf(row.update_ns);
+  return run;
+}
+
+v1::NetworkCalibrationRun ToNetworkProto(const RunRow& row) {
+  v1::NetworkCalibrationRun run;
+  // The stored result holds only the result members; a row without one (or a broken one)
+  // has none.
+  if (!row.result_json.empty() &&
+      !google::protobuf::util::JsonStringToMessage(row.result_json, &run).ok())
+    run.Clear();
+  run.set_name(NetworkRunName(row.run_id));
+  for (const std::string& t : row.trackers) run.add_trackers(TrackerName(t));
+  FillRunCommon(row, &run);
   return run;
 }
 

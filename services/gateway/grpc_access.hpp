@@ -41,6 +41,14 @@ std::vector<std::string> CertificateNamesOf(const grpc::CallbackServerContext& c
 AuditRecordRow AuditTemplate(const AccessDecision& decision, std::string_view method,
                              std::string resource);
 
+/// Finishes a unary call with `status` on its default reactor.
+inline grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* context,
+                                             const grpc::Status& status) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(status);
+  return reactor;
+}
+
 /// One state-changing unary call: authorized when constructed (a denial is logged), its audit
 /// record written when it finishes with Done().
 class AuditedCall {

@@ -7,8 +7,10 @@
 // PENDING. The service's first reply takes it (COLLECTING / RUNNING); a run still PENDING
 // when its timeout has passed ends FAILED with UNAVAILABLE.
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
+#include <google/protobuf/util/json_util.h>
 
 #include "gateway/api_util.hpp"
 #include "gateway/convert.hpp"
@@ -36,6 +38,59 @@ std::string RequestParamsJson(const RunRow& row) {
   return io::WriteJson(json, 0);
 }
 
+/// The run's resource name: networkCalibrationRuns/{run} or trackers/{t}/calibrationRuns/{run}.
+std::string NameOf(const RunRow& row) {
+  return row.trackers.empty() ? RunName(row.tracker_id, row.run_id) : NetworkRunName(row.run_id);
+}
+
+v1::NetworkTarget TargetProto(const ldst_NetworkTargetResult& t) {
+  v1::NetworkTarget p;
+  p.set_target_id(bus::FromFixed(t.target_id));
+  p.set_lat_deg(t.lat_deg);
+  p.set_lon_deg(t.lon_deg);
+  p.set_height_m(t.height_m);
+  p.set_ecef_x_m(t.ecef_x_m);
+  p.set_ecef_y_m(t.ecef_y_m);
+  p.set_ecef_z_m(t.ecef_z_m);
+  p.set_sigma_east_m(std::sqrt(std::max(0.0, t.cov_enu_m2[0])));
+  p.set_sigma_north_m(std::sqrt(std::max(0.0, t.cov_enu_m2[4])));
+  p.set_sigma_up_m(std::sqrt(std::max(0.0, t.cov_enu_m2[8])));
+  for (double c : t.cov_enu_m2) p.add_covariance_enu_m2(c);
+  p.set_sightings(t.sightings);
+  p.set_trackers(t.trackers);
+  p.set_constrains_trackers(t.constrains_trackers);
+  return p;
+}
+
+// A NETWORK reply's result as RunRow::result_json keeps it: the JSON of a NetworkCalibrationRun
+// with only results, targets, report and undetermined.
+std::string NetworkResultJson(const ldst_CalibrationReply& reply) {
+  v1::NetworkCalibrationRun result;
+  Result<io::JsonValue> json = io::ParseJson(bus::ViewDds(reply.result));
+  const io::JsonValue* trackers = json.ok() ? json->Find("trackers") : nullptr;
+  if (json.ok()) {
+    if (const io::JsonValue* r = json->Find("report"); r != nullptr && r->is_string())
+      result.set_report(r->AsString());
+    if (const io::JsonValue* u = json->Find("undetermined"); u != nullptr && u->is_array())
+      for (const io::JsonValue& d : u->AsArray())
+        if (d.is_string()) result.add_undetermined(d.AsString());
+  }
+  for (const ldst_NetworkCalibrationResult& c : bus::ViewSequence(reply.calibrations)) {
+    const std::string tracker = bus::FromFixed(c.tracker_id);
+    v1::NetworkTrackerResult* r = result.add_results();
+    r->set_tracker(TrackerName(tracker));
+    r->set_calibration(CalibrationName(tracker, bus::FromFixed(c.calibration_id)));
+    r->set_calibration_version(c.version);
+    if (const io::JsonValue* report = trackers != nullptr ? trackers->Find(tracker) : nullptr)
+      *r->mutable_observability() = ObservabilityFromJson(*report);
+  }
+  for (const ldst_NetworkTargetResult& t : bus::ViewSequence(reply.targets))
+    *result.add_targets() = TargetProto(t);
+  std::string text;
+  if (!google::protobuf::util::MessageToJsonString(result, &text).ok()) return "";
+  return text;
+}
+
 /// How long a run may stay PENDING (untaken): its collect timeout, or the window-run timeout.
 std::int64_t TakeBudgetMs(const RunRow& row, const GatewayOptions& options) {
   return row.window_end_ns > 0 ? options.window_run_timeout_ms
@@ -49,8 +104,8 @@ Status Core::ResumeRuns() {
   if (!active.ok()) return active.status();
   for (const RunRow& row : *active) {
     runs_.Activate(row, DeadlineOf(row));
-    logger_->Info("calibration_run_resumed", {{"run", RunName(row.tracker_id, row.run_id)},
-                                              {"state", RunStateName(row.state)}});
+    logger_->Info("calibration_run_resumed",
+                  {{"run", NameOf(row)}, {"state", RunStateName(row.state)}});
   }
   return Status::Ok();
 }
@@ -71,9 +126,24 @@ Status Core::PublishRequest(const RunRow& row) {
   if (Status s = bus::CopyToFixed(sample.request_id, row.run_id, "request_id"); !s.ok()) return s;
   if (Status s = bus::CopyToFixed(sample.tracker_id, row.tracker_id, "tracker_id"); !s.ok())
     return s;
+  if (!row.trackers.empty()) {  // released by the Owned sample (dds_sample_free)
+    const auto n = static_cast<std::uint32_t>(row.trackers.size());
+    sample.tracker_ids._buffer = dds_sequence_ldst_Id_allocbuf(n);
+    if (sample.tracker_ids._buffer == nullptr)
+      return {StatusCode::kUnavailable, "dds_alloc failed"};
+    sample.tracker_ids._maximum = sample.tracker_ids._length = n;
+    sample.tracker_ids._release = true;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (Status s =
+              bus::CopyToFixed(sample.tracker_ids._buffer[i], row.trackers[i], "tracker_ids");
+          !s.ok())
+        return s;
+    }
+  }
   if (Status s = bus::CopyToFixed(sample.model, row.model, "model"); !s.ok()) return s;
   if (Status s = bus::AssignDds(sample.params, RequestParamsJson(row)); !s.ok()) return s;
-  sample.kind = ldst_CALIBRATION_REQUEST_RUN;
+  sample.kind =
+      row.trackers.empty() ? ldst_CALIBRATION_REQUEST_RUN : ldst_CALIBRATION_REQUEST_NETWORK;
   sample.window_start_ns = row.window_start_ns;
   sample.window_end_ns = row.window_end_ns;
   sample.collect_count = row.collect_count;
@@ -94,15 +164,16 @@ std::chrono::steady_clock::time_point Core::DeadlineOf(const RunRow& row) const 
 }
 
 grpc::Status Core::StartRun(RunRow* row) {
-  if (Status s = runs_.Reserve(row->tracker_id, row->run_id); !s.ok()) return ToGrpc(s);
+  if (Status s = runs_.Reserve(RunTrackers(*row), row->run_id); !s.ok()) return ToGrpc(s);
   if (Status s = store_->InsertRun(row); !s.ok()) {
-    runs_.Release(row->tracker_id, row->run_id);
-    return StoreWriteFailed("CreateCalibrationRun", s);
+    runs_.Release(RunTrackers(*row), row->run_id);
+    return StoreWriteFailed(
+        row->trackers.empty() ? "CreateCalibrationRun" : "CreateNetworkCalibrationRun", s);
   }
   runs_.Activate(*row, DeadlineOf(*row));
   counters_.Increment("calibration_runs_created");
   const bool matched = CheckCalibrationService().ok();
-  logger_->Info("calibration_run_created", {{"run", RunName(row->tracker_id, row->run_id)},
+  logger_->Info("calibration_run_created", {{"run", NameOf(*row)},
                                             {"model", row->model},
                                             {"mode", row->window_end_ns > 0 ? "window" : "collect"},
                                             {"calibration_service_matched", matched}});
@@ -111,7 +182,7 @@ grpc::Status Core::StartRun(RunRow* row) {
   if (matched) {
     if (Status s = PublishRequest(*row); !s.ok()) {
       logger_->Warn("calibration_request_failed",
-                    {{"run", RunName(row->tracker_id, row->run_id)}, {"reason", s.ToString()}});
+                    {{"run", NameOf(*row)}, {"reason", s.ToString()}});
     }
   }
   return grpc::Status::OK;
@@ -139,13 +210,12 @@ void Core::ResendRuns() {
       if (it != last_sent_.end() && now - it->second < kResendInterval) continue;
     }
     if (Status s = PublishRequest(row); !s.ok()) {
-      logger_->Warn("calibration_request_failed",
-                    {{"run", RunName(row.tracker_id, row.run_id)}, {"reason", s.ToString()}});
+      logger_->Warn("calibration_request_failed", {{"run", NameOf(row)}, {"reason", s.ToString()}});
       continue;
     }
     counters_.Increment("calibration_requests_resent");
-    logger_->Debug("calibration_request_resent", {{"run", RunName(row.tracker_id, row.run_id)},
-                                                  {"state", RunStateName(row.state)}});
+    logger_->Debug("calibration_request_resent",
+                   {{"run", NameOf(row)}, {"state", RunStateName(row.state)}});
   }
 }
 
@@ -279,7 +349,7 @@ bool Core::ApplyReply(const ldst_CalibrationReply& reply, RunRow* r) {
     const std::string result = bus::FromDds(reply.result);
     r->state = RunState::kSucceeded;
     r->calibration_id = bus::FromFixed(reply.calibration_id);
-    r->result_json = result;
+    r->result_json = r->trackers.empty() ? result : NetworkResultJson(reply);
     r->error_code = 0;
     r->error_message.clear();
     if (Result<io::JsonValue> json = io::ParseJson(result); json.ok()) {
@@ -297,7 +367,7 @@ bool Core::ApplyReply(const ldst_CalibrationReply& reply, RunRow* r) {
     r->error_code = GrpcCodeOf(code);
     r->error_message =
         message.empty() ? fmt::format("calibration failed (status {})", code) : message;
-    r->result_json = bus::FromDds(reply.result);
+    r->result_json = r->trackers.empty() ? bus::FromDds(reply.result) : "";
   }
   const bool change = r->state != before.state ||
                       r->sightings_collected != before.sightings_collected ||
@@ -316,7 +386,7 @@ void Core::UpdateRun(const std::string& run_id, const RunRegistry::Update& updat
   if (runs_.ShouldPersist(run_id, row.state, milliseconds(options_.run_persist_interval_ms))) {
     if (Status s = store_->UpdateRun(row); !s.ok())
       logger_->Error("calibration_run_store_failed",
-                     {{"run", RunName(row.tracker_id, row.run_id)}, {"reason", s.ToString()}});
+                     {{"run", NameOf(row)}, {"reason", s.ToString()}});
   }
   runs_.Commit(row);
   if (terminal) {
@@ -327,7 +397,7 @@ void Core::UpdateRun(const std::string& run_id, const RunRegistry::Update& updat
     }
     counters_.Increment(row.state == RunState::kSucceeded ? "calibration_runs_succeeded"
                                                           : "calibration_runs_failed");
-    logger_->Info("calibration_run_finished", {{"run", RunName(row.tracker_id, row.run_id)},
+    logger_->Info("calibration_run_finished", {{"run", NameOf(row)},
                                                {"state", RunStateName(row.state)},
                                                {"calibration_id", row.calibration_id},
                                                {"error_code", row.error_code},

@@ -10,6 +10,7 @@
 #include "gateway/api_util.hpp"
 #include "gateway/convert.hpp"
 #include "gateway/grpc_access.hpp"
+#include "gateway/run_request.hpp"
 #include "messages/messages.hpp"
 
 namespace ldst::gateway {
@@ -17,10 +18,6 @@ namespace {
 
 using grpc::CallbackServerContext;
 using grpc::ServerUnaryReactor;
-
-constexpr std::uint32_t kMaxCollectCount = 1000000;
-constexpr std::int64_t kDefaultCollectTimeoutMs = 60000;
-constexpr std::int64_t kMaxCollectTimeoutMs = 24LL * 3600 * 1000;
 
 ServerUnaryReactor* Done(CallbackServerContext* context, const grpc::Status& status) {
   ServerUnaryReactor* reactor = context->DefaultReactor();
@@ -239,66 +236,19 @@ ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
   if (!tracker.ok()) return call.Done(tracker.status());
   if (!request->has_calibration_run()) return call.Done(Invalid("calibration_run: required"));
   const v1::CalibrationRun& run = request->calibration_run();
-  const std::optional<AttitudeModel> model = ModelFromProto(run.model());
-  if (!model)
-    return call.Done(Invalid("calibration_run.model: unknown AttitudeModel value " +
-                             std::to_string(run.model())));
-  std::vector<std::string> elements(run.params().begin(), run.params().end());
-  Result<std::vector<std::string>> params =
-      ParseParamList("calibration_run.params", elements, *model);
-  if (!params.ok()) return call.Done(params.status());
-
   const std::int64_t now = msg::NowNs();
   RunRow row;
   row.run_id = RandomId("run-");
   row.tracker_id = *tracker;
-  row.model = std::string(AttitudeModelName(*model));
-  row.params = *params;
   row.state = RunState::kPending;
   row.create_ns = row.update_ns = now;
-  switch (run.sightings_case()) {
-    case v1::CalibrationRun::kWindow: {
-      const v1::TimeWindow& w = run.window();
-      if (w.has_start_time() && !ValidTimestamp(w.start_time()))
-        return call.Done(Invalid("calibration_run.window.start_time: out of range"));
-      if (w.has_end_time() && !ValidTimestamp(w.end_time()))
-        return call.Done(Invalid("calibration_run.window.end_time: out of range"));
-      row.window_start_ns = w.has_start_time() ? NsOf(w.start_time()) : 0;
-      row.window_end_ns = w.has_end_time() ? NsOf(w.end_time()) : now;
-      if (row.window_end_ns <= 0)
-        return call.Done(Invalid("calibration_run.window.end_time: must be after 1970-01-01"));
-      if (row.window_end_ns <= row.window_start_ns)
-        return call.Done(Invalid("calibration_run.window.end_time: must be after start_time"));
-      break;
-    }
-    case v1::CalibrationRun::kCollect: {
-      const v1::CollectSightings& c = run.collect();
-      if (c.count() < 2)
-        return call.Done(Invalid("calibration_run.collect.count: must be >= 2, got " +
-                                 std::to_string(c.count())));
-      if (c.count() > kMaxCollectCount)
-        return call.Done(
-            Invalid("calibration_run.collect.count: at most " + std::to_string(kMaxCollectCount)));
-      std::int64_t timeout_ms = kDefaultCollectTimeoutMs;
-      if (c.has_timeout()) {
-        const auto& d = c.timeout();
-        if (d.seconds() < 0 || d.nanos() < 0 || d.nanos() >= 1000000000)
-          return Done(context,
-                      Invalid("calibration_run.collect.timeout: must be a positive duration"));
-        if (d.seconds() > kMaxCollectTimeoutMs / 1000)
-          return call.Done(Invalid("calibration_run.collect.timeout: at most 24 h"));
-        timeout_ms = d.seconds() * 1000 + d.nanos() / 1000000;
-        if (timeout_ms <= 0)
-          return call.Done(Invalid("calibration_run.collect.timeout: must be at least 1 ms"));
-      }
-      row.collect_count = c.count();
-      row.timeout_ms = static_cast<std::uint32_t>(timeout_ms);
-      row.sightings_needed = c.count();
-      break;
-    }
-    default:
-      return call.Done(Invalid("calibration_run.sightings: set either window or collect"));
-  }
+  if (grpc::Status s = ReadRunModel("calibration_run", run.model(), run.params(), &row); !s.ok())
+    return call.Done(s);
+  if (grpc::Status s = ReadRunSightings(
+          "calibration_run", run.has_window() ? &run.window() : nullptr,
+          run.has_collect() ? &run.collect() : nullptr, /*min_count=*/2, now, &row);
+      !s.ok())
+    return call.Done(s);
   call.set_resource(RunName(row.tracker_id, row.run_id));
   if (grpc::Status s = core_->StartRun(&row); !s.ok()) return call.Done(s);
   *response = ToProto(row);

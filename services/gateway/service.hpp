@@ -41,6 +41,16 @@ class TrackerApiService final : public v1::TrackerApi::CallbackService {
                                                 v1::ListCalibrationRunsResponse* response) override;
   grpc::ServerWriteReactor<v1::CalibrationRun>* WatchCalibrationRun(
       grpc::CallbackServerContext* context, const v1::WatchCalibrationRunRequest* request) override;
+  /// network_runs.cpp.
+  grpc::ServerUnaryReactor* CreateNetworkCalibrationRun(
+      grpc::CallbackServerContext* context, const v1::CreateNetworkCalibrationRunRequest* request,
+      v1::NetworkCalibrationRun* response) override;
+  grpc::ServerUnaryReactor* GetNetworkCalibrationRun(
+      grpc::CallbackServerContext* context, const v1::GetNetworkCalibrationRunRequest* request,
+      v1::NetworkCalibrationRun* response) override;
+  grpc::ServerUnaryReactor* ListNetworkCalibrationRuns(
+      grpc::CallbackServerContext* context, const v1::ListNetworkCalibrationRunsRequest* request,
+      v1::ListNetworkCalibrationRunsResponse* response) override;
   grpc::ServerUnaryReactor* GetCalibration(grpc::CallbackServerContext* context,
                                            const v1::GetCalibrationRequest* request,
                                            v1::Calibration* response) override;

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <functional>
 
+#include <fmt/format.h>
+
 #include "bus/strings.hpp"
 #include "io/json.hpp"
 #include "messages/row_major.hpp"
@@ -76,6 +78,31 @@ CREATE TABLE IF NOT EXISTS calibration_runs (
 CREATE INDEX IF NOT EXISTS runs_by_tracker ON calibration_runs (tracker_id, seq);
 CREATE INDEX IF NOT EXISTS runs_by_state ON calibration_runs (state);
 
+-- Network calibration runs (networkCalibrationRuns/{run}), schema 4: as calibration_runs, with
+-- tracker_ids (a JSON array of the trackers) for tracker_id, and result_json the run's result as
+-- the JSON of a ldst.v1.NetworkCalibrationRun holding results, targets, report, undetermined.
+CREATE TABLE IF NOT EXISTS network_calibration_runs (
+  seq INTEGER PRIMARY KEY,
+  run_id TEXT NOT NULL UNIQUE,
+  tracker_ids TEXT NOT NULL,
+  model TEXT NOT NULL,
+  params_json TEXT NOT NULL,
+  window_start_ns INTEGER NOT NULL,
+  window_end_ns INTEGER NOT NULL,
+  collect_count INTEGER NOT NULL,
+  timeout_ms INTEGER NOT NULL,
+  state TEXT NOT NULL,
+  sightings_collected INTEGER NOT NULL,
+  sightings_needed INTEGER NOT NULL,
+  calibration_id TEXT NOT NULL,
+  error_code INTEGER NOT NULL,
+  error_message TEXT NOT NULL,
+  result_json TEXT NOT NULL,
+  create_ns INTEGER NOT NULL,
+  update_ns INTEGER NOT NULL
+);
+CREATE INDEX IF NOT EXISTS network_runs_by_state ON network_calibration_runs (state);
+
 CREATE TABLE IF NOT EXISTS target_positions (
   id INTEGER PRIMARY KEY,
   tracker_id TEXT NOT NULL,
@@ -129,7 +156,7 @@ CREATE TABLE IF NOT EXISTS audit_records (
 );
 )sql";
 
-constexpr int kSchemaVersion = 3;
+constexpr int kSchemaVersion = 4;
 // Version 1 -> 2: duplicates (none should exist) go before the unique index is created.
 constexpr const char* kMigrateFrom1 =
     "DELETE FROM target_positions WHERE id NOT IN (SELECT min(id) FROM target_positions GROUP BY "
@@ -198,22 +225,44 @@ CalibrationRow CalibrationFrom(const sqlite::Statement& s) {
   return row;
 }
 
-const char* kRunColumns =
-    "seq, run_id, tracker_id, model, params_json, window_start_ns, window_end_ns, collect_count, "
-    "timeout_ms, state, sightings_collected, sightings_needed, calibration_id, error_code, "
-    "error_message, result_json, create_ns, update_ns";
+// The two run tables: calibration_runs (one tracker) and network_calibration_runs.
+struct RunTable {
+  const char* name;
+  const char* trackers;  ///< the tracker column: tracker_id, or tracker_ids (a JSON array)
+};
+constexpr RunTable kSingleRuns{"calibration_runs", "tracker_id"};
+constexpr RunTable kNetworkRuns{"network_calibration_runs", "tracker_ids"};
+const RunTable& TableOf(const RunRow& row) {
+  return row.trackers.empty() ? kSingleRuns : kNetworkRuns;
+}
 
-RunRow RunFrom(const sqlite::Statement& s) {
+std::string RunColumns(const RunTable& table) {
+  return fmt::format(
+      "seq, run_id, {}, model, params_json, window_start_ns, window_end_ns, collect_count, "
+      "timeout_ms, state, sightings_collected, sightings_needed, calibration_id, error_code, "
+      "error_message, result_json, create_ns, update_ns",
+      table.trackers);
+}
+
+std::vector<std::string> StringList(const std::string& json) {
+  std::vector<std::string> out;
+  if (Result<io::JsonValue> list = io::ParseJson(json); list.ok() && list->is_array()) {
+    for (const io::JsonValue& p : list->AsArray())
+      if (p.is_string()) out.push_back(p.AsString());
+  }
+  return out;
+}
+
+RunRow RunFrom(const sqlite::Statement& s, const RunTable& table) {
   RunRow row;
   row.seq = s.ColumnInt(0);
   row.run_id = s.ColumnText(1);
-  row.tracker_id = s.ColumnText(2);
+  if (&table == &kNetworkRuns)
+    row.trackers = StringList(s.ColumnText(2));
+  else
+    row.tracker_id = s.ColumnText(2);
   row.model = s.ColumnText(3);
-  if (Result<io::JsonValue> params = io::ParseJson(s.ColumnText(4));
-      params.ok() && params->is_array()) {
-    for (const io::JsonValue& p : params->AsArray())
-      if (p.is_string()) row.params.push_back(p.AsString());
-  }
+  row.params = StringList(s.ColumnText(4));
   row.window_start_ns = s.ColumnInt(5);
   row.window_end_ns = s.ColumnInt(6);
   row.collect_count = static_cast<std::uint32_t>(s.ColumnInt(7));
@@ -233,16 +282,16 @@ RunRow RunFrom(const sqlite::Statement& s) {
 // PRAGMA application_id 'LDSG'; files of schemas 1 and 2 (before the id) are known by
 // target_positions.
 const sqlite::StoreIdentity kIdentity{
-    "gateway store", 0x4C445347, {1, 2, kSchemaVersion}, "target_positions"};
+    "gateway store", 0x4C445347, {1, 2, 3, kSchemaVersion}, "target_positions"};
 
-// Version 1 or 2 -> 3: kSchema creates what is missing (every statement is IF NOT EXISTS).
+// Version 1, 2 or 3 -> 4: kSchema creates what is missing (every statement is IF NOT EXISTS).
 Status MigrateOlderVersions(sqlite::Database& db) {
   Result<sqlite::Statement> pragma = db.Prepare("PRAGMA user_version");
   if (!pragma.ok()) return pragma.status();
   Result<bool> row = pragma->Step();
   if (!row.ok()) return row.status();
   const std::int64_t found = *row ? pragma->ColumnInt(0) : 0;
-  if (found != 1 && found != 2) return Status::Ok();
+  if (found != 1 && found != 2 && found != 3) return Status::Ok();
   const std::string from1 = found == 1 ? std::string(kMigrateFrom1) + ";" : std::string();
   return db.Exec("BEGIN IMMEDIATE;" + from1 + kSchema +
                  ";PRAGMA user_version = " + std::to_string(kSchemaVersion) + "; COMMIT;");
@@ -536,15 +585,17 @@ std::uint64_t Store::StoredPositions(const std::string& tracker_id) const {
 // ---- Calibration runs ------------------------------------------------------------------------
 
 Status Store::InsertRun(RunRow* row) {
+  const RunTable& table = TableOf(*row);
   std::lock_guard<std::mutex> lock(write_mutex_);
-  Result<sqlite::Statement> s = writer_.Prepare(
-      "INSERT INTO calibration_runs (run_id, tracker_id, model, params_json, window_start_ns, "
+  Result<sqlite::Statement> s = writer_.Prepare(fmt::format(
+      "INSERT INTO {} (run_id, {}, model, params_json, window_start_ns, "
       "window_end_ns, collect_count, timeout_ms, state, sightings_collected, sightings_needed, "
       "calibration_id, error_code, error_message, result_json, create_ns, update_ns) VALUES "
-      "(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)");
+      "(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)",
+      table.name, table.trackers));
   if (!s.ok()) return s.status();
   s->Bind(1, row->run_id)
-      .Bind(2, row->tracker_id)
+      .Bind(2, row->trackers.empty() ? row->tracker_id : ParamsJson(row->trackers))
       .Bind(3, row->model)
       .Bind(4, ParamsJson(row->params));
   s->Bind(5, row->window_start_ns).Bind(6, row->window_end_ns);
@@ -562,10 +613,11 @@ Status Store::InsertRun(RunRow* row) {
 
 Status Store::UpdateRun(const RunRow& row) {
   std::lock_guard<std::mutex> lock(write_mutex_);
-  Result<sqlite::Statement> s = writer_.Prepare(
-      "UPDATE calibration_runs SET state = ?2, sightings_collected = ?3, sightings_needed = ?4, "
+  Result<sqlite::Statement> s = writer_.Prepare(fmt::format(
+      "UPDATE {} SET state = ?2, sightings_collected = ?3, sightings_needed = ?4, "
       "calibration_id = ?5, error_code = ?6, error_message = ?7, result_json = ?8, update_ns = ?9 "
-      "WHERE run_id = ?1");
+      "WHERE run_id = ?1",
+      TableOf(row).name));
   if (!s.ok()) return s.status();
   s->Bind(1, row.run_id).Bind(2, std::string_view(RunStateName(row.state)));
   s->Bind(3, static_cast<std::int64_t>(row.sightings_collected));
@@ -577,37 +629,56 @@ Status Store::UpdateRun(const RunRow& row) {
   return Status::Ok();
 }
 
-Result<std::optional<RunRow>> Store::GetRun(const std::string& run_id) {
+Result<std::optional<RunRow>> Store::GetRun(const std::string& run_id, bool network) {
+  const RunTable& table = network ? kNetworkRuns : kSingleRuns;
   std::lock_guard<std::mutex> lock(read_mutex_);
-  Result<sqlite::Statement> s = reader_.Prepare(std::string("SELECT ") + kRunColumns +
-                                                " FROM calibration_runs WHERE run_id = ?1");
+  Result<sqlite::Statement> s = reader_.Prepare(
+      fmt::format("SELECT {} FROM {} WHERE run_id = ?1", RunColumns(table), table.name));
   if (!s.ok()) return s.status();
   s->Bind(1, run_id);
   Result<bool> row = s->Step();
   if (!row.ok()) return row.status();
   if (!*row) return std::optional<RunRow>();
-  return std::optional<RunRow>(RunFrom(*s));
+  return std::optional<RunRow>(RunFrom(*s, table));
 }
 
 Result<std::vector<RunRow>> Store::ListRuns(const std::string& tracker_id, std::int64_t before_seq,
                                             int limit) {
   std::lock_guard<std::mutex> lock(read_mutex_);
   Result<sqlite::Statement> s = reader_.Prepare(
-      std::string("SELECT ") + kRunColumns +
+      "SELECT " + RunColumns(kSingleRuns) +
       " FROM calibration_runs WHERE (?1 = '' OR tracker_id = ?1) AND (?2 <= 0 OR seq < ?2) "
       "ORDER BY seq DESC LIMIT ?3");
   if (!s.ok()) return s.status();
   s->Bind(1, tracker_id).Bind(2, before_seq).Bind(3, static_cast<std::int64_t>(limit));
-  return s->Rows(RunFrom);
+  return s->Rows([](const sqlite::Statement& st) { return RunFrom(st, kSingleRuns); });
+}
+
+Result<std::vector<RunRow>> Store::ListNetworkRuns(std::int64_t before_seq, int limit) {
+  std::lock_guard<std::mutex> lock(read_mutex_);
+  Result<sqlite::Statement> s =
+      reader_.Prepare("SELECT " + RunColumns(kNetworkRuns) +
+                      " FROM network_calibration_runs WHERE (?1 <= 0 OR seq < ?1) "
+                      "ORDER BY seq DESC LIMIT ?2");
+  if (!s.ok()) return s.status();
+  s->Bind(1, before_seq).Bind(2, static_cast<std::int64_t>(limit));
+  return s->Rows([](const sqlite::Statement& st) { return RunFrom(st, kNetworkRuns); });
 }
 
 Result<std::vector<RunRow>> Store::ActiveRuns() {
+  std::vector<RunRow> active;
   std::lock_guard<std::mutex> lock(read_mutex_);
-  Result<sqlite::Statement> s = reader_.Prepare(
-      std::string("SELECT ") + kRunColumns +
-      " FROM calibration_runs WHERE state NOT IN ('SUCCEEDED', 'FAILED') ORDER BY seq");
-  if (!s.ok()) return s.status();
-  return s->Rows(RunFrom);
+  for (const RunTable* table : {&kSingleRuns, &kNetworkRuns}) {
+    Result<sqlite::Statement> s = reader_.Prepare(
+        fmt::format("SELECT {} FROM {} WHERE state NOT IN ('SUCCEEDED', 'FAILED') ORDER BY seq",
+                    RunColumns(*table), table->name));
+    if (!s.ok()) return s.status();
+    Result<std::vector<RunRow>> rows =
+        s->Rows([table](const sqlite::Statement& st) { return RunFrom(st, *table); });
+    if (!rows.ok()) return rows.status();
+    active.insert(active.end(), rows->begin(), rows->end());
+  }
+  return active;
 }
 
 // ---- Target positions ------------------------------------------------------------------------

@@ -16,7 +16,7 @@
 // Threads: every method may be called from any thread. Writes go through one connection
 // (guarded by a mutex); reads use a second connection so a query never waits for a batch.
 //
-// Schema (PRAGMA user_version = 3; versions 1 and 2 are migrated at open): see kSchema in
+// Schema (PRAGMA user_version = 4; versions 1, 2 and 3 are migrated at open): see kSchema in
 // store.cpp; times are UTC ns since the Unix epoch (int64), the ids are the DDS ids (<= 63 bytes).
 
 #include <atomic>
@@ -90,8 +90,11 @@ const char* RunStateName(RunState s);
 std::optional<RunState> RunStateFromName(std::string_view name);
 
 struct RunRow {
-  std::string run_id;  ///< also the CalibrationRequest.request_id
-  std::string tracker_id;
+  std::string run_id;      ///< also the CalibrationRequest.request_id
+  std::string tracker_id;  ///< "" for a network run
+  /// A network run (networkCalibrationRuns/{run}, CalibrationRequest kind NETWORK): its
+  /// trackers; empty for a single-tracker run.
+  std::vector<std::string> trackers;
   std::int64_t seq = 0;              ///< creation order (store row id), filled in by InsertRun
   std::string model = "tilt";        ///< "paper" | "tilt" | "euler"
   std::vector<std::string> params;   ///< as sent in CalibrationRequest.params "params"
@@ -105,10 +108,17 @@ struct RunRow {
   std::string calibration_id;   ///< on success
   std::int32_t error_code = 0;  ///< google.rpc.Code on failure
   std::string error_message;
-  std::string result_json;  ///< the final CalibrationReply.result
+  /// The final CalibrationReply.result; network runs: the JSON of a v1.NetworkCalibrationRun
+  /// holding only the result (results, targets, report, undetermined; convert.hpp).
+  std::string result_json;
   std::int64_t create_ns = 0;
   std::int64_t update_ns = 0;
 };
+
+/// The trackers a run holds: its network trackers, or its one tracker.
+inline std::vector<std::string> RunTrackers(const RunRow& row) {
+  return row.trackers.empty() ? std::vector<std::string>{row.tracker_id} : row.trackers;
+}
 
 struct PositionRow {
   std::int64_t id = 0;  ///< store row id: insertion order, the keyset tie-breaker
@@ -206,11 +216,14 @@ class Store {
   /// Inserts and fills in row->seq. kFailedPrecondition when the run id exists.
   Status InsertRun(RunRow* row);
   Status UpdateRun(const RunRow& row);
-  Result<std::optional<RunRow>> GetRun(const std::string& run_id);
+  /// network: from the network runs' table, else from the single runs'.
+  Result<std::optional<RunRow>> GetRun(const std::string& run_id, bool network = false);
   /// Newest first; tracker_id "" = all; seq < before_seq when before_seq > 0.
   Result<std::vector<RunRow>> ListRuns(const std::string& tracker_id, std::int64_t before_seq,
                                        int limit);
-  /// Runs not in a terminal state (to resume tracking after a restart).
+  /// Network runs, newest first; seq < before_seq when before_seq > 0.
+  Result<std::vector<RunRow>> ListNetworkRuns(std::int64_t before_seq, int limit);
+  /// Runs (single and network) not in a terminal state (to resume tracking after a restart).
   Result<std::vector<RunRow>> ActiveRuns();
 
   // ---- Target positions --------------------------------------------------------------------

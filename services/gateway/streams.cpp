@@ -117,31 +117,37 @@ void RunWatch::OnDone() {
 
 // ---- RunRegistry -----------------------------------------------------------------------------
 
-Status RunRegistry::Reserve(const std::string& tracker_id, const std::string& run_id) {
+Status RunRegistry::Reserve(const std::vector<std::string>& trackers, const std::string& run_id) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (closed_) return {StatusCode::kUnavailable, "the gateway is shutting down"};
-  auto it = by_tracker_.find(tracker_id);
-  if (it != by_tracker_.end()) {
+  for (const std::string& tracker_id : trackers) {
+    auto it = by_tracker_.find(tracker_id);
+    if (it == by_tracker_.end()) continue;
     auto active = active_.find(it->second);
     const std::string state =
         active != active_.end() ? RunStateName(active->second.row.state) : "PENDING";
-    return {StatusCode::kAborted, "tracker " + tracker_id + " already has calibration run " +
-                                      RunName(tracker_id, it->second) + " in progress (state " +
-                                      state + "); watch it or wait for it to end"};
+    const std::string name = active != active_.end() && !active->second.row.trackers.empty()
+                                 ? NetworkRunName(it->second)
+                                 : RunName(tracker_id, it->second);
+    return {StatusCode::kAborted, "tracker " + tracker_id + " already has calibration run " + name +
+                                      " in progress (state " + state +
+                                      "); watch it or wait for it to end"};
   }
-  by_tracker_[tracker_id] = run_id;
+  for (const std::string& tracker_id : trackers) by_tracker_[tracker_id] = run_id;
   return Status::Ok();
 }
 
-void RunRegistry::Release(const std::string& tracker_id, const std::string& run_id) {
+void RunRegistry::Release(const std::vector<std::string>& trackers, const std::string& run_id) {
   std::lock_guard<std::mutex> lock(mutex_);
-  auto it = by_tracker_.find(tracker_id);
-  if (it != by_tracker_.end() && it->second == run_id) by_tracker_.erase(it);
+  for (const std::string& tracker_id : trackers) {
+    auto it = by_tracker_.find(tracker_id);
+    if (it != by_tracker_.end() && it->second == run_id) by_tracker_.erase(it);
+  }
 }
 
 void RunRegistry::Activate(const RunRow& row, std::chrono::steady_clock::time_point deadline) {
   std::lock_guard<std::mutex> lock(mutex_);
-  by_tracker_[row.tracker_id] = row.run_id;
+  for (const std::string& tracker_id : RunTrackers(row)) by_tracker_[tracker_id] = row.run_id;
   active_[row.run_id] = Active{row, deadline, std::chrono::steady_clock::now(), row.state};
 }
 
@@ -191,10 +197,13 @@ void RunRegistry::Commit(const RunRow& row) {
   if (it == active_.end()) return;
   it->second.row = row;
   if (IsTerminal(row.state)) {
-    // The tracker is free for a new run as soon as anyone can see this one ended.
-    auto t = by_tracker_.find(row.tracker_id);
-    if (t != by_tracker_.end() && t->second == row.run_id) by_tracker_.erase(t);
+    // The trackers are free for a new run as soon as anyone can see this one ended.
+    for (const std::string& tracker_id : RunTrackers(row)) {
+      auto t = by_tracker_.find(tracker_id);
+      if (t != by_tracker_.end() && t->second == row.run_id) by_tracker_.erase(t);
+    }
   }
+  if (!row.trackers.empty()) return;  // network runs have no watchers
   const v1::CalibrationRun proto = ToProto(row);
   auto [begin, end] = watchers_.equal_range(row.run_id);
   for (auto w = begin; w != end; ++w) w->second->Push(proto);
@@ -204,8 +213,10 @@ void RunRegistry::Retire(const std::string& run_id) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = active_.find(run_id);
   if (it == active_.end()) return;
-  auto t = by_tracker_.find(it->second.row.tracker_id);
-  if (t != by_tracker_.end() && t->second == run_id) by_tracker_.erase(t);
+  for (const std::string& tracker_id : RunTrackers(it->second.row)) {
+    auto t = by_tracker_.find(tracker_id);
+    if (t != by_tracker_.end() && t->second == run_id) by_tracker_.erase(t);
+  }
   active_.erase(it);
 }
 

@@ -98,7 +98,8 @@ class RunWatch : public QueuedWriter<v1::CalibrationRun> {
   bool terminal_queued_ = false;
 };
 
-/// The runs in progress (not terminal), one at most per tracker, and their watchers.
+/// The runs in progress (not terminal), one at most per tracker (a network run holds each of
+/// its trackers), and their watchers (single-tracker runs only).
 class RunRegistry {
  public:
   struct Active {
@@ -108,10 +109,11 @@ class RunRegistry {
     RunState persisted_state = RunState::kPending;
   };
 
-  /// Claims the tracker for a new run: kAborted naming the run in progress when there is one.
-  Status Reserve(const std::string& tracker_id, const std::string& run_id);
+  /// Claims the trackers (one, or a network run's) for a new run, all or none: kAborted naming
+  /// the run in progress on the first one that has one.
+  Status Reserve(const std::vector<std::string>& trackers, const std::string& run_id);
   /// Releases a reservation whose run could not be created.
-  void Release(const std::string& tracker_id, const std::string& run_id);
+  void Release(const std::vector<std::string>& trackers, const std::string& run_id);
   /// Starts tracking a run (reserved, or resumed from the store after a restart).
   void Activate(const RunRow& row, std::chrono::steady_clock::time_point deadline);
 

@@ -97,6 +97,7 @@ class Commands {
 void AddTrackerCommands(Commands& commands);
 void AddReferencePointCommands(Commands& commands);
 void AddRunCommands(Commands& commands);
+void AddNetworkRunCommands(Commands& commands);
 void AddCalibrationCommands(Commands& commands);
 void AddPositionCommands(Commands& commands);
 void AddHealthCommands(Commands& commands);

@@ -152,6 +152,21 @@ std::vector<Cell> CalibrationRunCells(const v1::CalibrationRun& r) {
           {"update_time", TimeText(r.update_time())}};
 }
 
+std::vector<Cell> NetworkRunCells(const v1::NetworkCalibrationRun& r) {
+  return {{"name", r.name()},
+          {"state", v1::CalibrationRun::State_Name(r.state())},
+          {"trackers", Join(r.trackers(), ";")},
+          {"model", ModelName(r.model())},
+          {"params", Join(r.params(), ","), false},
+          {"sightings_collected", std::to_string(r.sightings_collected())},
+          {"sightings_needed", std::to_string(r.sightings_needed())},
+          {"targets", std::to_string(r.targets_size())},
+          {"error_code", r.error_code() == 0 ? "" : GrpcCodeName(r.error_code())},
+          {"error_message", r.error_message(), false},
+          {"create_time", TimeText(r.create_time()), false},
+          {"update_time", TimeText(r.update_time())}};
+}
+
 std::vector<Cell> CalibrationCells(const v1::Calibration& c) {
   std::vector<Cell> cells = {{"name", c.name()},
                              {"calibration_id", c.calibration_id(), false},
@@ -298,6 +313,35 @@ std::string RenderCalibrationRunDetail(const v1::CalibrationRun& run) {
   std::string text = RenderDetail(cells);
   if (run.has_observability()) text += ObservabilityDetail(run.observability());
   return text;
+}
+
+std::string RenderNetworkRunDetail(const v1::NetworkCalibrationRun& run) {
+  std::ostringstream out;
+  out << RenderDetail(NetworkRunCells(run));
+  for (const v1::NetworkTrackerResult& t : run.results()) {
+    const v1::ObservabilityReport& o = t.observability();
+    out << "tracker " << t.tracker() << ": " << t.calibration() << " version "
+        << t.calibration_version() << ", rank " << o.rank() << " of " << o.parameters() << ", "
+        << o.sightings_used() << " sightings, " << o.outliers() << " outliers\n";
+  }
+  if (run.targets_size() > 0) {
+    Rows rows;
+    rows.columns = {"target_id",     "lat_deg",    "lon_deg",   "height_m", "sigma_east_m",
+                    "sigma_north_m", "sigma_up_m", "sightings", "trackers"};
+    for (const v1::NetworkTarget& t : run.targets())
+      rows.cells.push_back({t.target_id(), Fixed(t.lat_deg(), 8), Fixed(t.lon_deg(), 8),
+                            Fixed(t.height_m(), 3), Fixed(t.sigma_east_m(), 3),
+                            Fixed(t.sigma_north_m(), 3), Fixed(t.sigma_up_m(), 3),
+                            std::to_string(t.sightings()), std::to_string(t.trackers())});
+    out << "targets:\n" << RenderTable(rows);
+  }
+  for (const std::string& u : run.undetermined())
+    out << "undetermined (held at prior): " << u << "\n";
+  if (!run.report().empty()) {
+    out << "report:\n";
+    for (const std::string& line : SplitLines(run.report())) out << "  " << line << "\n";
+  }
+  return out.str();
 }
 
 std::string RenderTrackerDetail(const v1::Tracker& tracker) {

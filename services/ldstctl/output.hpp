@@ -11,6 +11,8 @@
 //                      (readable back as a references CSV: ldst's format)
 //   calibration runs:  name,state,model,params,sightings_collected,sightings_needed,calibration,
 //                      error_code,error_message,create_time,update_time
+//   network runs:      name,state,trackers,model,params,sightings_collected,sightings_needed,
+//                      targets,error_code,error_message,create_time,update_time
 //   calibrations:      name,calibration_id,version,model,active,estimated,create_time, then the
 //                      14 parameters by name (psi_e_rad ... range_scale)
 //   target positions:  time,stamp_ns,tracker,target_id,lat_deg,lon_deg,height_m,ecef_x_m,
@@ -45,6 +47,7 @@ struct Cell {
 std::vector<Cell> TrackerCells(const v1::Tracker& tracker);
 std::vector<Cell> ReferencePointCells(const v1::ReferencePoint& point);
 std::vector<Cell> CalibrationRunCells(const v1::CalibrationRun& run);
+std::vector<Cell> NetworkRunCells(const v1::NetworkCalibrationRun& run);
 std::vector<Cell> CalibrationCells(const v1::Calibration& calibration);
 std::vector<Cell> TargetPositionCells(const v1::TargetPosition& position);
 std::vector<Cell> AuditRecordCells(const v1::AuditRecord& record);
@@ -76,6 +79,9 @@ std::string RenderDetail(const std::vector<Cell>& cells);
 std::string RenderCalibrationDetail(const v1::Calibration& calibration);
 /// A run in detail, with its observability report when it has one.
 std::string RenderCalibrationRunDetail(const v1::CalibrationRun& run);
+/// A network run in detail: its fields, one line per tracker (new calibration and version,
+/// rank, sightings), the targets as a table, the held directions and the network report.
+std::string RenderNetworkRunDetail(const v1::NetworkCalibrationRun& run);
 /// A tracker in detail, with its counters.
 std::string RenderTrackerDetail(const v1::Tracker& tracker);
 

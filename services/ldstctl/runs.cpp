@@ -7,6 +7,7 @@
 #include "interrupt.hpp"
 #include "options.hpp"
 #include "progress.hpp"
+#include "run_flags.hpp"
 
 namespace ldst::ctl {
 namespace {
@@ -15,8 +16,7 @@ using google::protobuf::util::TimeUtil;
 
 struct CreateFlags {
   std::string tracker, model, params;
-  long long collect = 0;
-  std::string collect_timeout, window_start, window_end;
+  SightingFlags sightings;
   bool wait = false, quiet = false;
 };
 
@@ -94,42 +94,6 @@ int WaitForRun(Session& s, const std::string& name, bool quiet, v1::CalibrationR
   return PollRun(s, name, bar.get(), run);
 }
 
-Result<v1::AttitudeModel> ModelFromName(const std::string& text) {
-  if (text.empty() || text == "unspecified") return v1::ATTITUDE_MODEL_UNSPECIFIED;
-  if (text == "paper") return v1::ATTITUDE_MODEL_PAPER;
-  if (text == "tilt") return v1::ATTITUDE_MODEL_TILT;
-  if (text == "euler") return v1::ATTITUDE_MODEL_EULER;
-  return InvalidArgument("--model: must be paper, tilt or euler, got '" + text + "'");
-}
-
-// Which sightings the run uses: the next N (--collect) or a stored window.
-Status SetSightings(const Session& s, const CreateFlags& f, v1::CalibrationRun* run) {
-  const bool collect = s.Given("--collect");
-  const bool window = s.Given("--window-start") || s.Given("--window-end");
-  if (collect == window)
-    return InvalidArgument("give either --collect N or --window-start and --window-end");
-  if (collect) {
-    run->mutable_collect()->set_count(static_cast<std::uint32_t>(f.collect));
-    if (!s.Given("--collect-timeout")) return Status::Ok();
-    Result<std::optional<Nanos>> timeout = ParseDuration(f.collect_timeout, "--collect-timeout");
-    if (!timeout.ok()) return timeout.status();
-    if (timeout->has_value())
-      *run->mutable_collect()->mutable_timeout() =
-          TimeUtil::NanosecondsToDuration((*timeout)->count());
-    return Status::Ok();
-  }
-  if (!s.Given("--window-start") || !s.Given("--window-end"))
-    return InvalidArgument("a window needs both --window-start and --window-end");
-  const auto now = std::chrono::system_clock::now();
-  Result<google::protobuf::Timestamp> start = ParseTime(f.window_start, "--window-start", now);
-  if (!start.ok()) return start.status();
-  Result<google::protobuf::Timestamp> end = ParseTime(f.window_end, "--window-end", now);
-  if (!end.ok()) return end.status();
-  *run->mutable_window()->mutable_start_time() = *start;
-  *run->mutable_window()->mutable_end_time() = *end;
-  return Status::Ok();
-}
-
 // The CreateCalibrationRun request the flags describe.
 Result<v1::CreateCalibrationRunRequest> CreateRequest(const Session& s, const CreateFlags& f) {
   if (!s.Given("--tracker")) return InvalidArgument("missing flag --tracker");
@@ -139,17 +103,14 @@ Result<v1::CreateCalibrationRunRequest> CreateRequest(const Session& s, const Cr
   Result<v1::AttitudeModel> model = ModelFromName(f.model);
   if (!model.ok()) return model.status();
   run.set_model(*model);
-  if (!f.params.empty()) {
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t comma = f.params.find(',', start);
-      run.add_params(
-          f.params.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-  }
-  if (Status st = SetSightings(s, f, &run); !st.ok()) return st;
+  for (const std::string& p : SplitParams(f.params)) run.add_params(p);
+  std::optional<v1::CollectSightings> collect;
+  std::optional<v1::TimeWindow> window;
+  if (Status st = ReadSightings(s, f.sightings, &collect, &window); !st.ok()) return st;
+  if (collect)
+    *run.mutable_collect() = *collect;
+  else
+    *run.mutable_window() = *window;
   return request;
 }
 
@@ -194,14 +155,7 @@ void AddCreate(Commands& commands, CLI::App* group) {
                      "attitude-error model: paper, tilt or euler (default: the server's, tilt)");
   create->add_option("--params", f->params,
                      "parameter set: a list (psi_e_rad,alpha_rad) or +/- changes (+range_bias_m)");
-  create->add_option("--collect", f->collect, "collect this many new reference sightings (>= 2)")
-      ->check(CLI::Range(0LL, 4294967295LL))
-      ->default_str("");
-  create->add_option("--collect-timeout", f->collect_timeout,
-                     "give up collecting after this long (default: the server's, 60s)");
-  create->add_option("--window-start", f->window_start,
-                     "use stored sightings from this time (RFC 3339, now, now-5m)");
-  create->add_option("--window-end", f->window_end, "... to this time, exclusive");
+  AddSightingFlags(create, &f->sightings, "collect this many new reference sightings (>= 2)");
   create->add_flag("--wait", f->wait, "wait for the run to finish (progress on stderr)");
   create->add_flag("--quiet", f->quiet, "no progress bar");
   create->footer(

@@ -39,3 +39,22 @@ set_tests_properties(e2e_python_access PROPERTIES
   LABELS e2e
   TIMEOUT 90
   ENVIRONMENT "CYCLONEDDS_URI=file://${loopback_xml};LDST_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# A network calibration run (issue 13) through the services and the API: three simulated
+# trackers (three ldst-ingest), positioning, calibration and the gateway on loopback; the run
+# succeeds and every tracker's error at ~1 km drops; a run with a tracker without sightings fails
+# and changes no calibration (network_e2e_test.py says what it checks). About 40 s.
+ldst_add_script_test(e2e_python_network
+  TARGETS ldst-ingest ldst-positioning ldst-calibration ldst-gateway ldstctl
+  COMMAND ${LDST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/network_e2e_test.py
+          --ingest $<TARGET_FILE:ldst-ingest>
+          --positioning $<TARGET_FILE:ldst-positioning>
+          --calibration $<TARGET_FILE:ldst-calibration>
+          --gateway $<TARGET_FILE:ldst-gateway>
+          --ldstctl $<TARGET_FILE:ldstctl>
+          --proto-dir ${PROJECT_SOURCE_DIR}/proto
+          --loopback-xml ${loopback_xml})
+set_tests_properties(e2e_python_network PROPERTIES
+  LABELS e2e
+  TIMEOUT 90
+  ENVIRONMENT "CYCLONEDDS_URI=file://${loopback_xml};LDST_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

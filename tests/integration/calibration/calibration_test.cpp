@@ -15,6 +15,7 @@
 #include "io/json.hpp"
 #include "messages/messages.hpp"
 #include "service_harness.hpp"
+#include "sim/network_scenario.hpp"
 #include "sim/simulator.hpp"
 #include "sqlite/sqlite.hpp"
 
@@ -602,6 +603,93 @@ TEST_F(CalibrationTest, CommonTargetSightingsOfEveryTrackerAreStoredApartFromRef
   EXPECT_EQ(
       count("SELECT count(*) FROM common_target_sightings WHERE tracker_id = '" + other + "'"), 5);
   EXPECT_EQ(count("SELECT count(DISTINCT tracker_id) FROM common_target_sightings"), 2);
+}
+
+// A NETWORK request (issue 13) over the stored common-target sightings of three trackers: one
+// new calibration per tracker, published together, and the targets in the reply; a NETWORK
+// request with a tracker that sighted nothing fails and publishes nothing (all or none).
+TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
+  StartService();
+  sim::NetworkFamily family;
+  family.trackers = 3;
+  family.targets = 10;
+  auto scenario = sim::NetworkFamilyScenario(family, 5);
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  auto run = sim::SimulateNetwork(*scenario, 5);
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  std::map<std::string, std::uint64_t> sequence;
+  for (const Observation& o : run->observations) {
+    ldst_Observation idl;
+    ASSERT_TRUE(msg::ObservationToIdl(o, ++sequence[o.tracker_id], &idl,
+                                      kSessionStartNs + std::llround(o.stamp_s * 1e9))
+                    .ok());
+    ASSERT_TRUE(observations_->writer.Write(idl).ok());
+  }
+  ASSERT_TRUE(observations_->writer.WaitForAcks(kMaxWait).ok());
+  ASSERT_TRUE(WaitUntil(
+      [&] { return Counter("common_target_sightings_stored") == run->observations.size(); },
+      5000ms))
+      << service_->Log();
+
+  const auto network_request = [&](const std::string& id, std::vector<std::string> trackers,
+                                   ldst_CalibrationRequestKind kind) {
+    bus::Owned<ldst_CalibrationRequest> request;
+    ASSERT_TRUE(bus::CopyToFixed(request.request_id, Unique(id)).ok());
+    ASSERT_TRUE(bus::CopyToFixed(request.model, "tilt").ok());
+    ASSERT_TRUE(bus::AssignDds(request.params, "").ok());
+    request.kind = kind;
+    request.window_start_ns = kSessionStartNs;
+    request.window_end_ns = kSessionStartNs + 1'000'000'000'000LL;
+    request.tracker_ids._buffer = dds_sequence_ldst_Id_allocbuf(trackers.size());
+    request.tracker_ids._length = request.tracker_ids._maximum =
+        static_cast<std::uint32_t>(trackers.size());
+    request.tracker_ids._release = true;
+    for (std::size_t i = 0; i < trackers.size(); ++i)
+      ASSERT_TRUE(bus::CopyToFixed(request.tracker_ids._buffer[i], trackers[i]).ok());
+    ASSERT_TRUE(requests_->writer.Write(request).ok());
+  };
+  const std::vector<std::string> trackers = {"trk-a", "trk-b", "trk-c"};
+  network_request("net-ok", trackers, ldst_CALIBRATION_REQUEST_NETWORK);
+  const Reply ok = Final("net-ok", 20000ms);
+  ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Log();
+  Result<io::JsonValue> result = io::ParseJson(ok.result);
+  ASSERT_TRUE(result.ok()) << ok.result;
+  ASSERT_NE(result->Find("report"), nullptr);
+  for (const std::string& t : trackers) {
+    ASSERT_NE(result->Find("trackers")->Find(t), nullptr) << ok.result;
+    const auto published = Published(1, t);
+    ASSERT_TRUE(published.has_value()) << t;
+    const ParamVector truth = scenario->trackers[static_cast<std::size_t>(t[4] - 'a')].errors;
+    // psi_e and psi_n (the tilt) within 0.02 deg of the truth.
+    EXPECT_NEAR(published->calibration.values(Index(Param::kPsiE)), truth(Index(Param::kPsiE)),
+                0.02 * geo::DegToRad(1.0))
+        << t;
+    EXPECT_NEAR(published->calibration.values(Index(Param::kPsiN)), truth(Index(Param::kPsiN)),
+                0.02 * geo::DegToRad(1.0))
+        << t;
+  }
+  reply_log_->Poll();
+  for (const auto& r : reply_log_->samples()) {
+    if (bus::ViewFixed(r.request_id) != Unique("net-ok") || r.kind != ldst_CALIBRATION_REPLY_FINAL)
+      continue;
+    ASSERT_EQ(r.calibrations._length, 3u);
+    EXPECT_EQ(bus::ViewFixed(r.calibrations._buffer[1].tracker_id), "trk-b");
+    EXPECT_EQ(r.calibrations._buffer[1].version, 1);
+    EXPECT_EQ(r.targets._length, 10u);
+  }
+  EXPECT_EQ(StoreInteger("SELECT count(*) FROM current_calibrations"), 3);
+
+  network_request("net-ghost", {"trk-a", "trk-ghost"}, ldst_CALIBRATION_REQUEST_NETWORK);
+  const Reply ghost = Final("net-ghost", 20000ms);
+  EXPECT_EQ(ghost.status_code, static_cast<int>(StatusCode::kFailedPrecondition));
+  EXPECT_NE(ghost.message.find("trk-ghost"), std::string::npos) << ghost.message;
+  EXPECT_EQ(StoreInteger("SELECT count(*) FROM calibrations"), 3);
+  EXPECT_EQ(StoreInteger("SELECT max(version) FROM current_calibrations"), 1);
+
+  network_request("run-with-trackers", trackers, ldst_CALIBRATION_REQUEST_RUN);
+  const Reply bad = Final("run-with-trackers");
+  EXPECT_EQ(bad.status_code, static_cast<int>(StatusCode::kInvalidArgument));
+  EXPECT_NE(bad.message.find("tracker"), std::string::npos) << bad.message;
 }
 
 TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {

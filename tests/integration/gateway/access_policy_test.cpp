@@ -72,11 +72,13 @@ TEST(AccessPolicyRules, EveryRpcOfTheProtoHasARoleAndNoRuleIsStale) {
   EXPECT_EQ(rules.at("StreamTargetPositions").role, Role::kViewer);
   EXPECT_EQ(rules.at("CreateReferencePoint").role, Role::kOperator);
   EXPECT_EQ(rules.at("CreateCalibrationRun").role, Role::kOperator);
+  EXPECT_EQ(rules.at("CreateNetworkCalibrationRun").role, Role::kOperator);
+  EXPECT_EQ(rules.at("GetNetworkCalibrationRun").role, Role::kViewer);
   EXPECT_EQ(rules.at("DeleteReferencePoint").role, Role::kAdmin);
   EXPECT_EQ(rules.at("ActivateCalibration").role, Role::kAdmin);
   EXPECT_EQ(rules.at("ListAuditRecords").role, Role::kAdmin);
   for (const char* m : {"CreateReferencePoint", "DeleteReferencePoint", "CreateCalibrationRun",
-                        "ActivateCalibration"})
+                        "CreateNetworkCalibrationRun", "ActivateCalibration"})
     EXPECT_TRUE(rules.at(m).changes_state) << m;
   for (const auto& [name, rule] : rules) {
     if (name.rfind("Get", 0) == 0 || name.rfind("List", 0) == 0) {

@@ -285,6 +285,47 @@ TEST_F(StoreTest, AuditRecordsArePagedNewestFirstAndAVersion2FileIsMigrated) {
   EXPECT_EQ(store->ListAuditRecords(0, 10).value().size(), 1u);
 }
 
+TEST_F(StoreTest, NetworkRunsAreStoredApartListedNewestFirstAndAVersion3FileIsMigrated) {
+  {  // A version-3 file: no network_calibration_runs table.
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+  }
+  {
+    auto db = sqlite::Database::Open(options_.path).value();
+    ASSERT_TRUE(db.Exec("DROP TABLE network_calibration_runs; PRAGMA user_version = 3").ok());
+  }
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  for (int i = 0; i < 3; ++i) {
+    RunRow row;
+    row.run_id = "netrun-" + std::to_string(i);
+    row.trackers = {"a", "b", "c" + std::to_string(i)};
+    row.collect_count = 40;
+    row.create_ns = row.update_ns = 1000 + i;
+    ASSERT_TRUE(store->InsertRun(&row).ok());
+  }
+  RunRow single;
+  single.run_id = "run-single";
+  single.tracker_id = "a";
+  ASSERT_TRUE(store->InsertRun(&single).ok());
+  RunRow done = store->GetRun("netrun-1", /*network=*/true).value().value();
+  EXPECT_EQ(done.trackers, (std::vector<std::string>{"a", "b", "c1"}));
+  EXPECT_TRUE(done.tracker_id.empty());
+  done.state = RunState::kSucceeded;
+  done.result_json = "{\"report\": \"ok\"}";
+  ASSERT_TRUE(store->UpdateRun(done).ok());
+  EXPECT_FALSE(store->GetRun("netrun-1").value().has_value());  // not a single run
+  EXPECT_FALSE(store->GetRun("run-single", true).value().has_value());
+  const std::vector<RunRow> first = store->ListNetworkRuns(0, 2).value();
+  ASSERT_EQ(first.size(), 2u);
+  EXPECT_EQ(first[0].run_id, "netrun-2");
+  EXPECT_EQ(first[1].state, RunState::kSucceeded);
+  EXPECT_EQ(first[1].result_json, "{\"report\": \"ok\"}");
+  EXPECT_EQ(store->ListNetworkRuns(first[1].seq, 10).value().size(), 1u);
+  EXPECT_EQ(store->ListRuns("", 0, 10).value().size(), 1u);  // the single run only
+  EXPECT_EQ(store->ActiveRuns().value().size(), 3u);         // 2 network + 1 single
+}
+
 TEST_F(StoreTest, AGapPastTheReplayIsRecordedOnceWithItsSpan) {
   auto store = Open();
   const auto now = GapDetector::Clock::now();

@@ -1,0 +1,50 @@
+#pragma once
+// A network calibration run (CalibrationRequest kind NETWORK, issue 13) without DDS or SQLite:
+// the listed trackers' common-target and reference sightings into EstimateNetwork
+// (common/estimation/network_estimator.hpp), and its result as new calibrations (one per
+// tracker) and estimated targets. All or none: the outcome is an error unless every tracker
+// has a usable estimate.
+
+#include <string>
+#include <vector>
+
+#include "base/result.hpp"
+#include "calibration_run.hpp"
+#include "estimation/network_estimator.hpp"
+#include "estimation/summary.hpp"
+#include "io/json.hpp"
+#include "model/observation.hpp"
+#include "model/parameters.hpp"
+
+namespace ldst::calibration {
+
+/// One tracker's share of a successful network run.
+struct NetworkTrackerOutcome {
+  EstimationSummary summary;  ///< estimator "network", this tracker's marginal
+  Calibration calibration;    ///< id = report::CalibrationIdFor(tracker, values)
+  io::JsonValue report;       ///< report::CalibrationToJson (the reply adds "version")
+};
+
+/// A successful network run: trackers in RunSpec::network_trackers order.
+struct NetworkOutcome {
+  std::vector<NetworkTrackerOutcome> trackers;
+  std::vector<NetworkTargetEstimate> targets;  ///< common targets (not reference points)
+  std::string report;                          ///< NetworkSolution::Report()
+  std::vector<std::string> undetermined;       ///< the held directions in words
+  std::size_t sightings_used = 0;              ///< sightings handed to the estimator
+};
+
+/// Estimates the network of spec.network_trackers from `sightings` (common-target sightings
+/// with target_id, reference sightings with reference_id, of those trackers) and the catalog.
+/// FailedPrecondition naming the tracker when one has no sighting, and with the network report
+/// when the estimator fails, determines nothing, or leaves a tracker with no usable estimate.
+Result<NetworkOutcome> EstimateNetworkRun(const RunSpec& spec,
+                                          const std::vector<Observation>& sightings,
+                                          const std::vector<ReferencePoint>& references);
+
+/// The reply's result JSON of a successful run: {"report", "undetermined", "trackers":
+/// {tracker_id: cal.json "report" plus "version"}}; versions[i] belongs to outcome.trackers[i].
+io::JsonValue NetworkResultJson(const NetworkOutcome& outcome,
+                                const std::vector<std::int64_t>& versions);
+
+}  // namespace ldst::calibration
