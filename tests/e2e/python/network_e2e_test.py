@@ -165,8 +165,19 @@ def check_success(api, pb, run, truth):
         fail(f"results are for {[r.tracker for r in run.results]}")
     for r in run.results:
         tracker = r.tracker.split("/")[1]
-        current = api.GetCalibration(pb.GetCalibrationRequest(
-            name=f"{r.tracker}/calibrations/current"), timeout=10)
+        # The calibrations reach the gateway on ldst/CalibrationParameters, possibly a moment
+        # after the run's final reply.
+        deadline = time.monotonic() + 5.0
+        while True:
+            try:
+                current = api.GetCalibration(pb.GetCalibrationRequest(
+                    name=f"{r.tracker}/calibrations/current"), timeout=10)
+                if current.name == r.calibration or time.monotonic() > deadline:
+                    break
+            except grpc.RpcError as error:
+                if error.code() != grpc.StatusCode.NOT_FOUND or time.monotonic() > deadline:
+                    raise
+            time.sleep(0.1)
         if current.name != r.calibration or current.version != r.calibration_version:
             fail(f"{tracker}: current is {current.name} v{current.version}, the run made "
                  f"{r.calibration} v{r.calibration_version}")
