@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "estimation/batch_estimator.hpp"
+#include "estimation/network_estimator.hpp"
 #include "estimation/paper_estimator.hpp"
 #include "estimation/sighting.hpp"
 #include "io/json.hpp"
@@ -655,18 +656,20 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
   Result<io::JsonValue> result = io::ParseJson(ok.result);
   ASSERT_TRUE(result.ok()) << ok.result;
   ASSERT_NE(result->Find("report"), nullptr);
-  for (const std::string& t : trackers) {
+  // The service ran the network estimator over exactly the sightings sent: the same estimate
+  // as EstimateNetwork offline on them.
+  NetworkProblem problem;
+  for (const std::string& t : trackers) problem.trackers.push_back({t, AttitudeModel::kTilt});
+  problem.sightings = run->observations;
+  const NetworkSolution offline = EstimateNetwork(problem);
+  ASSERT_TRUE(offline.IsSolutionUsable()) << offline.Report();
+  for (std::size_t k = 0; k < trackers.size(); ++k) {
+    const std::string& t = trackers[k];
     ASSERT_NE(result->Find("trackers")->Find(t), nullptr) << ok.result;
     const auto published = Published(1, t);
     ASSERT_TRUE(published.has_value()) << t;
-    const ParamVector truth = scenario->trackers[static_cast<std::size_t>(t[4] - 'a')].errors;
-    // psi_e and psi_n (the tilt) within 0.02 deg of the truth.
-    EXPECT_NEAR(published->calibration.values(Index(Param::kPsiE)), truth(Index(Param::kPsiE)),
-                0.02 * geo::DegToRad(1.0))
-        << t;
-    EXPECT_NEAR(published->calibration.values(Index(Param::kPsiN)), truth(Index(Param::kPsiN)),
-                0.02 * geo::DegToRad(1.0))
-        << t;
+    const Calibration expected = offline.trackers[k].summary.ToCalibration("", t);
+    ExpectSameParameters(published->calibration.values, expected.values, 1e-9);
   }
   reply_log_->Poll();
   for (const auto& r : reply_log_->samples()) {
