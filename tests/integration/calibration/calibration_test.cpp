@@ -659,7 +659,12 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
   // The service ran the network estimator over exactly the sightings sent: the same estimate
   // as EstimateNetwork offline on them.
   NetworkProblem problem;
-  for (const std::string& t : trackers) problem.trackers.push_back({t, AttitudeModel::kTilt});
+  for (const std::string& t : trackers) {
+    NetworkTrackerSpec spec;
+    spec.tracker_id = t;
+    spec.model = AttitudeModel::kTilt;
+    problem.trackers.push_back(spec);
+  }
   problem.sightings = run->observations;
   const NetworkSolution offline = EstimateNetwork(problem);
   ASSERT_TRUE(offline.IsSolutionUsable()) << offline.Report();
