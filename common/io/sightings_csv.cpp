@@ -174,6 +174,12 @@ std::optional<Observation> ParseObservationRow(RowChecker& row, const SightingSi
   const std::optional<double> roll_deg = row.Number(kRoll);
   const std::optional<double> range_m = row.Number(kRange);
   row.CheckPositive(kRange, range_m);
+  // Below 1 mm a range is no LDS reading, and the file's resolution (kMetreDecimals) would
+  // write it back as 0: refused, so every row read can be written and read again.
+  constexpr double kMinRangeM = 1e-3;
+  if (range_m && *range_m > 0.0 && *range_m < kMinRangeM)
+    row.Issue(kRange, "must be >= 0.001 m (a range below 1 mm is no reading), got " +
+                          FormatShortest(*range_m));
   obs.reference_id = row.OptionalText(kReferenceId);
   obs.target_id = row.OptionalText(kTargetId);
 

@@ -40,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Result<gateway::CommandLine> cl = gateway::ParseCommandLine({"--config", ConfigPath()}, out, err);
   if (!cl.ok()) {
     LDST_FUZZ_CHECK(cl.status().code() == StatusCode::kInvalidArgument, "InvalidArgument");
-    const std::string& message = cl.status().message();
+    const std::string message = cl.status().message();  // status() is a copy
     LDST_FUZZ_CHECK(message.rfind("gateway", 0) == 0 || message.rfind("--config", 0) == 0,
                     "a rejection names the member");
     return 0;
