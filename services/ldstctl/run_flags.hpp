@@ -32,4 +32,24 @@ Status ReadSightings(const Session& s, const SightingFlags& f,
                      std::optional<v1::CollectSightings>* collect_out,
                      std::optional<v1::TimeWindow>* window_out);
 
+/// Sets a run's model, params and sightings from the shared flags: RunMessage is
+/// v1::CalibrationRun or v1::NetworkCalibrationRun (both have model, params and the
+/// collect/window oneof).
+template <typename RunMessage>
+Status FillRunSpec(const Session& s, const std::string& model_name, const std::string& params,
+                   const SightingFlags& sightings, RunMessage* run) {
+  Result<v1::AttitudeModel> model = ModelFromName(model_name);
+  if (!model.ok()) return model.status();
+  run->set_model(*model);
+  for (const std::string& p : SplitParams(params)) run->add_params(p);
+  std::optional<v1::CollectSightings> collect;
+  std::optional<v1::TimeWindow> window;
+  if (Status st = ReadSightings(s, sightings, &collect, &window); !st.ok()) return st;
+  if (collect)
+    *run->mutable_collect() = *collect;
+  else
+    *run->mutable_window() = *window;
+  return Status::Ok();
+}
+
 }  // namespace ldst::ctl

@@ -100,17 +100,7 @@ Result<v1::CreateCalibrationRunRequest> CreateRequest(const Session& s, const Cr
   v1::CreateCalibrationRunRequest request;
   request.set_parent(TrackerName(f.tracker));
   v1::CalibrationRun& run = *request.mutable_calibration_run();
-  Result<v1::AttitudeModel> model = ModelFromName(f.model);
-  if (!model.ok()) return model.status();
-  run.set_model(*model);
-  for (const std::string& p : SplitParams(f.params)) run.add_params(p);
-  std::optional<v1::CollectSightings> collect;
-  std::optional<v1::TimeWindow> window;
-  if (Status st = ReadSightings(s, f.sightings, &collect, &window); !st.ok()) return st;
-  if (collect)
-    *run.mutable_collect() = *collect;
-  else
-    *run.mutable_window() = *window;
+  if (Status st = FillRunSpec(s, f.model, f.params, f.sightings, &run); !st.ok()) return st;
   return request;
 }
 
