@@ -9,15 +9,16 @@
 #   3. standalone  : a clone of HEAD alone in a fresh temp folder builds and passes the tests
 #                    that read data files (deploy/check-standalone.sh)
 #   4. build-asan/ : ASan + UBSan (gcc, -O1 -g1), the suites of LDST_SANITIZED_SUITES (default
-#                    "unit"; "unit;integration" adds the integration tests, which spawn the
-#                    sanitized service binaries of build-asan/), no e2e, no benchmarks; deploy/lsan.supp
-#   5. build-tsan/ : only with LDST_TSAN_STAGE=1: ThreadSanitizer (gcc, -O1 -g1), the same
-#                    suites, with deploy/tsan.supp (LDST_ASAN_STAGE=0 skips the ASan stage).
+#                    "unit;integration": the integration tests spawn the sanitized service
+#                    binaries of build-asan/), no e2e, no benchmarks; deploy/lsan.supp
+#   5. build-tsan/ : ThreadSanitizer (gcc, -O1 -g1), the same suites, with deploy/tsan.supp.
 #                    A sanitizer report from any process, a spawned service's too, fails the
-#                    stage (BUILD_DIR/sanitizer-reports/)
-#   6. fuzz        : only with LDST_FUZZ_STAGE=1 (not yet run by CI): deploy/fuzz.sh: the libFuzzer targets of tests/fuzz built with clang
-#                    (build-fuzz/, ASan + UBSan) and each run for LDST_FUZZ_SECONDS (20 s) from
+#                    stage (BUILD_DIR/sanitizer-reports/). LDST_ASAN_STAGE=0 / LDST_TSAN_STAGE=0
+#                    skip a stage (local use)
+#   6. fuzz        : deploy/fuzz.sh: the libFuzzer targets of tests/fuzz built with clang
+#                    (build-fuzz/, ASan + UBSan) and each run for LDST_FUZZ_SECONDS (15 s) from
 #                    tests/fuzz/corpus; a crash, hang, leak or OOM fails the stage
+#                    (LDST_FUZZ_STAGE=0 skips it)
 #
 # Every stage runs even when an earlier test stage failed (a failed build skips
 # only its own tests); the script exits non-zero if any stage failed.
@@ -77,7 +78,7 @@ fi
 stage standalone bash deploy/check-standalone.sh || true
 
 # The sanitizer builds: everything the unit and integration tests need, no e2e, no benchmarks.
-sanitized_suites="${LDST_SANITIZED_SUITES:-unit}"
+sanitized_suites="${LDST_SANITIZED_SUITES:-unit;integration}"
 sanitized_build=(-DLDST_BENCHMARKS=OFF "-DLDST_SUITES=${sanitized_suites}")
 # Unit tests alone need only the libraries: no services, no proto.
 if [[ "${sanitized_suites}" == unit ]]; then
@@ -114,7 +115,7 @@ sanitized_ctest() (
   exit "${rc}"
 )
 
-# LDST_ASAN_STAGE=0 skips the ASan stage (local use); LDST_TSAN_STAGE=1 adds the TSan stage.
+# LDST_ASAN_STAGE=0 and LDST_TSAN_STAGE=0 skip a sanitizer stage (local use).
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=${LDST_REPO_ROOT}/deploy/lsan.supp:print_suppressions=0}"
 if [[ "${LDST_ASAN_STAGE:-1}" == 1 ]] &&
   stage build-asan bash deploy/build.sh build-asan -DLDST_SANITIZE=ON "${sanitized_build[@]}"; then
@@ -122,13 +123,12 @@ if [[ "${LDST_ASAN_STAGE:-1}" == 1 ]] &&
 fi
 
 export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=${LDST_REPO_ROOT}/deploy/tsan.supp}"
-if [[ "${LDST_TSAN_STAGE:-0}" == 1 ]] &&
+if [[ "${LDST_TSAN_STAGE:-1}" == 1 ]] &&
   stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}"; then
   stage ctest-tsan sanitized_ctest build-tsan TSAN_OPTIONS || true
 fi
 
-# Opt-in until every target has been built with clang and run through (README, Bad input).
-if [[ "${LDST_FUZZ_STAGE:-0}" == 1 ]]; then
+if [[ "${LDST_FUZZ_STAGE:-1}" == 1 ]]; then
   stage fuzz bash deploy/fuzz.sh build-fuzz || true
 fi
 

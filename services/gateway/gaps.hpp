@@ -7,6 +7,10 @@
 // window, or its store queue overflowed. Each such hole becomes one gap record (store.hpp
 // PositionGapRow, ListPositionGaps in the API, counter position_gaps).
 //
+// A missing predecessor is also written to the store (pending_gaps, Save) before the position
+// that named it is queued: a gateway killed within the settle time settles it after its
+// restart (Load), instead of leaving a hole that no gap record names.
+//
 // Used by the DDS loop only (not thread-safe).
 
 #include <chrono>
@@ -30,12 +34,19 @@ class GapDetector {
   /// across targets) before the store is asked.
   explicit GapDetector(std::chrono::milliseconds settle) : settle_(settle) {}
 
-  /// A position that was queued for the store; `queued_mark` = Store::enqueued() after it.
+  /// The predecessors a killed gateway left pending in `store`: each is settled a settle time
+  /// from `now`, as one found missing now.
+  Status Load(Store& store, Clock::time_point now);
+  /// A position that is about to be queued for the store; `queued_mark` = Store::enqueued()
+  /// after it. Call Save before queueing it.
   void Note(const PositionRecord& position, std::uint64_t queued_mark, Clock::time_point now);
+  /// Writes the predecessors the Note calls since the last Save found missing.
+  Status Save(Store& store);
   /// Un-notes a position that was not queued after all (the store dropped it).
   void Forget(const PositionRecord& position);
   /// Settles the missing predecessors whose time is up: those stored are dropped, the others
-  /// recorded as gaps in `store`. Returns the gaps recorded.
+  /// recorded as gaps in `store` (a loaded one only when the position that named it is stored:
+  /// else the replay after the restart bounds the hole). Returns the gaps recorded.
   Result<std::vector<PositionGapRow>> Check(Store& store, Clock::time_point now);
 
  private:
@@ -44,6 +55,7 @@ class GapDetector {
     std::int64_t next_stamp_ns = 0;
     std::uint64_t queued_mark = 0;
     Clock::time_point since;
+    bool loaded = false;  // left by an earlier run (Load)
   };
   struct TrackerState {
     std::unordered_set<std::uint64_t> seen;  // sequences received, the newest kSeenWindow
@@ -54,6 +66,8 @@ class GapDetector {
 
   const std::chrono::milliseconds settle_;
   std::map<std::string, TrackerState, std::less<>> trackers_;
+  std::vector<PendingGapRow> unsaved_;                          // found missing since Save
+  std::vector<std::pair<std::string, std::uint64_t>> arrived_;  // pending ones that came
 };
 
 }  // namespace ldst::gateway

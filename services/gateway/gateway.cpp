@@ -87,6 +87,8 @@ Status Core::Start() {
   if (!store.ok())
     return Status(store.status().code(), options_.store.path + ": " + store.status().message());
   store_ = std::move(store).value();
+  if (Status s = gaps_.Load(*store_, Clock::now()); !s.ok())
+    return Status(s.code(), options_.store.path + ": pending gaps: " + s.message());
   if (Status s = CreateBus(); !s.ok()) return s;
   Result<std::vector<TrackerRow>> trackers = store_->LoadTrackers();
   if (!trackers.ok()) return trackers.status();
@@ -377,6 +379,10 @@ void Core::DrainPositions() {
   const std::uint64_t before = store_->enqueued();
   const auto steady = Clock::now();
   for (std::size_t i = 0; i < batch.size(); ++i) gaps_.Note(batch[i], before + i + 1, steady);
+  if (Status s = gaps_.Save(*store_); !s.ok()) {
+    counters_.Increment("gap_save_failures");
+    logger_->Error("gap_save_failed", {{"reason", s.ToString()}});
+  }
   store_->EnqueuePositions(&batch);
   for (const PositionRecord& dropped : batch) gaps_.Forget(dropped);
   for (const auto& [tracker, ns] : seen) SeeTracker(tracker, ns);

@@ -17,9 +17,10 @@
 namespace ldst::gateway {
 namespace {
 
-// Schema version 3 (1 + positions_once and position_gaps = 2, + audit_records = 3; a version-1
-// or version-2 file is migrated at open). Times: UTC ns since the Unix epoch. Doubles in BLOBs:
-// native (little-endian x86-64) IEEE-754, row-major (messages/row_major.hpp).
+// Schema version 5 (1 + positions_once and position_gaps = 2, + audit_records = 3,
+// + network_calibration_runs = 4, + pending_gaps = 5; an older file is migrated at open). Times:
+// UTC ns since the Unix epoch. Doubles in BLOBs: native (little-endian x86-64) IEEE-754, row-major
+// (messages/row_major.hpp).
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS reference_points (
   reference_id TEXT PRIMARY KEY,
@@ -142,6 +143,16 @@ CREATE TABLE IF NOT EXISTS position_gaps (
   detect_ns INTEGER NOT NULL
 );
 CREATE INDEX IF NOT EXISTS gaps_by_tracker ON position_gaps (tracker_id, id);
+-- Schema 5: predecessors gap detection still waits for (gaps.hpp), written before the position
+-- that named them is queued, so a gateway killed before it settled them settles them after
+-- its restart. A row leaves when its predecessor turns up or its gap is recorded.
+CREATE TABLE IF NOT EXISTS pending_gaps (
+  tracker_id TEXT NOT NULL,
+  lost_sequence INTEGER NOT NULL,
+  next_sequence INTEGER NOT NULL,
+  next_stamp_ns INTEGER NOT NULL,
+  PRIMARY KEY (tracker_id, lost_sequence)
+);
 
 -- One row per state-changing API call (store_audit.cpp), append only.
 CREATE TABLE IF NOT EXISTS audit_records (
@@ -157,7 +168,7 @@ CREATE TABLE IF NOT EXISTS audit_records (
 );
 )sql";
 
-constexpr int kSchemaVersion = 4;
+constexpr int kSchemaVersion = 5;
 // Version 1 -> 2: duplicates (none should exist) go before the unique index is created.
 constexpr const char* kMigrateFrom1 =
     "DELETE FROM target_positions WHERE id NOT IN (SELECT min(id) FROM target_positions GROUP BY "
@@ -283,16 +294,16 @@ RunRow RunFrom(const sqlite::Statement& s, const RunTable& table) {
 // PRAGMA application_id 'LDSG'; files of schemas 1 and 2 (before the id) are known by
 // target_positions.
 const sqlite::StoreIdentity kIdentity{
-    "gateway store", 0x4C445347, {1, 2, 3, kSchemaVersion}, "target_positions"};
+    "gateway store", 0x4C445347, {1, 2, 3, 4, kSchemaVersion}, "target_positions"};
 
-// Version 1, 2 or 3 -> 4: kSchema creates what is missing (every statement is IF NOT EXISTS).
+// Version 1, 2, 3 or 4 -> 5: kSchema creates what is missing (every statement is IF NOT EXISTS).
 Status MigrateOlderVersions(sqlite::Database& db) {
   Result<sqlite::Statement> pragma = db.Prepare("PRAGMA user_version");
   if (!pragma.ok()) return pragma.status();
   Result<bool> row = pragma->Step();
   if (!row.ok()) return row.status();
   const std::int64_t found = *row ? pragma->ColumnInt(0) : 0;
-  if (found != 1 && found != 2 && found != 3) return Status::Ok();
+  if (found < 1 || found >= kSchemaVersion) return Status::Ok();
   const std::string from1 = found == 1 ? std::string(kMigrateFrom1) + ";" : std::string();
   return db.Exec("BEGIN IMMEDIATE;" + from1 + kSchema +
                  ";PRAGMA user_version = " + std::to_string(kSchemaVersion) + "; COMMIT;");

@@ -139,6 +139,15 @@ struct PositionGapRow {
   std::int64_t detect_ns = 0;  ///< when the gateway recorded it, UTC ns
 };
 
+/// A predecessor gap detection waits for (gaps.hpp): position `next_sequence` of the tracker
+/// named `lost_sequence` as the one before it, and that one was not yet received or stored.
+struct PendingGapRow {
+  std::string tracker_id;
+  std::uint64_t lost_sequence = 0;
+  std::uint64_t next_sequence = 0;
+  std::int64_t next_stamp_ns = 0;  ///< stamp_ns of position next_sequence (UTC ns)
+};
+
 /// One state-changing API call (store_audit.cpp): who, what, when, and how it ended.
 struct AuditRecordRow {
   std::int64_t id = 0;       ///< store row id: append order (filled in by AppendAuditRecord)
@@ -257,8 +266,15 @@ class Store {
   /// The committed position of the tracker with the largest stamp_ns < before_ns, if any.
   Result<std::optional<PositionRecord>> LastPositionBefore(const std::string& tracker_id,
                                                            std::int64_t before_ns);
-  /// Inserts a gap record (fills in row->id) and counts it (position_gaps).
+  /// Inserts a gap record (fills in row->id) and counts it (position_gaps); the pending row
+  /// of its lost_sequence goes in the same transaction.
   Status RecordGap(PositionGapRow* row);
+  /// Pending predecessors (gaps.hpp), written at once (one transaction), durable on return.
+  Status SavePendingGaps(const std::vector<PendingGapRow>& rows);
+  /// Removes the pending rows of these (tracker_id, lost_sequence) pairs.
+  Status DropPendingGaps(const std::vector<std::pair<std::string, std::uint64_t>>& keys);
+  /// Every pending row, as the last run left them.
+  Result<std::vector<PendingGapRow>> LoadPendingGaps();
   /// The tracker's gaps ("" = every tracker), oldest first, ids > after_id.
   Result<std::vector<PositionGapRow>> ListGaps(const std::string& tracker_id, std::int64_t after_id,
                                                int limit);

@@ -51,6 +51,8 @@ Result<std::optional<PositionRecord>> Store::LastPositionBefore(const std::strin
 Status Store::RecordGap(PositionGapRow* row) {
   {
     std::lock_guard<std::mutex> lock(write_mutex_);
+    Result<sqlite::Transaction> tx = sqlite::Transaction::Begin(writer_);
+    if (!tx.ok()) return tx.status();
     Result<sqlite::Statement> s = writer_.Prepare(
         "INSERT INTO position_gaps (tracker_id, start_ns, end_ns, last_stored_sequence, "
         "next_sequence, lost_sequence, detect_ns) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
@@ -61,11 +63,65 @@ Status Store::RecordGap(PositionGapRow* row) {
     s->Bind(6, static_cast<std::int64_t>(row->lost_sequence)).Bind(7, row->detect_ns);
     if (Status st = s->Run(); !st.ok()) return st;
     row->id = writer_.LastInsertRowId();
+    Result<sqlite::Statement> drop =
+        writer_.Prepare("DELETE FROM pending_gaps WHERE tracker_id = ?1 AND lost_sequence = ?2");
+    if (!drop.ok()) return drop.status();
+    drop->Bind(1, row->tracker_id).Bind(2, static_cast<std::int64_t>(row->lost_sequence));
+    if (Status st = drop->Run(); !st.ok()) return st;
+    if (Status st = tx->Commit(); !st.ok()) return st;
   }
   std::lock_guard<std::mutex> lock(counts_mutex_);
   ++gaps_[row->tracker_id];
   if (counters_ != nullptr) counters_->Increment("position_gaps");
   return Status::Ok();
+}
+
+Status Store::SavePendingGaps(const std::vector<PendingGapRow>& rows) {
+  if (rows.empty()) return Status::Ok();
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  Result<sqlite::Transaction> tx = sqlite::Transaction::Begin(writer_);
+  if (!tx.ok()) return tx.status();
+  for (const PendingGapRow& row : rows) {
+    Result<sqlite::Statement> s = writer_.Prepare(
+        "INSERT OR REPLACE INTO pending_gaps (tracker_id, lost_sequence, next_sequence, "
+        "next_stamp_ns) VALUES (?1, ?2, ?3, ?4)");
+    if (!s.ok()) return s.status();
+    s->Bind(1, row.tracker_id).Bind(2, static_cast<std::int64_t>(row.lost_sequence));
+    s->Bind(3, static_cast<std::int64_t>(row.next_sequence)).Bind(4, row.next_stamp_ns);
+    if (Status st = s->Run(); !st.ok()) return st;
+  }
+  return tx->Commit();
+}
+
+Status Store::DropPendingGaps(const std::vector<std::pair<std::string, std::uint64_t>>& keys) {
+  if (keys.empty()) return Status::Ok();
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  Result<sqlite::Transaction> tx = sqlite::Transaction::Begin(writer_);
+  if (!tx.ok()) return tx.status();
+  for (const auto& [tracker_id, lost_sequence] : keys) {
+    Result<sqlite::Statement> s =
+        writer_.Prepare("DELETE FROM pending_gaps WHERE tracker_id = ?1 AND lost_sequence = ?2");
+    if (!s.ok()) return s.status();
+    s->Bind(1, tracker_id).Bind(2, static_cast<std::int64_t>(lost_sequence));
+    if (Status st = s->Run(); !st.ok()) return st;
+  }
+  return tx->Commit();
+}
+
+Result<std::vector<PendingGapRow>> Store::LoadPendingGaps() {
+  std::lock_guard<std::mutex> lock(read_mutex_);
+  Result<sqlite::Statement> s = reader_.Prepare(
+      "SELECT tracker_id, lost_sequence, next_sequence, next_stamp_ns FROM pending_gaps "
+      "ORDER BY tracker_id, lost_sequence");
+  if (!s.ok()) return s.status();
+  return s->Rows([](const sqlite::Statement& r) {
+    PendingGapRow row;
+    row.tracker_id = r.ColumnText(0);
+    row.lost_sequence = static_cast<std::uint64_t>(r.ColumnInt(1));
+    row.next_sequence = static_cast<std::uint64_t>(r.ColumnInt(2));
+    row.next_stamp_ns = r.ColumnInt(3);
+    return row;
+  });
 }
 
 Result<std::vector<PositionGapRow>> Store::ListGaps(const std::string& tracker_id,

@@ -45,6 +45,23 @@ class StoreTest : public ::testing::Test {
     p.cov_enu_m2(0, 2) = 0.5;  // row-major: index 2 in the blob
     return p;
   }
+  // Positions first..last of tracker "t" (targets A and B in turn, stamp = 1000 * seq), each
+  // naming its predecessor as positioning does (the first names `previous`), noted by `gaps`,
+  // its missing predecessors saved, then queued and committed: the gateway's DDS loop.
+  static void QueueChain(Store& store, GapDetector& gaps, std::uint64_t first, std::uint64_t last,
+                         std::uint64_t previous, GapDetector::Clock::time_point now) {
+    std::vector<PositionRecord> batch;
+    for (std::uint64_t seq = first; seq <= last; ++seq) {
+      PositionRecord p = P("t", seq % 2 ? "A" : "B", static_cast<std::int64_t>(seq) * 1000, seq);
+      p.previous_observation_sequence = seq == first ? previous : seq - 1;
+      batch.push_back(p);
+    }
+    const std::uint64_t mark = store.enqueued();
+    for (std::size_t i = 0; i < batch.size(); ++i) gaps.Note(batch[i], mark + i + 1, now);
+    ASSERT_TRUE(gaps.Save(store).ok());
+    store.EnqueuePositions(&batch);
+    store.Flush();
+  }
   // Every page of a query, following the keyset of the last row.
   static std::vector<PositionRow> All(Store& store, PositionQuery q, int page, int* pages) {
     std::vector<PositionRow> out;
@@ -329,19 +346,9 @@ TEST_F(StoreTest, NetworkRunsAreStoredApartListedNewestFirstAndAVersion3FileIsMi
 TEST_F(StoreTest, AGapPastTheReplayIsRecordedOnceWithItsSpan) {
   auto store = Open();
   const auto now = GapDetector::Clock::now();
-  // Each position names its predecessor (previous_observation_sequence), as positioning sends.
   auto chain = [&](GapDetector& gaps, std::uint64_t first, std::uint64_t last,
                    std::uint64_t previous) {
-    std::vector<PositionRecord> batch;
-    for (std::uint64_t seq = first; seq <= last; ++seq) {
-      PositionRecord p = P("t", seq % 2 ? "A" : "B", static_cast<std::int64_t>(seq) * 1000, seq);
-      p.previous_observation_sequence = seq == first ? previous : seq - 1;
-      batch.push_back(p);
-    }
-    const std::uint64_t mark = store->enqueued();
-    for (std::size_t i = 0; i < batch.size(); ++i) gaps.Note(batch[i], mark + i + 1, now);
-    store->EnqueuePositions(&batch);
-    store->Flush();
+    QueueChain(*store, gaps, first, last, previous, now);
   };
   {
     GapDetector gaps(std::chrono::milliseconds(0));
@@ -381,6 +388,57 @@ TEST_F(StoreTest, AGapPastTheReplayIsRecordedOnceWithItsSpan) {
   store->Close();
   store.reset();
   EXPECT_EQ(Open()->Gaps("t"), 1u);  // counted again at open
+  // Nothing is left pending: each predecessor came, was found stored, or became the gap.
+  EXPECT_TRUE(Open()->LoadPendingGaps().value().empty());
+}
+
+TEST_F(StoreTest, AGapPendingWhenTheGatewayIsKilledIsRecordedAfterItsRestart) {
+  const auto now = GapDetector::Clock::now();
+  auto store = Open();
+  auto queue = [&](GapDetector& gaps, std::uint64_t first, std::uint64_t last,
+                   std::uint64_t previous) {
+    QueueChain(*store, gaps, first, last, previous, now);
+  };
+  {  // 11 never arrives; the gateway dies before the settle time is up (no Check).
+    GapDetector gaps(std::chrono::hours(1));
+    queue(gaps, 1, 10, 0);
+    queue(gaps, 12, 20, 11);
+    // A predecessor that arrives later in the same run leaves no pending row behind.
+    queue(gaps, 32, 35, 31);
+    queue(gaps, 31, 31, 30);
+    EXPECT_TRUE(gaps.Check(*store, now).value().empty());  // 11 not due yet
+  }
+  // Pending when killed: 11 (named by 12), and 30 (named by 31; 21..29 were never sent here,
+  // so 30 is lost too). A row of a position that was never stored itself (killed before the
+  // writer took it): the replay after the restart bounds that hole, not this row.
+  ASSERT_TRUE(store->SavePendingGaps({PendingGapRow{"t", 40, 41, 41000}}).ok());
+  const auto pending = [&] {
+    Result<std::vector<PendingGapRow>> rows = store->LoadPendingGaps();
+    EXPECT_TRUE(rows.ok()) << rows.status().ToString();
+    std::set<std::uint64_t> lost;
+    if (rows.ok())
+      for (const PendingGapRow& row : *rows) lost.insert(row.lost_sequence);
+    return lost;
+  };
+  EXPECT_EQ(pending(), (std::set<std::uint64_t>{11, 30, 40}));
+  store->Close();
+  store = Open();  // the restart
+  ASSERT_NE(store, nullptr);
+  GapDetector gaps(std::chrono::milliseconds(0));
+  ASSERT_TRUE(gaps.Load(*store, now).ok());
+  const std::vector<PositionGapRow> found = gaps.Check(*store, now).value();
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].lost_sequence, 11u);
+  EXPECT_EQ(found[0].last_stored_sequence, 10u);
+  EXPECT_EQ(found[0].next_sequence, 12u);
+  EXPECT_EQ(found[0].start_ns, 10000);
+  EXPECT_EQ(found[0].end_ns, 12000);
+  EXPECT_EQ(found[1].lost_sequence, 30u);
+  EXPECT_EQ(found[1].last_stored_sequence, 20u);
+  EXPECT_EQ(found[1].next_sequence, 31u);
+  EXPECT_TRUE(pending().empty());
+  EXPECT_TRUE(gaps.Check(*store, now).value().empty());  // recorded once
+  EXPECT_EQ(store->Gaps("t"), 2u);
 }
 
 TEST(ApiUtil, PageTokensAreBoundToListAndFilters) {

@@ -46,9 +46,22 @@ void PrintProc(const char* what, const ProcStatus& before, const ProcStatus& aft
 /// thread pool and allocator keep some of what a burst made them take).
 constexpr long kMaxRssGrowthKb = 64 * 1024;
 constexpr long kMaxThreadGrowth = 16;
+/// A sanitizer's runtime holds memory of its own that grows with what the process touches:
+/// AddressSanitizer's quarantine keeps freed blocks up to quarantine_size_mb (256 MB by
+/// default, which deploy/test.sh keeps) before reuse (measured in build-asan: 300 vanished
+/// streams, +171 MB; LeakSanitizer checks that nothing is lost at exit); ThreadSanitizer
+/// keeps 4 bytes of shadow per byte of application memory touched (measured in build-tsan:
+/// +85 MB). The bound there adds what the runtime holds; build/ checks the bound itself.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kSanitizerHeldKb = 256 * 1024;
+#elif defined(__SANITIZE_THREAD__)
+constexpr long kSanitizerHeldKb = 4 * kMaxRssGrowthKb;
+#else
+constexpr long kSanitizerHeldKb = 0;
+#endif
 void ExpectBounded(const ProcStatus& before, const ProcStatus& after) {
   EXPECT_GT(before.rss_kb, 0);
-  EXPECT_LE(after.rss_kb - before.rss_kb, kMaxRssGrowthKb);
+  EXPECT_LE(after.rss_kb - before.rss_kb, kMaxRssGrowthKb + kSanitizerHeldKb);
   EXPECT_LE(after.threads - before.threads, kMaxThreadGrowth);
 }
 
@@ -461,8 +474,10 @@ TEST_F(GrpcBadInput, StreamClientsThatVanishMidStreamAreClosedAndLeaveMemoryAndT
           dir_ / fmt::format("ldstctl-{}-{}", round, i), true));
       ASSERT_NE(clients.back(), nullptr);
     }
+    // Up to 30 s for the first position: twenty sanitized clients starting at once on two
+    // cores took more than 10 s in build-tsan (in build/ the first comes in milliseconds).
     for (auto& client : clients) {
-      if (!client->WaitForLine("{", 10s).empty()) ++killed_mid_stream;
+      if (!client->WaitForLine("{", 30s).empty()) ++killed_mid_stream;
       client->Stop(SIGKILL);
     }
   }
