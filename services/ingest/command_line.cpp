@@ -14,7 +14,8 @@ using namespace config;  // Bad, Member, Check*, Read*: the shared config checks
 // Every flag as given (text; numbers are checked here so that errors name the flag).
 struct Flags {
   std::string config, domain, log_level, tracker = "tracker-1", source, scenario, seed, speed,
-                                         replay, session_start_ns, process_id, record, recording;
+                                         replay, session_start_ns, process_id, record, recording,
+                                         wait_for_readers;
   bool publish_references = false, exit_when_done = false, help = false;
   CLI::App app{"ldst-ingest: sensor ingest", "ldst-ingest"};
 
@@ -37,7 +38,8 @@ void Declare(Flags* f) {
                             {"--session-start-ns", &f->session_start_ns},
                             {"--process-id", &f->process_id},
                             {"--record", &f->record},
-                            {"--recording", &f->recording}}) {
+                            {"--recording", &f->recording},
+                            {"--wait-for-readers", &f->wait_for_readers}}) {
     app.add_option(name, *text);
   }
   app.add_flag("--publish-references", f->publish_references);
@@ -115,6 +117,14 @@ Status ApplyProcessFlags(const Flags& f, IngestConfig* config) {
     LDST_RETURN_IF_ERROR(CheckId("--process-id", config->process_id, false));
   }
   if (f.Set("--exit-when-done")) config->exit_when_done = f.exit_when_done;
+  if (f.Set("--wait-for-readers")) {
+    const std::optional<std::int64_t> n = ParseInt64(f.wait_for_readers);
+    if (!n || *n < 1 || *n > 64) {
+      return InvalidArgument("--wait-for-readers: '" + f.wait_for_readers +
+                             "' is not an integer in [1, 64]");
+    }
+    config->wait_for_readers = *n;
+  }
   if (f.Set("--record")) {
     if (f.record.empty()) return InvalidArgument("--record: needs a directory");
     config->record.dir = f.record;

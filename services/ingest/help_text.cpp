@@ -40,7 +40,10 @@ Flags (they override the config file):
                          starts). Published stamps are session_start_ns + stamp_s * 1e9.
   --exit-when-done       exit 0 once every finite source (sim, replay, file without follow)
                          is done, after a 1 s drain. Finite sources first wait up to 5 s for a
-                         reader (sim/replay: an Observation reader) to match.
+                         reader (sim/replay/recorded: --wait-for-readers Observation readers)
+                         to match.
+  --wait-for-readers N   sim/replay/recorded: wait for N Observation readers (default 1; e.g. 2
+                         for positioning and calibration, so neither misses the first ones).
   --process-id ID        ProcessStatus.process_id (default sensor-ingest@<host>/<pid>).
   --help                 this text.
 
@@ -48,7 +51,8 @@ Config file (JSON; every member optional unless marked; an unknown member is an 
 names its path, e.g. "config.trackers[0].range.transport.baud: unknown member"):
   {
     "domain": 0, "log_level": "info", "process_id": "", "status_period_ms": 1000,
-    "exit_when_done": false, "wait_for_readers_s": 5, "drain_s": 1, "description": "...",
+    "exit_when_done": false, "wait_for_readers_s": 5, "wait_for_readers": 1,
+    "drain_s": 1, "description": "...",
     "record": {"dir": "DIR" (required), "max_file_bytes": 67108864},   as --record
     "trackers": [ TRACKER, ... ]
   }

@@ -48,6 +48,7 @@ Result<IngestConfig> ConfigFromJson(const io::JsonValue& json, const std::string
       .Integer("status_period_ms", &config.status_period_ms)
       .Bool("exit_when_done", &config.exit_when_done)
       .Number("wait_for_readers_s", &config.wait_for_readers_s)
+      .Integer("wait_for_readers", &config.wait_for_readers)
       .Number("drain_s", &config.drain_s);
   const io::JsonValue* trackers = r.Child("trackers");
   const io::JsonValue* record = r.Child("record");
@@ -64,6 +65,8 @@ Result<IngestConfig> ConfigFromJson(const io::JsonValue& json, const std::string
                                   static_cast<double>(config.status_period_ms), 100, 60000));
   LDST_RETURN_IF_ERROR(
       CheckRange(Member(where, "wait_for_readers_s"), config.wait_for_readers_s, 0, 60));
+  LDST_RETURN_IF_ERROR(CheckRange(Member(where, "wait_for_readers"),
+                                  static_cast<double>(config.wait_for_readers), 1, 64));
   LDST_RETURN_IF_ERROR(CheckRange(Member(where, "drain_s"), config.drain_s, 0, 60));
   if (record) LDST_RETURN_IF_ERROR(ReadRecord(*record, Member(where, "record"), &config.record));
   if (trackers != nullptr) {

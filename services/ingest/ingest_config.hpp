@@ -41,7 +41,11 @@ struct IngestConfig {
   std::int64_t status_period_ms = 1000;
   bool exit_when_done = false;
   double wait_for_readers_s = 5.0;  ///< finite sources wait this long for a matching reader
-  double drain_s = 1.0;             ///< after the last finite source, before exiting
+  /// sim, replay and recorded sources wait (up to wait_for_readers_s) until this many
+  /// Observation readers have matched: e.g. 2 for positioning and calibration, so that neither
+  /// misses the first observations while the other's discovery (a DDS Security handshake) ends.
+  std::int64_t wait_for_readers = 1;
+  double drain_s = 1.0;  ///< after the last finite source, before exiting
   std::vector<TrackerConfig> trackers;
   RecordConfig record;
   std::optional<RecordedSourceConfig> recorded;

@@ -79,7 +79,8 @@ void RecordedRunner::Service(Clock::time_point now) {
   if (state_ == State::kWaiting) {
     const Result<std::uint32_t> readers =
         output_.shared().bus->For(output_.tracker().tracker_id).observation->MatchedReaders();
-    if (!(readers.ok() && *readers > 0) && now < wait_deadline_) return;
+    const auto wanted = static_cast<std::uint32_t>(output_.shared().config->wait_for_readers);
+    if (!(readers.ok() && *readers >= wanted) && now < wait_deadline_) return;
     state_ = State::kRunning;
     start_steady_ = now;
   }

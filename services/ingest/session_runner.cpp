@@ -36,16 +36,19 @@ class SessionRunner final : public Runner {
     if (state_ == State::kWaiting) {
       const Result<std::uint32_t> readers =
           output_.shared().bus->For(output_.tracker().tracker_id).observation->MatchedReaders();
-      const bool matched = readers.ok() && *readers > 0;
+      const bool matched =
+          readers.ok() &&
+          *readers >= static_cast<std::uint32_t>(output_.shared().config->wait_for_readers);
       if (!matched && now < wait_deadline_) return;
       if (!matched) {
         output_.Warn(
             "no_reader",
             {{"tracker_id", output_.tracker().tracker_id},
-             {"detail", "no Observation reader matched within " +
+             {"detail", "fewer than " + std::to_string(output_.shared().config->wait_for_readers) +
+                            " Observation readers matched within " +
                             io::FormatShortest(output_.shared().config->wait_for_readers_s) +
                             " s; starting anyway"}},
-            "no Observation reader matched; started anyway");
+            "too few Observation readers matched; started anyway");
       }
       Begin(now);
     }

@@ -205,7 +205,11 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
     ChildProcess& ingest =
         Start(name, "ingest-" + kTracker, LDST_INGEST_BINARY,
               {"--tracker", kTracker, "--source", "sim", "--scenario", "paper:12", "--seed", "12",
-               "--speed", "50", "--publish-references", "--exit-when-done"});
+               "--speed", "50", "--publish-references", "--exit-when-done",
+               // positioning and calibration: each secured match is its own handshake, and an
+               // ingest that starts on the first would send the other's first observations to
+               // no one (seen once in CI: 953 of 1000 target sightings positioned)
+               "--wait-for-readers", "2"});
     EXPECT_TRUE(WaitUntil(
         [&] {
           positions_->Poll();

@@ -229,6 +229,21 @@ TEST(IngestConfig, DurationsLongerThanADayAreRejectedNamingTheMember) {
   EXPECT_EQ(PoseRangeAligner::Validate(options), "");
 }
 
+TEST(IngestConfig, WaitForReadersIsACountFromOneTo64) {
+  Result<IngestConfig> config = FromText(R"({"wait_for_readers": 2, "trackers": [{"tracker_id":
+    "a", "sim": {}}]})");
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  EXPECT_EQ(config->wait_for_readers, 2);
+  EXPECT_EQ(FromText(R"({"trackers": [{"tracker_id": "a", "sim": {}}]})")->wait_for_readers, 1);
+  for (const char* bad : {"0", "65", "1.5"}) {
+    EXPECT_NE(ErrorOf(std::string(R"({"wait_for_readers": )") + bad +
+                      R"(, "trackers": [{"tracker_id": "a", "sim": {}}]})")
+                  .find("config.wait_for_readers"),
+              std::string::npos)
+        << bad;
+  }
+}
+
 TEST(IngestConfig, SensorsTrackerIsRead) {
   Result<IngestConfig> config = FromText(R"({"domain": 9, "trackers": [{"tracker_id": "m1",
     "target_id": "T1",
