@@ -147,6 +147,9 @@ TEST_F(GatewayFlow, ServiceErrorsFailTheRunWithTheirCode) {
       bus::Writer<ldst_CalibrationRequest>::Create(bus.participant, request_topic).value();
   auto replies = bus::Reader<ldst_CalibrationReply>::Create(bus.participant, reply_topic).value();
   ASSERT_TRUE(writer.WaitForReaders(1, 10s).ok());  // the calibration service
+  // and its replies (a live reader: a PROGRESS sent before the match is not seen; that
+  // happened once in build-asan, where discovery is slower)
+  ASSERT_TRUE(replies.WaitForWriters(1, 10s).ok());
   bus::Owned<ldst_CalibrationRequest> other;
   (void)bus::CopyToFixed(other.request_id, "test-busy-1");
   (void)bus::CopyToFixed(other.tracker_id, "busy");
