@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <google/protobuf/stubs/logging.h>
+#include <google/protobuf/util/field_comparator.h>
 #include <google/protobuf/util/message_differencer.h>
 
 #include "fuzz_check.hpp"
@@ -103,7 +104,13 @@ void Fuzz(std::string_view bytes, Check check) {
   check(request);
   Request again;
   LDST_FUZZ_CHECK(again.ParseFromString(request.SerializeAsString()), "serializes");
-  LDST_FUZZ_CHECK(google::protobuf::util::MessageDifferencer::Equals(request, again), "same");
+  // A NaN double (any payload) survives the round trip but never equals itself: compare NaN as
+  // equal (regress-nan-double-round-trip: reference_point.height_m = 0xffffffffffffffff).
+  google::protobuf::util::DefaultFieldComparator comparator;
+  comparator.set_treat_nan_as_equal(true);
+  google::protobuf::util::MessageDifferencer differencer;
+  differencer.set_field_comparator(&comparator);
+  LDST_FUZZ_CHECK(differencer.Compare(request, again), "same");
 }
 
 }  // namespace
