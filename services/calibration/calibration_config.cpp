@@ -34,13 +34,8 @@ Status ReadCalibrationConfig(const io::JsonValue& json, CalibrationConfig* confi
 }
 
 Status ValidateCalibrationConfig(const CalibrationConfig& c) {
-  if (c.domain < 0 || c.domain > 230)
-    return InvalidArgument("calibration.domain: must be in [0, 230]");
-  service::LogLevel level = service::LogLevel::kInfo;
-  if (!service::ParseLogLevel(c.log_level, &level)) {
-    return InvalidArgument("calibration.log_level: must be debug, info, warn or error, not \"" +
-                           c.log_level + "\"");
-  }
+  if (Status s = service::CheckDomainAndLogLevel("calibration", c.domain, c.log_level); !s.ok())
+    return s;
   if (c.process_id.size() > 63) return InvalidArgument("calibration.process_id: at most 63 bytes");
   if (c.database.empty()) return InvalidArgument("calibration.database: must not be empty");
   if (c.min_sightings < 1) return InvalidArgument("calibration.min_sightings: must be >= 1");

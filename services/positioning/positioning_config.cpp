@@ -29,13 +29,8 @@ Status ReadPositioningConfig(const io::JsonValue& json, PositioningConfig* confi
 }
 
 Status ValidatePositioningConfig(const PositioningConfig& c) {
-  if (c.domain < 0 || c.domain > 230)
-    return InvalidArgument("positioning.domain: must be in [0, 230]");
-  service::LogLevel level = service::LogLevel::kInfo;
-  if (!service::ParseLogLevel(c.log_level, &level)) {
-    return InvalidArgument("positioning.log_level: must be debug, info, warn or error, not \"" +
-                           c.log_level + "\"");
-  }
+  if (Status s = service::CheckDomainAndLogLevel("positioning", c.domain, c.log_level); !s.ok())
+    return s;
   if (c.take_batch < 1 || c.take_batch > 65536)
     return InvalidArgument("positioning.take_batch: must be in [1, 65536]");
   if (c.status_period_ms < 100 || c.status_period_ms > 60000) {
