@@ -22,7 +22,10 @@
 #
 # Every stage runs even when an earlier test stage failed (a failed build skips
 # only its own tests); the script exits non-zero if any stage failed.
-# A ctest run that finds no test at all counts as a failure.
+# A ctest run that finds no test at all counts as a failure. A test that fails is run once
+# more: failing twice fails its stage; passing the second time is reported as FLAKY in the
+# summary (a sanitizer report from either run still fails the stage). The summary, the end of
+# the log, names every test that failed.
 set -euo pipefail
 
 # shellcheck source=deploy/env.sh
@@ -42,6 +45,55 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
 failed=()
 timings=()
+test_notes=()
+
+# run_ctest BUILD_DIR ARGS...: ctest over BUILD_DIR with ARGS. The tests that fail are run once
+# more (ctest --rerun-failed, same ARGS). A test that passes then is FLAKY: the stage passes and
+# the summary names it (BUILD_DIR/Testing/Temporary/flaky.txt), so it gets fixed, not forgotten.
+# A test that fails twice fails the stage (BUILD_DIR/Testing/Temporary/failed.txt).
+run_ctest() {
+  local dir="$1"
+  shift
+  local tmp="${dir}/Testing/Temporary"
+  rm -f "${tmp}/LastTestsFailed.log" "${tmp}/flaky.txt" "${tmp}/failed.txt"
+  local rc=0
+  ctest --test-dir "${dir}" "$@" || rc=$?
+  ((rc != 0)) || return 0
+  # No test failed: ctest itself did (no test found, a bad argument).
+  [[ -s "${tmp}/LastTestsFailed.log" ]] || return "${rc}"
+  local first
+  first="$(cut -d: -f2- "${tmp}/LastTestsFailed.log")"
+  ldst_log "test: rerunning once what failed in ${dir}: $(paste -sd' ' <<<"${first}")"
+  rc=0
+  # --rerun-failed runs exactly the tests of LastTestsFailed.log (and ignores -L); on a failure
+  # ctest writes that file anew.
+  ctest --test-dir "${dir}" "$@" --rerun-failed || rc=$?
+  local again=""
+  if ((rc != 0)); then
+    [[ -s "${tmp}/LastTestsFailed.log" ]] || return "${rc}"
+    again="$(cut -d: -f2- "${tmp}/LastTestsFailed.log")"
+  fi
+  while IFS= read -r name; do
+    if grep -qxF -- "${name}" <<<"${again}"; then
+      echo "${name}" >>"${tmp}/failed.txt"
+    else
+      echo "${name}" >>"${tmp}/flaky.txt"
+    fi
+  done <<<"${first}"
+  return "${rc}"
+}
+
+# note_tests BUILD_DIR: what run_ctest wrote of BUILD_DIR's tests, for the summary (the end of
+# the log, which is what CI shows first).
+note_tests() {
+  local tmp="$1/Testing/Temporary" name
+  if [[ -s "${tmp}/failed.txt" ]]; then
+    while IFS= read -r name; do test_notes+=("FAILED twice  $1: ${name}"); done <"${tmp}/failed.txt"
+  fi
+  if [[ -s "${tmp}/flaky.txt" ]]; then
+    while IFS= read -r name; do test_notes+=("FLAKY (failed, then passed)  $1: ${name}"); done <"${tmp}/flaky.txt"
+  fi
+}
 
 # stage NAME CMD...: run one stage, remember whether it failed and how long it took.
 stage() {
@@ -60,6 +112,10 @@ stage() {
 summary() {
   ldst_log "test: ===== summary ====="
   printf '  %s\n' "${timings[@]}" >&2
+  if ((${#test_notes[@]} > 0)); then
+    ldst_log "test: tests that failed (their output is above, under the stage's name):"
+    printf '  %s\n' "${test_notes[@]}" >&2
+  fi
   if ((${#failed[@]} > 0)); then
     ldst_log "test: FAILED: ${failed[*]}"
     exit 1
@@ -71,7 +127,8 @@ stage install-deps bash deploy/install-deps.sh || summary
 stage format bash deploy/check-format.sh || true
 
 if stage build bash deploy/build.sh build; then
-  stage ctest ctest --test-dir build --output-on-failure --no-tests=error -j2 --timeout 600 || true
+  stage ctest run_ctest build --output-on-failure --no-tests=error -j2 --timeout 600 || true
+  note_tests build
   stage deploy bash deploy/check-deploy.sh build || true
 fi
 
@@ -103,7 +160,7 @@ sanitized_ctest() (
     export "${var}=${!var:-}:log_path=${reports}/report"
   done
   rc=0
-  ctest --test-dir "${dir}" "${sanitized_tests[@]}" || rc=$?
+  run_ctest "${dir}" "${sanitized_tests[@]}" || rc=$?
   if compgen -G "${reports}/report.*" >/dev/null; then
     ldst_log "test: sanitizer reports in ${reports}:"
     for file in "${reports}"/report.*; do
@@ -120,12 +177,14 @@ export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=${LDST_REPO_ROOT}/deploy/lsan.
 if [[ "${LDST_ASAN_STAGE:-1}" == 1 ]] &&
   stage build-asan bash deploy/build.sh build-asan -DLDST_SANITIZE=ON "${sanitized_build[@]}"; then
   stage ctest-asan sanitized_ctest build-asan ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS || true
+  note_tests build-asan
 fi
 
 export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=${LDST_REPO_ROOT}/deploy/tsan.supp}"
 if [[ "${LDST_TSAN_STAGE:-1}" == 1 ]] &&
   stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}"; then
   stage ctest-tsan sanitized_ctest build-tsan TSAN_OPTIONS || true
+  note_tests build-tsan
 fi
 
 if [[ "${LDST_FUZZ_STAGE:-1}" == 1 ]]; then

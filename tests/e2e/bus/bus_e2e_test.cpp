@@ -100,14 +100,25 @@ class BusE2eTest : public ::testing::Test {
     EXPECT_TRUE(reply_log_->reader().WaitForWriters(1, kMaxWait).ok());
     return c;
   }
+  /// The Observation readers an ingest session waits for: the running positioning and
+  /// calibration services (each matches in its own discovery, so one may come later).
+  std::string ObservationReaders() const {
+    const auto n = std::count_if(services_.begin(), services_.end(), [](const auto& s) {
+      return (s.first.starts_with("positioning") || s.first == "calibration") &&
+             s.second->Running();
+    });
+    return std::to_string(std::max<std::ptrdiff_t>(n, 1));
+  }
   /// One simulated session through the real ldst-ingest; waits for it to exit 0 while taking
   /// positions as they come.
   void RunIngest(const std::string& name, const std::string& tracker, const std::string& scenario,
                  std::uint64_t seed) {
+    const std::string readers = ObservationReaders();
     ChildProcess& ingest =
         Start(name, LDST_INGEST_BINARY,
               {"--tracker", tracker, "--source", "sim", "--scenario", scenario, "--seed",
-               std::to_string(seed), "--speed", "50", "--publish-references", "--exit-when-done"});
+               std::to_string(seed), "--speed", "50", "--publish-references", "--exit-when-done",
+               "--wait-for-readers", readers});
     ASSERT_TRUE(WaitUntil(
         [&] {
           position_log_->Poll();
@@ -122,10 +133,12 @@ class BusE2eTest : public ::testing::Test {
   /// Runs several ingest processes at once: {name, tracker, scenario, seed} each.
   void RunIngests(const std::vector<std::array<std::string, 4>>& sessions) {
     std::vector<ChildProcess*> running;
+    const std::string readers = ObservationReaders();
     for (const auto& [name, tracker, scenario, seed] : sessions) {
       running.push_back(&Start(name, LDST_INGEST_BINARY,
                                {"--tracker", tracker, "--scenario", scenario, "--seed", seed,
-                                "--speed", "50", "--publish-references", "--exit-when-done"}));
+                                "--speed", "50", "--publish-references", "--exit-when-done",
+                                "--wait-for-readers", readers}));
     }
     ASSERT_TRUE(WaitUntil(
         [&] {

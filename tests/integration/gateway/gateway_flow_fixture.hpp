@@ -2,6 +2,7 @@
 // The GatewayFlow fixture: the gateway with the real services (ldst-calibration,
 // ldst-positioning, ldst-ingest running the paper:12 simulator) as processes on a random
 // loopback DDS domain per test. Used by gateway_flow_test and gateway_restart_test.
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <optional>
@@ -88,11 +89,21 @@ class GatewayFlow : public ::testing::Test {
     EXPECT_EQ(p->Stop(), 0) << name << ":\n" << p->Stderr();
     p.reset();
   }
-  /// Runs the paper:12 session; `speed` as ldst-ingest --speed.
+  /// Runs the paper:12 session; `speed` as ldst-ingest --speed. The session starts once every
+  /// Observation reader has matched: those of the running gateway, positioning and calibration
+  /// (each match is its own discovery, so one may come later than another).
   ChildProcess& StartIngest(const std::string& speed) {
+    const auto running = [this](const std::string& name) {
+      const auto it = services_.find(name);
+      return it != services_.end() && it->second != nullptr ? 1 : 0;
+    };
+    const int readers =
+        std::max(1, (gateway_.process != nullptr ? 1 : 0) + running("positioning") +
+                        running("calibration"));
     return StartService("ingest", LDST_INGEST_BINARY,
                         {"--tracker", "tracker-1", "--source", "sim", "--scenario", "paper:12",
-                         "--seed", "1", "--speed", speed, "--exit-when-done"});
+                         "--seed", "1", "--speed", speed, "--exit-when-done",
+                         "--wait-for-readers", std::to_string(readers)});
   }
   v1::TrackerApi::Stub& api() { return *gateway_.stub; }
 
