@@ -135,10 +135,10 @@ class BusE2eTest : public ::testing::Test {
     std::vector<ChildProcess*> running;
     const std::string readers = ObservationReaders();
     for (const auto& [name, tracker, scenario, seed] : sessions) {
-      running.push_back(&Start(name, LDST_INGEST_BINARY,
-                               {"--tracker", tracker, "--scenario", scenario, "--seed", seed,
-                                "--speed", "50", "--publish-references", "--exit-when-done",
-                                "--wait-for-readers", readers}));
+      running.push_back(
+          &Start(name, LDST_INGEST_BINARY,
+                 {"--tracker", tracker, "--scenario", scenario, "--seed", seed, "--speed", "50",
+                  "--publish-references", "--exit-when-done", "--wait-for-readers", readers}));
     }
     ASSERT_TRUE(WaitUntil(
         [&] {

@@ -97,13 +97,12 @@ class GatewayFlow : public ::testing::Test {
       const auto it = services_.find(name);
       return it != services_.end() && it->second != nullptr ? 1 : 0;
     };
-    const int readers =
-        std::max(1, (gateway_.process != nullptr ? 1 : 0) + running("positioning") +
-                        running("calibration"));
-    return StartService("ingest", LDST_INGEST_BINARY,
-                        {"--tracker", "tracker-1", "--source", "sim", "--scenario", "paper:12",
-                         "--seed", "1", "--speed", speed, "--exit-when-done",
-                         "--wait-for-readers", std::to_string(readers)});
+    const int readers = std::max(
+        1, (gateway_.process != nullptr ? 1 : 0) + running("positioning") + running("calibration"));
+    return StartService(
+        "ingest", LDST_INGEST_BINARY,
+        {"--tracker", "tracker-1", "--source", "sim", "--scenario", "paper:12", "--seed", "1",
+         "--speed", speed, "--exit-when-done", "--wait-for-readers", std::to_string(readers)});
   }
   v1::TrackerApi::Stub& api() { return *gateway_.stub; }
 
