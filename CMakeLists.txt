@@ -18,6 +18,9 @@ option(LDST_TSAN "Build with ThreadSanitizer (deploy/test.sh build-tsan)" OFF)
 option(LDST_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan) and no test" OFF)
 # The test suites (folders of tests/) to build; the sanitizer builds leave out e2e.
 set(LDST_SUITES "unit;integration;e2e" CACHE STRING "tests/ suites to build")
+# Folders of tests/ left out of those suites ("unit/core", "fuzz" for the corpus replays): the
+# ThreadSanitizer build leaves out the single-threaded ones (deploy/test.sh).
+set(LDST_SKIP_SUITES "" CACHE STRING "tests/ folders to leave out (unit/<name>, fuzz, ...)")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -27,6 +30,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
 include(LdstWarnings)
+include(LdstTestPaths)  # ldst_test_paths(): where a test finds binaries and source files
 include(LdstLayers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -11,7 +11,8 @@
 #   4. build-asan/ : ASan + UBSan (gcc, -O1 -g1), the suites of LDST_SANITIZED_SUITES (default
 #                    "unit;integration": the integration tests spawn the sanitized service
 #                    binaries of build-asan/), no e2e, no benchmarks; deploy/lsan.supp
-#   5. build-tsan/ : ThreadSanitizer (gcc, -O1 -g1), the same suites, with deploy/tsan.supp.
+#   5. build-tsan/ : ThreadSanitizer (gcc, -O1 -g1), the same suites but the single-threaded
+#                    unit suites and fuzz replays (tsan_skip below), with deploy/tsan.supp.
 #                    A sanitizer report from any process, a spawned service's too, fails the
 #                    stage (BUILD_DIR/sanitizer-reports/). LDST_ASAN_STAGE=0 / LDST_TSAN_STAGE=0
 #                    skip a stage (local use)
@@ -181,8 +182,13 @@ if [[ "${LDST_ASAN_STAGE:-1}" == 1 ]] &&
 fi
 
 export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=${LDST_REPO_ROOT}/deploy/tsan.supp}"
+# TSan has nothing to check in a test of one thread: the unit suites but the bus's (DDS threads)
+# and the fuzz corpus replays are left out of this build. Every integration test stays: it runs
+# the multi-threaded services, built with TSan.
+tsan_skip="fuzz;unit/cli;unit/core;unit/ingest;unit/io;unit/nmea;unit/plot;unit/service"
 if [[ "${LDST_TSAN_STAGE:-1}" == 1 ]] &&
-  stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}"; then
+  stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}" \
+    "-DLDST_SKIP_SUITES=${tsan_skip}"; then
   stage ctest-tsan sanitized_ctest build-tsan TSAN_OPTIONS || true
   note_tests build-tsan
 fi

@@ -1,6 +1,9 @@
 include(GoogleTest)
-# tests/fuzz: the libFuzzer targets (LDST_FUZZ=ON builds only them), else their corpus replays.
-add_subdirectory(fuzz)
+# tests/fuzz: the libFuzzer targets (LDST_FUZZ=ON builds only them), else their corpus replays
+# (unless LDST_SKIP_SUITES has "fuzz").
+if(LDST_FUZZ OR NOT "fuzz" IN_LIST LDST_SKIP_SUITES)
+  add_subdirectory(fuzz)
+endif()
 if(LDST_FUZZ)
   return()
 endif()
@@ -13,6 +16,10 @@ foreach(suite_root unit integration e2e)
         continue()
       endif()
       if(NOT suite_root IN_LIST LDST_SUITES)
+        continue()
+      endif()
+      get_filename_component(suite_name ${suite_dir} NAME)
+      if("${suite_root}/${suite_name}" IN_LIST LDST_SKIP_SUITES)
         continue()
       endif()
       add_subdirectory(${suite_dir})

@@ -6,5 +6,7 @@ ldst_add_library(ldst_service SOURCES log.cpp counters.cpp status.cpp process.cp
 # tree's by default; an image or package build points it at the installed copy.
 set(LDST_DEFAULT_CYCLONEDDS_URI "file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml"
     CACHE STRING "CYCLONEDDS_URI the services use when it is unset (must be loopback-only)")
-target_compile_definitions(ldst_service PRIVATE
+# Only process.cpp reads it: the library's other objects stay free of the path (ccache hits in
+# any clone).
+set_source_files_properties(process.cpp PROPERTIES COMPILE_DEFINITIONS
   LDST_DEFAULT_CYCLONEDDS_URI="${LDST_DEFAULT_CYCLONEDDS_URI}")

@@ -19,9 +19,9 @@ if(TARGET ldst-positioning)
   target_link_libraries(bus_bench PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags)
   target_include_directories(bus_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus
                                                ${PROJECT_SOURCE_DIR}/tests/integration/positioning)
-  target_compile_definitions(bus_bench PRIVATE
-    LDST_BUS_LOOPBACK_URI="file://${LDST_BUS_LOOPBACK_XML}"
-    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>")
+  ldst_test_paths(bus_bench
+    kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}"
+    kPositioning "$<TARGET_FILE:ldst-positioning>")
   add_dependencies(bus_bench ldst-positioning)
   ldst_target_warnings(bus_bench)
   # Smoke run: the harness still builds and runs (seconds, tiny rates; no figures judged).
@@ -41,9 +41,9 @@ if(TARGET ldst_gateway AND TARGET ldst-calibration)
   target_link_libraries(grpc_bench PRIVATE ldst_gateway_internals ldst_sim ldst_flags)
   target_include_directories(grpc_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus
                                                 ${PROJECT_SOURCE_DIR}/tests/integration/gateway)
-  target_compile_definitions(grpc_bench PRIVATE
-    LDST_BUS_LOOPBACK_URI="file://${LDST_BUS_LOOPBACK_XML}"
-    LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>")
+  ldst_test_paths(grpc_bench
+    kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}"
+    kCalibration "$<TARGET_FILE:ldst-calibration>")
   add_dependencies(grpc_bench ldst-calibration)
   ldst_target_warnings(grpc_bench)
   # Smoke run: the harness still builds and runs (small sizes, seconds; no figures judged).
@@ -79,10 +79,10 @@ if(TARGET ldst-positioning AND TARGET ldst-gateway)
   target_link_libraries(load_bench PRIVATE ldst_messages ldst_bus ldst_flags ldst_proto fmt::fmt)
   target_include_directories(load_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus
                                                 ${PROJECT_SOURCE_DIR}/tests/integration/positioning)
-  target_compile_definitions(load_bench PRIVATE
-    LDST_BUS_LOOPBACK_URI="file://${LDST_BUS_LOOPBACK_XML}"
-    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
-    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>")
+  ldst_test_paths(load_bench
+    kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}"
+    kPositioning "$<TARGET_FILE:ldst-positioning>"
+    kGateway "$<TARGET_FILE:ldst-gateway>")
   add_dependencies(load_bench ldst-positioning ldst-gateway)
   ldst_target_warnings(load_bench)
   # CI variant (bounded, ~20 s): a 10x burst of 3 s at 500 Hz; fails if a drop of any queue is

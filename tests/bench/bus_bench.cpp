@@ -45,6 +45,7 @@
 #include "messages/messages.hpp"
 #include "service_harness.hpp"
 #include "sim/simulator.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::bench {
 namespace {
@@ -438,7 +439,7 @@ struct BenchFlags {
   double latency_s = 10;
   long ddsperf_s = 10;
   long domain = 0;
-  std::string positioning = LDST_POSITIONING_BINARY;
+  std::string positioning = test_paths::kPositioning;
   std::string positioning_config;
   long write_batch = 1;
 };

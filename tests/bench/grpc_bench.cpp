@@ -38,6 +38,7 @@
 #include "service/log.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulator.hpp"
+#include "test_paths.hpp"
 
 namespace {
 
@@ -257,7 +258,7 @@ void BenchCalibration(v1::TrackerApi::Stub& api, bus::Participant& participant, 
                       const fs::path& dir, int sightings, int runs) {
   gateway_test::ChildProcess* calibration = nullptr;
   auto process =
-      gateway_test::ChildProcess::Start(LDST_CALIBRATION_BINARY,
+      gateway_test::ChildProcess::Start(test_paths::kCalibration,
                                         {"--domain", std::to_string(domain), "--db",
                                          (dir / "calibration.db").string(), "--log-level", "warn"},
                                         dir / "calibration", false);

@@ -45,6 +45,7 @@
 #include "ldst/v1/ldst.grpc.pb.h"
 #include "messages/messages.hpp"
 #include "service_harness.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::bench {
 namespace {
@@ -260,10 +261,10 @@ struct Services {
     std::vector<std::string> g = {"--config", dir.File("gateway.json"), "--listen", "127.0.0.1:0",
                                   "--db",     dir.File("gateway.db")};
     g.insert(g.end(), common.begin(), common.end());
-    gateway.emplace(LDST_GATEWAY_BINARY, g, dir.File("gateway.log"));
+    gateway.emplace(test_paths::kGateway, g, dir.File("gateway.log"));
     std::vector<std::string> p = {"--config", dir.File("positioning.json")};
     p.insert(p.end(), common.begin(), common.end());
-    positioning.emplace(LDST_POSITIONING_BINARY, p, dir.File("positioning.log"));
+    positioning.emplace(test_paths::kPositioning, p, dir.File("positioning.log"));
     if (!gateway->started() || !positioning->started())
       return {StatusCode::kUnavailable, "cannot start the services"};
     if (!gateway->WaitForLog("listening on 127.0.0.1:"))

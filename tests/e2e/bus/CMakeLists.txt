@@ -11,8 +11,8 @@ ldst_add_test(ldst_bus_e2e_tests LABEL e2e TIMEOUT 90
 ldst_bus_test_env(ldst_bus_e2e_tests)
 target_include_directories(ldst_bus_e2e_tests PRIVATE
   ${PROJECT_SOURCE_DIR}/tests/integration/positioning)  # service_harness.hpp
-target_compile_definitions(ldst_bus_e2e_tests PRIVATE
-  LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
-  LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>"
-  LDST_INGEST_BINARY="$<TARGET_FILE:ldst-ingest>")
+ldst_test_paths(ldst_bus_e2e_tests
+  kPositioning "$<TARGET_FILE:ldst-positioning>"
+  kCalibration "$<TARGET_FILE:ldst-calibration>"
+  kIngest "$<TARGET_FILE:ldst-ingest>")
 add_dependencies(ldst_bus_e2e_tests ldst-positioning ldst-calibration ldst-ingest)

@@ -18,6 +18,7 @@
 #include "scenario_json.hpp"
 #include "service_harness.hpp"
 #include "sim/simulator.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::testing {
 namespace {
@@ -88,13 +89,13 @@ class BusE2eTest : public ::testing::Test {
     return ref;
   }
   ChildProcess& StartPositioning(const std::string& name) {
-    ChildProcess& p = Start(name, LDST_POSITIONING_BINARY, {});
+    ChildProcess& p = Start(name, test_paths::kPositioning, {});
     EXPECT_TRUE(p.WaitForLog("\"event\":\"started\"")) << p.Log();
     return p;
   }
   ChildProcess& StartCalibration() {
     ChildProcess& c =
-        Start("calibration", LDST_CALIBRATION_BINARY, {"--db", dir_.File("calibration.db")});
+        Start("calibration", test_paths::kCalibration, {"--db", dir_.File("calibration.db")});
     EXPECT_TRUE(c.WaitForLog("\"event\":\"started\"")) << c.Log();
     EXPECT_TRUE(requests_->writer.WaitForReaders(1, kMaxWait).ok());
     EXPECT_TRUE(reply_log_->reader().WaitForWriters(1, kMaxWait).ok());
@@ -115,7 +116,7 @@ class BusE2eTest : public ::testing::Test {
                  std::uint64_t seed) {
     const std::string readers = ObservationReaders();
     ChildProcess& ingest =
-        Start(name, LDST_INGEST_BINARY,
+        Start(name, test_paths::kIngest,
               {"--tracker", tracker, "--source", "sim", "--scenario", scenario, "--seed",
                std::to_string(seed), "--speed", "50", "--publish-references", "--exit-when-done",
                "--wait-for-readers", readers});
@@ -136,7 +137,7 @@ class BusE2eTest : public ::testing::Test {
     const std::string readers = ObservationReaders();
     for (const auto& [name, tracker, scenario, seed] : sessions) {
       running.push_back(
-          &Start(name, LDST_INGEST_BINARY,
+          &Start(name, test_paths::kIngest,
                  {"--tracker", tracker, "--scenario", scenario, "--seed", seed, "--speed", "50",
                   "--publish-references", "--exit-when-done", "--wait-for-readers", readers}));
     }

@@ -17,10 +17,10 @@ ldst_add_test(ldst_ddssec_e2e_tests LABEL e2e TIMEOUT 90
 ldst_bus_test_env(ldst_ddssec_e2e_tests)
 target_include_directories(ldst_ddssec_e2e_tests PRIVATE
   ${PROJECT_SOURCE_DIR}/tests/integration/positioning)  # service_harness.hpp
-target_compile_definitions(ldst_ddssec_e2e_tests PRIVATE
-  LDST_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
-  LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
-  LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>"
-  LDST_INGEST_BINARY="$<TARGET_FILE:ldst-ingest>"
-  LDST_DDSSEC_INTRUDER_BINARY="$<TARGET_FILE:ddssec_intruder>")
+ldst_test_paths(ldst_ddssec_e2e_tests
+  kSourceDir "${PROJECT_SOURCE_DIR}"
+  kPositioning "$<TARGET_FILE:ldst-positioning>"
+  kCalibration "$<TARGET_FILE:ldst-calibration>"
+  kIngest "$<TARGET_FILE:ldst-ingest>"
+  kDdssecIntruder "$<TARGET_FILE:ddssec_intruder>")
 add_dependencies(ldst_ddssec_e2e_tests ldst-positioning ldst-calibration ldst-ingest ddssec_intruder)

@@ -27,13 +27,14 @@
 #include "messages/messages.hpp"
 #include "service_harness.hpp"
 #include "sim/simulator.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::testing {
 namespace {
 
 const std::string kTracker = "ddssec-t1";
 const std::string kTracker2 = "ddssec-t2";
-const std::string kSourceDir = LDST_SOURCE_ROOT;
+const std::string kSourceDir = test_paths::kSourceDir;
 const std::string kLoopbackUri = "file://" + kSourceDir + "/deploy/cyclonedds/loopback.xml";
 const std::string kSecureUri =
     kLoopbackUri + ",file://" + kSourceDir + "/deploy/cyclonedds/secure.xml";
@@ -95,7 +96,7 @@ class DdsSecurityTest : public ::testing::Test {
     return *services_.back();
   }
   ChildProcess& StartPositioning() {
-    ChildProcess& p = Start("positioning.log", "positioning", LDST_POSITIONING_BINARY, {});
+    ChildProcess& p = Start("positioning.log", "positioning", test_paths::kPositioning, {});
     EXPECT_TRUE(p.WaitForLog("\"event\":\"started\"")) << p.Log();
     return p;
   }
@@ -109,7 +110,7 @@ class DdsSecurityTest : public ::testing::Test {
                          const std::string& pki = "", const std::string& tracker = kTracker,
                          const std::string& partition_tracker = "") {
     ChildProcess& intruder =
-        Start("intruder-" + label + ".log", identity, LDST_DDSSEC_INTRUDER_BINARY,
+        Start("intruder-" + label + ".log", identity, test_paths::kDdssecIntruder,
               {"--tracker", tracker, "--partition-tracker",
                partition_tracker.empty() ? tracker : partition_tracker, "--calibration-id", label,
                "--target-id", label, "--version", allowed ? "1" : "1000", "--seconds",
@@ -180,7 +181,7 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
   Collector<ldst_CalibrationReply> replies(*participant_);
   Endpoint<ldst_CalibrationRequest> requests = MakeWriter<ldst_CalibrationRequest>(*participant_);
   ChildProcess& positioning = StartPositioning();
-  ChildProcess& calibration = Start("calibration.log", "calibration", LDST_CALIBRATION_BINARY,
+  ChildProcess& calibration = Start("calibration.log", "calibration", test_paths::kCalibration,
                                     {"--db", dir_.File("calibration.db")});
   ASSERT_TRUE(calibration.WaitForLog("\"event\":\"started\"")) << calibration.Log();
   ASSERT_TRUE(requests.writer.WaitForReaders(1, kMaxWait).ok()) << calibration.Log();
@@ -203,7 +204,7 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
 
   const auto run_ingest = [&](const std::string& name) {
     ChildProcess& ingest =
-        Start(name, "ingest-" + kTracker, LDST_INGEST_BINARY,
+        Start(name, "ingest-" + kTracker, test_paths::kIngest,
               {"--tracker", kTracker, "--source", "sim", "--scenario", "paper:12", "--seed", "12",
                "--speed", "50", "--publish-references", "--exit-when-done",
                // positioning and calibration: each secured match is its own handshake, and an

@@ -22,6 +22,7 @@
 
 #include "bus/bus.hpp"
 #include "bus_test_env.hpp"
+#include "test_paths.hpp"
 
 extern char** environ;
 
@@ -39,7 +40,7 @@ double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(
 class Probe {
  public:
   explicit Probe(std::vector<std::string> args) {
-    args.insert(args.begin(), LDST_BUS_PROBE_PATH);
+    args.insert(args.begin(), test_paths::kBusProbe);
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

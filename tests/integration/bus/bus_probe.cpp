@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "bus/bus.hpp"
+#include "test_paths.hpp"
 
 namespace {
 
@@ -110,7 +111,7 @@ int PublishCalibration(const bus::Participant& participant, const std::string& t
 }  // namespace
 
 int main(int argc, char** argv) {
-  ::setenv("CYCLONEDDS_URI", LDST_BUS_LOOPBACK_URI, 1);  // never anything but loopback
+  ::setenv("CYCLONEDDS_URI", ldst::test_paths::kBusLoopbackUri, 1);  // never anything but loopback
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     std::fprintf(stderr, "usage: bus_probe observations|calibration|idle ...\n");

@@ -6,6 +6,5 @@ ldst_add_test(ldst_calibration_integration_tests LABEL integration TIMEOUT 60
 ldst_bus_test_env(ldst_calibration_integration_tests)
 target_include_directories(ldst_calibration_integration_tests PRIVATE
   ${PROJECT_SOURCE_DIR}/tests/integration/positioning)  # service_harness.hpp
-target_compile_definitions(ldst_calibration_integration_tests PRIVATE
-  LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>")
+ldst_test_paths(ldst_calibration_integration_tests kCalibration "$<TARGET_FILE:ldst-calibration>")
 add_dependencies(ldst_calibration_integration_tests ldst-calibration)

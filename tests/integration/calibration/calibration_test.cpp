@@ -19,6 +19,7 @@
 #include "sim/network_scenario.hpp"
 #include "sim/simulator.hpp"
 #include "sqlite/sqlite.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::testing {
 namespace {
@@ -73,7 +74,7 @@ class CalibrationTest : public ::testing::Test {
                                      "--db",        dir_.File("calibration.db"),
                                      "--log-level", "debug"};
     args.insert(args.end(), extra.begin(), extra.end());
-    service_.emplace(LDST_CALIBRATION_BINARY, args,
+    service_.emplace(test_paths::kCalibration, args,
                      dir_.File("calibration-" + std::to_string(++starts_) + ".log"));
     ASSERT_TRUE(service_->started()) << service_->spawn_error();
     ASSERT_TRUE(requests_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
@@ -706,7 +707,7 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
 TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {
   TempDir dir;
   {
-    ChildProcess help(LDST_CALIBRATION_BINARY, {"--help"}, dir.File("help.log"));
+    ChildProcess help(test_paths::kCalibration, {"--help"}, dir.File("help.log"));
     EXPECT_EQ(help.ExitCode(), 0);
     for (const char* word : {"--config", "--domain", "--log-level", "--db", "min_sightings",
                              "continuous", "publish_every", "random_walk_psd", "calibration_id"})
@@ -714,7 +715,7 @@ TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {
   }
   WriteFile(dir.File("typo.json"), R"({"continuous": {"enabeld": true}})");
   {
-    ChildProcess bad(LDST_CALIBRATION_BINARY, {"--config", dir.File("typo.json")},
+    ChildProcess bad(test_paths::kCalibration, {"--config", dir.File("typo.json")},
                      dir.File("typo.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("calibration.continuous.enabeld: unknown member"), std::string::npos)
@@ -722,21 +723,21 @@ TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {
   }
   WriteFile(dir.File("model.json"), R"({"continuous": {"enabled": true, "model": "wobble"}})");
   {
-    ChildProcess bad(LDST_CALIBRATION_BINARY, {"--config", dir.File("model.json")},
+    ChildProcess bad(test_paths::kCalibration, {"--config", dir.File("model.json")},
                      dir.File("model.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("calibration.continuous.model"), std::string::npos) << bad.Log();
   }
   WriteFile(dir.File("min.json"), R"({"min_sightings": 0})");
   {
-    ChildProcess bad(LDST_CALIBRATION_BINARY, {"--config", dir.File("min.json")},
+    ChildProcess bad(test_paths::kCalibration, {"--config", dir.File("min.json")},
                      dir.File("min.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("calibration.min_sightings"), std::string::npos) << bad.Log();
   }
   {
     ChildProcess bad(
-        LDST_CALIBRATION_BINARY,
+        test_paths::kCalibration,
         {"--db", dir.File("no/such/dir/cal.db"), "--domain", std::to_string(RandomDomain())},
         dir.File("db.log"));
     EXPECT_EQ(bad.ExitCode(), 1);

@@ -5,14 +5,14 @@ include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
 if(TARGET ldst-gateway AND TARGET ldst-calibration AND TARGET ldst-positioning AND
    TARGET ldst-ingest)
   set(ldst_fault_binaries
-    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>"
-    LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>"
-    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
-    LDST_INGEST_BINARY="$<TARGET_FILE:ldst-ingest>")
+    kGateway "$<TARGET_FILE:ldst-gateway>"
+    kCalibration "$<TARGET_FILE:ldst-calibration>"
+    kPositioning "$<TARGET_FILE:ldst-positioning>"
+    kIngest "$<TARGET_FILE:ldst-ingest>")
   ldst_add_test(faults_store_test LABEL integration SOURCES faults_store_test.cpp
     DEPS ldst_proto ldst_bus ldst_messages ldst_sqlite TIMEOUT 90)
   target_include_directories(faults_store_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration/gateway)
-  target_compile_definitions(faults_store_test PRIVATE ${ldst_fault_binaries})
+  ldst_test_paths(faults_store_test ${ldst_fault_binaries})
   add_dependencies(faults_store_test ldst-gateway ldst-calibration)
   ldst_bus_test_env(faults_store_test)
 endif()
@@ -22,7 +22,7 @@ if(TARGET ldst-gateway AND TARGET ldst-calibration AND TARGET ldst-positioning A
   ldst_add_test(faults_kill_test LABEL integration SOURCES faults_kill_test.cpp
     DEPS ldst_proto ldst_bus ldst_messages ldst_sim ldst_sqlite TIMEOUT 150)
   target_include_directories(faults_kill_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration/gateway)
-  target_compile_definitions(faults_kill_test PRIVATE ${ldst_fault_binaries})
+  ldst_test_paths(faults_kill_test ${ldst_fault_binaries})
   add_dependencies(faults_kill_test ldst-gateway ldst-calibration ldst-positioning ldst-ingest)
   ldst_bus_test_env(faults_kill_test)
 endif()

@@ -21,6 +21,7 @@
 
 #include "gateway_flow_fixture.hpp"
 #include "sqlite/sqlite.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
@@ -208,7 +209,7 @@ TEST_F(FaultsKill, EachServiceKilledAndRestartedLosesNothingAcknowledged) {
   StartBusLog();
   StartGatewayProcess();
   StartCalibration();
-  WaitForHeartbeat(StartService("positioning", LDST_POSITIONING_BINARY, {}));
+  WaitForHeartbeat(StartService("positioning", test_paths::kPositioning, {}));
   CreateScenarioReferences();
   StartIngest("2");
   // A first calibration: the current one must be back on the bus after each restart.
@@ -250,7 +251,7 @@ TEST_F(FaultsKill, EachServiceKilledAndRestartedLosesNothingAcknowledged) {
     const std::uint64_t stored_at_restart = phase.before.positions;
     if (service == "ingest") StartIngest("2");
     if (service == "positioning")
-      WaitForHeartbeat(StartService("positioning", LDST_POSITIONING_BINARY, {}));
+      WaitForHeartbeat(StartService("positioning", test_paths::kPositioning, {}));
     if (service == "calibration") StartCalibration();
     if (service == "gateway") StartGatewayProcess();
     // Recovered: the service's work is visible again.

@@ -18,6 +18,7 @@
 #include "base/exit_codes.hpp"
 #include "gateway_test_support.hpp"
 #include "sqlite/sqlite.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
@@ -97,8 +98,8 @@ TEST(FaultsStore, EachServiceRefusesACorruptOrForeignDatabaseAndLeavesItUntouche
     std::string own_kind;  // the bad file that is this service's own store kind (skipped)
   };
   for (const Service& service :
-       {Service{"gateway", LDST_GATEWAY_BINARY, "gateway-store"},
-        Service{"calibration", LDST_CALIBRATION_BINARY, "calibration-store"}}) {
+       {Service{"gateway", test_paths::kGateway, "gateway-store"},
+        Service{"calibration", test_paths::kCalibration, "calibration-store"}}) {
     for (const BadFile& bad : BadFiles()) {
       if (bad.name == service.own_kind) continue;
       SCOPED_TRACE(service.name + " on " + bad.name);

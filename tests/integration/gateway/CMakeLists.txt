@@ -16,7 +16,7 @@ target_link_libraries(gateway_test_protos PUBLIC ldst_proto)  # protobuf + grpc+
 
 ldst_add_test(gateway_api_test LABEL integration SOURCES gateway_api_test.cpp
   DEPS ldst_proto gateway_test_protos ldst_bus ldst_messages TIMEOUT 120)
-target_compile_definitions(gateway_api_test PRIVATE LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>")
+ldst_test_paths(gateway_api_test kGateway "$<TARGET_FILE:ldst-gateway>")
 add_dependencies(gateway_api_test ldst-gateway)
 ldst_bus_test_env(gateway_api_test)
 
@@ -28,11 +28,11 @@ ldst_add_test(gateway_store_test LABEL integration SOURCES gateway_store_test.cp
 if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
   ldst_add_test(gateway_flow_test LABEL integration SOURCES gateway_flow_test.cpp
     DEPS ldst_proto ldst_bus ldst_messages ldst_sim TIMEOUT 180)
-  target_compile_definitions(gateway_flow_test PRIVATE
-    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>"
-    LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>"
-    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
-    LDST_INGEST_BINARY="$<TARGET_FILE:ldst-ingest>")
+  ldst_test_paths(gateway_flow_test
+    kGateway "$<TARGET_FILE:ldst-gateway>"
+    kCalibration "$<TARGET_FILE:ldst-calibration>"
+    kPositioning "$<TARGET_FILE:ldst-positioning>"
+    kIngest "$<TARGET_FILE:ldst-ingest>")
   add_dependencies(gateway_flow_test ldst-gateway ldst-calibration ldst-positioning ldst-ingest)
   ldst_bus_test_env(gateway_flow_test)
 endif()
@@ -42,11 +42,11 @@ endif()
 if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
   ldst_add_test(gateway_restart_test LABEL integration SOURCES gateway_restart_test.cpp
     DEPS ldst_proto ldst_bus ldst_messages ldst_sim ldst_sqlite TIMEOUT 240)
-  target_compile_definitions(gateway_restart_test PRIVATE
-    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>"
-    LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>"
-    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
-    LDST_INGEST_BINARY="$<TARGET_FILE:ldst-ingest>")
+  ldst_test_paths(gateway_restart_test
+    kGateway "$<TARGET_FILE:ldst-gateway>"
+    kCalibration "$<TARGET_FILE:ldst-calibration>"
+    kPositioning "$<TARGET_FILE:ldst-positioning>"
+    kIngest "$<TARGET_FILE:ldst-ingest>")
   add_dependencies(gateway_restart_test ldst-gateway ldst-calibration ldst-positioning ldst-ingest)
   ldst_bus_test_env(gateway_restart_test)
 endif()
@@ -57,11 +57,11 @@ endif()
 if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
   ldst_add_test(gateway_gap_test LABEL integration SOURCES gateway_gap_test.cpp
     DEPS ldst_proto ldst_bus ldst_messages ldst_sim TIMEOUT 120)
-  target_compile_definitions(gateway_gap_test PRIVATE
-    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>"
-    LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>"
-    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
-    LDST_INGEST_BINARY="$<TARGET_FILE:ldst-ingest>")
+  ldst_test_paths(gateway_gap_test
+    kGateway "$<TARGET_FILE:ldst-gateway>"
+    kCalibration "$<TARGET_FILE:ldst-calibration>"
+    kPositioning "$<TARGET_FILE:ldst-positioning>"
+    kIngest "$<TARGET_FILE:ldst-ingest>")
   add_dependencies(gateway_gap_test ldst-gateway ldst-positioning ldst-ingest)
   ldst_bus_test_env(gateway_gap_test)
 endif()
@@ -75,7 +75,7 @@ ldst_add_test(access_policy_test LABEL integration SOURCES access_policy_test.cp
 # made at test time by deploy/security/make-grpc-certs.sh (openssl).
 ldst_add_test(gateway_access_test LABEL integration SOURCES gateway_access_test.cpp
   DEPS ldst_proto ldst_bus TIMEOUT 120)
-target_compile_definitions(gateway_access_test PRIVATE LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>")
+ldst_test_paths(gateway_access_test kGateway "$<TARGET_FILE:ldst-gateway>")
 add_dependencies(gateway_access_test ldst-gateway)
 ldst_bus_test_env(gateway_access_test)
 

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "gateway_test_support.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
@@ -243,7 +244,7 @@ TEST_F(GatewayAccess, PlaintextOnANonLoopbackAddressNeedsInsecure) {
                                      "--db",     (dir_ / (tag + ".db")).string(),
                                      "--domain", std::to_string(domain_)};
     args.insert(args.end(), extra.begin(), extra.end());
-    auto p = ChildProcess::Start(LDST_GATEWAY_BINARY, args, dir_ / tag, false);
+    auto p = ChildProcess::Start(test_paths::kGateway, args, dir_ / tag, false);
     const int code = p->Wait(30s);
     return std::make_pair(code, p->Stderr());
   };

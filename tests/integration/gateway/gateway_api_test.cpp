@@ -10,6 +10,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "messages/messages.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
@@ -77,7 +78,7 @@ class GatewayApi : public ::testing::Test {
 
 TEST_F(GatewayApi, HelpDocumentsFlagsAndConfigAndBadConfigExitsTwo) {
   auto run = [&](std::vector<std::string> args, const std::string& tag) {
-    auto p = ChildProcess::Start(LDST_GATEWAY_BINARY, args, dir_ / tag, false);
+    auto p = ChildProcess::Start(test_paths::kGateway, args, dir_ / tag, false);
     const int code = p->Wait(20s);
     std::ifstream out(dir_ / (tag + ".stdout"));
     std::stringstream text;

@@ -14,6 +14,7 @@
 #include "reference_point_request.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulator.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 
@@ -57,7 +58,7 @@ class GatewayFlow : public ::testing::Test {
   /// Starts ldst-calibration and waits for its first heartbeat (it is then serving and has its
   /// signal handling in place).
   void StartCalibration() {
-    ChildProcess& p = StartService("calibration", LDST_CALIBRATION_BINARY,
+    ChildProcess& p = StartService("calibration", test_paths::kCalibration,
                                    {"--db", (dir_ / "calibration.db").string()});
     WaitForHeartbeat(p);
   }
@@ -100,7 +101,7 @@ class GatewayFlow : public ::testing::Test {
     const int readers = std::max(
         1, (gateway_.process != nullptr ? 1 : 0) + running("positioning") + running("calibration"));
     return StartService(
-        "ingest", LDST_INGEST_BINARY,
+        "ingest", test_paths::kIngest,
         {"--tracker", "tracker-1", "--source", "sim", "--scenario", "paper:12", "--seed", "1",
          "--speed", speed, "--exit-when-done", "--wait-for-readers", std::to_string(readers)});
   }

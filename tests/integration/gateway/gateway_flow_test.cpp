@@ -4,6 +4,7 @@
 #include <set>
 
 #include "gateway_flow_fixture.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
@@ -13,7 +14,7 @@ using grpc::StatusCode;
 TEST_F(GatewayFlow, CollectRunCalibratesAndPositionsCarryTheCalibration) {
   StartGatewayProcess();
   StartCalibration();
-  WaitForHeartbeat(StartService("positioning", LDST_POSITIONING_BINARY, {}));
+  WaitForHeartbeat(StartService("positioning", test_paths::kPositioning, {}));
   CreateScenarioReferences();
 
   v1::CalibrationRun run;

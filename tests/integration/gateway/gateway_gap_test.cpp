@@ -11,6 +11,7 @@
 #include <set>
 
 #include "gateway_flow_fixture.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
@@ -68,7 +69,7 @@ TEST_F(GatewayGap, AnOutageLongerThanTheReplayWindowIsRecordedAsAGap) {
   };
 
   StartGatewayProcess();
-  WaitForHeartbeat(StartService("positioning", LDST_POSITIONING_BINARY, {}));
+  WaitForHeartbeat(StartService("positioning", test_paths::kPositioning, {}));
   ChildProcess& ingest = StartIngest("3");
   ASSERT_TRUE(
       Eventually([&] { return poll() >= 40 && Tracker().target_positions_stored() >= 40; }, 20s));

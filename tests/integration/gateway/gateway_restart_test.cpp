@@ -13,6 +13,7 @@
 
 #include "gateway_flow_fixture.hpp"
 #include "sqlite/sqlite.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
@@ -99,7 +100,7 @@ TEST_F(GatewayRestart, KilledGatewayAndCalibrationLoseNothingAndNoRunStaysPendin
   StartBusLog();
   StartGatewayProcess();
   StartCalibration();
-  WaitForHeartbeat(StartService("positioning", LDST_POSITIONING_BINARY, {}));
+  WaitForHeartbeat(StartService("positioning", test_paths::kPositioning, {}));
   CreateScenarioReferences();
   ChildProcess& ingest = StartIngest("3");  // the 100 s session in about 33 s
 

@@ -33,6 +33,7 @@
 #include "child_process.hpp"
 #include "ldst/v1/ldst.grpc.pb.h"
 #include "test_domain.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 
@@ -93,7 +94,7 @@ inline GatewayHandle StartGateway(const fs::path& dir, int domain, const fs::pat
                                    "--domain", std::to_string(domain), "--log-level", "debug"};
   args.insert(args.end(), extra.begin(), extra.end());
   static int started = 0;
-  g.process = ChildProcess::Start(LDST_GATEWAY_BINARY, args,
+  g.process = ChildProcess::Start(test_paths::kGateway, args,
                                   dir / (tag + "-" + std::to_string(++started)), true);
   if (!g.process) return g;
   const std::string line = g.process->WaitForLine("listening on 127.0.0.1:", 20s);

@@ -20,11 +20,11 @@ if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-gateway)
   ldst_bus_test_env(hostile_peer_test)
   target_include_directories(hostile_peer_test PRIVATE
     ${PROJECT_SOURCE_DIR}/tests/integration/positioning)
-  target_compile_definitions(hostile_peer_test PRIVATE
-    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>"
-    LDST_CALIBRATION_BINARY="$<TARGET_FILE:ldst-calibration>"
-    LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>"
-    LDST_OVERBOUND_PUBLISHER="$<TARGET_FILE:overbound_publisher>")
+  ldst_test_paths(hostile_peer_test
+    kGateway "$<TARGET_FILE:ldst-gateway>"
+    kCalibration "$<TARGET_FILE:ldst-calibration>"
+    kPositioning "$<TARGET_FILE:ldst-positioning>"
+    kOverboundPublisher "$<TARGET_FILE:overbound_publisher>")
   add_dependencies(hostile_peer_test ldst-gateway ldst-calibration ldst-positioning
                    overbound_publisher)
 endif()
@@ -36,8 +36,8 @@ if(TARGET ldst-gateway AND TARGET ldstctl)
   ldst_bus_test_env(grpc_bad_input_test)
   target_include_directories(grpc_bad_input_test PRIVATE
     ${PROJECT_SOURCE_DIR}/tests/integration/gateway)
-  target_compile_definitions(grpc_bad_input_test PRIVATE
-    LDST_GATEWAY_BINARY="$<TARGET_FILE:ldst-gateway>"
-    LDST_LDSTCTL_BINARY="$<TARGET_FILE:ldstctl>")
+  ldst_test_paths(grpc_bad_input_test
+    kGateway "$<TARGET_FILE:ldst-gateway>"
+    kLdstctl "$<TARGET_FILE:ldstctl>")
   add_dependencies(grpc_bad_input_test ldst-gateway ldstctl)
 endif()

@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "gateway_test_support.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
@@ -469,7 +470,7 @@ TEST_F(GrpcBadInput, StreamClientsThatVanishMidStreamAreClosedAndLeaveMemoryAndT
     std::vector<std::unique_ptr<ChildProcess>> clients;
     for (int i = 0; i < kPerRound; ++i) {
       clients.push_back(ChildProcess::Start(
-          LDST_LDSTCTL_BINARY,
+          test_paths::kLdstctl,
           {"positions", "stream", "--server", server, "--format", "json", "--tracker", "tracker-1"},
           dir_ / fmt::format("ldstctl-{}-{}", round, i), true));
       ASSERT_NE(clients.back(), nullptr);

@@ -28,6 +28,7 @@
 #include "ldst/v1/ldst.grpc.pb.h"
 #include "messages/messages.hpp"
 #include "service_harness.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::testing {
 namespace {
@@ -91,14 +92,15 @@ class HostilePeerTest : public ::testing::Test {
       a.insert(a.end(), common.begin(), common.end());
       return a;
     };
-    gateway_.emplace(LDST_GATEWAY_BINARY,
+    gateway_.emplace(test_paths::kGateway,
                      args({"--config", dir_.File("gateway.json"), "--listen", "127.0.0.1:0", "--db",
                            dir_.File("gateway.db")}),
                      dir_.File("gateway.log"));
-    positioning_.emplace(LDST_POSITIONING_BINARY, args({"--config", dir_.File("positioning.json")}),
+    positioning_.emplace(test_paths::kPositioning,
+                         args({"--config", dir_.File("positioning.json")}),
                          dir_.File("positioning.log"));
     calibration_.emplace(
-        LDST_CALIBRATION_BINARY,
+        test_paths::kCalibration,
         args({"--config", dir_.File("calibration.json"), "--db", dir_.File("calibration.db")}),
         dir_.File("calibration.log"));
     ASSERT_TRUE(gateway_->WaitForLog("listening on 127.0.0.1:")) << gateway_->Log();
@@ -237,7 +239,7 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
   const std::uint64_t overbound_first = sequence;
   sequence += 4;
   stamp += 10 * kMs;
-  ChildProcess overbound(LDST_OVERBOUND_PUBLISHER,
+  ChildProcess overbound(test_paths::kOverboundPublisher,
                          {std::to_string(domain_), "3", kTracker, std::to_string(overbound_first),
                           std::to_string(stamp)},
                          dir_.File("overbound.log"));
@@ -344,9 +346,9 @@ TEST(HostilePeerConfig, BadObservationsMembersExitTwoNamingTheMember) {
     const char* binary;
     const char* kind;
     bool has_db;
-  } services[] = {{LDST_POSITIONING_BINARY, "positioning", false},
-                  {LDST_CALIBRATION_BINARY, "calibration", true},
-                  {LDST_GATEWAY_BINARY, "gateway", true}};
+  } services[] = {{test_paths::kPositioning, "positioning", false},
+                  {test_paths::kCalibration, "calibration", true},
+                  {test_paths::kGateway, "gateway", true}};
   const struct {
     const char* json;
     const char* member;

@@ -9,9 +9,9 @@ if(TARGET ldst-ingest AND TARGET ldst)
   ldst_bus_test_env(ingest_integration_test)
   target_include_directories(ingest_integration_test PRIVATE
     ${PROJECT_SOURCE_DIR}/tests/unit/ingest ${PROJECT_SOURCE_DIR}/tests/unit/nmea)
-  target_compile_definitions(ingest_integration_test PRIVATE
-    LDST_INGEST_BINARY="$<TARGET_FILE:ldst-ingest>"
-    LDST_BINARY="$<TARGET_FILE:ldst>"
-    LDST_NMEA_PROJECT_DIR="${PROJECT_SOURCE_DIR}")
+  ldst_test_paths(ingest_integration_test
+    kIngest "$<TARGET_FILE:ldst-ingest>"
+    kLdst "$<TARGET_FILE:ldst>"
+    kSourceDir "${PROJECT_SOURCE_DIR}")
   add_dependencies(ingest_integration_test ldst-ingest ldst)
 endif()

@@ -1,6 +1,6 @@
 # The ldst binary run for real: simulate -> calibrate -> position, reproduce, errors, --help.
 ldst_add_test(ldst_cli_test LABEL integration SOURCES ldst_cli_test.cpp DEPS ldst_io ldst_sim TIMEOUT 600)
-target_compile_definitions(ldst_cli_test PRIVATE LDST_BINARY="$<TARGET_FILE:ldst>")
+ldst_test_paths(ldst_cli_test kLdst "$<TARGET_FILE:ldst>")
 add_dependencies(ldst_cli_test ldst)
 
 # ldst network-reproduce reduced, in process: checks pass, SVGs well-formed, the NEES fix.

@@ -13,10 +13,12 @@
 #include "io/file_io.hpp"
 #include "io/json.hpp"
 #include "io/sightings_csv.hpp"
+#include "test_paths.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+namespace test_paths = ldst::test_paths;
 
 struct Outcome {
   int exit_code = -1;
@@ -36,7 +38,8 @@ class LdstCli : public ::testing::Test {
 
   Outcome Ldst(const std::string& args) {
     const std::string out = (dir_ / "stdout.txt").string(), err = (dir_ / "stderr.txt").string();
-    const std::string command = std::string(LDST_BINARY) + " " + args + " > " + out + " 2> " + err;
+    const std::string command =
+        std::string(test_paths::kLdst) + " " + args + " > " + out + " 2> " + err;
     const int status = std::system(command.c_str());
     Outcome run;
     run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -5,6 +5,5 @@ ldst_add_test(ldst_positioning_integration_tests LABEL integration TIMEOUT 60
   DEPS ldst_messages ldst_sim ldst_bus)
 ldst_bus_test_env(ldst_positioning_integration_tests)
 target_include_directories(ldst_positioning_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(ldst_positioning_integration_tests PRIVATE
-  LDST_POSITIONING_BINARY="$<TARGET_FILE:ldst-positioning>")
+ldst_test_paths(ldst_positioning_integration_tests kPositioning "$<TARGET_FILE:ldst-positioning>")
 add_dependencies(ldst_positioning_integration_tests ldst-positioning)

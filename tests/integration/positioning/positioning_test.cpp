@@ -14,6 +14,7 @@
 #include "messages/messages.hpp"
 #include "service_harness.hpp"
 #include "sim/simulator.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::testing {
 namespace {
@@ -41,7 +42,7 @@ class PositioningTest : public ::testing::Test {
   void StartService(std::vector<std::string> extra = {}) {
     std::vector<std::string> args = {"--domain", std::to_string(domain_), "--log-level", "debug"};
     args.insert(args.end(), extra.begin(), extra.end());
-    service_.emplace(LDST_POSITIONING_BINARY, args, dir_.File("positioning.log"));
+    service_.emplace(test_paths::kPositioning, args, dir_.File("positioning.log"));
     ASSERT_TRUE(service_->started()) << service_->spawn_error();
     ASSERT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
     ASSERT_TRUE(position_log_->reader().WaitForWriters(1, kMaxWait).ok()) << service_->Log();
@@ -403,7 +404,7 @@ TEST_F(PositioningTest, IncludeReferencesFlagPublishesReferenceSightingsToo) {
 TEST(PositioningProcess, HelpBadFlagsBadConfigAndSigterm) {
   TempDir dir;
   {
-    ChildProcess help(LDST_POSITIONING_BINARY, {"--help"}, dir.File("help.log"));
+    ChildProcess help(test_paths::kPositioning, {"--help"}, dir.File("help.log"));
     EXPECT_EQ(help.ExitCode(), 0);
     const std::string text = help.Log();
     for (const char* word : {"--config", "--domain", "--log-level", "--include-references",
@@ -411,13 +412,13 @@ TEST(PositioningProcess, HelpBadFlagsBadConfigAndSigterm) {
       EXPECT_NE(text.find(word), std::string::npos) << word << "\n" << text;
   }
   {
-    ChildProcess bad(LDST_POSITIONING_BINARY, {"--domain", "x"}, dir.File("flag.log"));
+    ChildProcess bad(test_paths::kPositioning, {"--domain", "x"}, dir.File("flag.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("--domain"), std::string::npos) << bad.Log();
   }
   WriteFile(dir.File("unknown.json"), R"({"take_batch": 10, "tkae_batch": 3})");
   {
-    ChildProcess bad(LDST_POSITIONING_BINARY, {"--config", dir.File("unknown.json")},
+    ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("unknown.json")},
                      dir.File("unknown.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("positioning.tkae_batch: unknown member"), std::string::npos)
@@ -425,34 +426,34 @@ TEST(PositioningProcess, HelpBadFlagsBadConfigAndSigterm) {
   }
   WriteFile(dir.File("type.json"), R"({"include_references": "yes"})");
   {
-    ChildProcess bad(LDST_POSITIONING_BINARY, {"--config", dir.File("type.json")},
+    ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("type.json")},
                      dir.File("type.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("positioning.include_references"), std::string::npos) << bad.Log();
   }
   WriteFile(dir.File("range.json"), R"({"take_batch": 0})");
   {
-    ChildProcess bad(LDST_POSITIONING_BINARY, {"--config", dir.File("range.json")},
+    ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("range.json")},
                      dir.File("range.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("positioning.take_batch"), std::string::npos) << bad.Log();
   }
   WriteFile(dir.File("prior.json"), R"({"uncalibrated_attitude_sigma_deg": -0.5})");
   {
-    ChildProcess bad(LDST_POSITIONING_BINARY, {"--config", dir.File("prior.json")},
+    ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("prior.json")},
                      dir.File("prior.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("positioning.uncalibrated_attitude_sigma_deg"), std::string::npos)
         << bad.Log();
   }
   {
-    ChildProcess bad(LDST_POSITIONING_BINARY, {"--config", dir.File("missing.json")},
+    ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("missing.json")},
                      dir.File("missing.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
   }
   WriteFile(dir.File("good.json"),
             R"({"log_level": "warn", "take_batch": 64, "status_period_ms": 200})");
-  ChildProcess service(LDST_POSITIONING_BINARY,
+  ChildProcess service(test_paths::kPositioning,
                        {"--config", dir.File("good.json"), "--domain",
                         std::to_string(RandomDomain()), "--log-level", "info"},
                        dir.File("run.log"));

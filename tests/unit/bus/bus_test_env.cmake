@@ -7,13 +7,12 @@ else()
   set(LDST_BUS_LOOPBACK_XML ${PROJECT_SOURCE_DIR}/tests/integration/bus/loopback.xml)
 endif()
 
-# ldst_bus_test_env(<gtest target>): compiles the URI into the test (it setenv()s it before
+# ldst_bus_test_env(<gtest target>): gives the test the URI (test_paths::kBusLoopbackUri) (it setenv()s it before
 # creating any participant) and sets CYCLONEDDS_URI in the ctest environment of every test
 # gtest_discover_tests found in it (an include file run after the discovered-tests file, which
 # defines <target>_TESTS).
 function(ldst_bus_test_env target)
-  target_compile_definitions(${target} PRIVATE
-    LDST_BUS_LOOPBACK_URI="file://${LDST_BUS_LOOPBACK_XML}")
+  ldst_test_paths(${target} kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}")
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus)
   set(env_file ${CMAKE_CURRENT_BINARY_DIR}/${target}_env.cmake)
   file(WRITE ${env_file}

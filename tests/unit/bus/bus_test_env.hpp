@@ -8,17 +8,16 @@
 #include <string>
 #include <string_view>
 
-#ifndef LDST_BUS_LOOPBACK_URI
-#error "LDST_BUS_LOOPBACK_URI must name the loopback-only Cyclone configuration"
-#endif
+#include "test_paths.hpp"
 
 namespace ldst::bus::testing {
 
-/// Points CYCLONEDDS_URI at the loopback-only configuration, overriding whatever the
+/// Points CYCLONEDDS_URI at the loopback-only configuration (test_paths::kBusLoopbackUri, set by
+/// ldst_bus_test_env() in bus_test_env.cmake), overriding whatever the
 /// environment had. Runs during static initialisation, i.e. before any test can create a
 /// participant (Cyclone reads the variable when a domain is first created).
 inline const bool kLoopbackConfigured = [] {
-  ::setenv("CYCLONEDDS_URI", LDST_BUS_LOOPBACK_URI, 1);
+  ::setenv("CYCLONEDDS_URI", test_paths::kBusLoopbackUri, 1);
   return true;
 }();
 

@@ -7,7 +7,5 @@ if(TARGET ldst_ingest)
     DEPS ldst_ingest)
   target_include_directories(ingest_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/nmea)
   # Fallback for tests/data/nmea when LDST_SOURCE_DIR is not set (as tests/unit/nmea does).
-  target_compile_definitions(ingest_unit_test PRIVATE
-    LDST_NMEA_PROJECT_DIR="${PROJECT_SOURCE_DIR}"
-    LDST_INGEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}/services/ingest")
+  ldst_test_paths(ingest_unit_test kSourceDir "${PROJECT_SOURCE_DIR}")
 endif()

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_paths.hpp"
+
 namespace ldst::ingest {
 namespace {
 
@@ -383,7 +385,8 @@ TEST(IngestConfig, PaceParsing) {
 }
 
 TEST(IngestConfig, EveryExampleFileParses) {
-  const std::filesystem::path dir = std::filesystem::path(LDST_INGEST_SOURCE_DIR) / "examples";
+  const std::filesystem::path dir =
+      std::filesystem::path(test_paths::kSourceDir) / "services" / "ingest" / "examples";
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;

@@ -3,4 +3,4 @@ ldst_add_test(nmea_test LABEL unit
           nmea_fuzz_test.cpp
   DEPS ldst_nmea)
 # Fallback for tests/data/nmea when LDST_SOURCE_DIR is not set (running the binary by hand).
-target_compile_definitions(nmea_test PRIVATE LDST_NMEA_PROJECT_DIR="${PROJECT_SOURCE_DIR}")
+ldst_test_paths(nmea_test kSourceDir "${PROJECT_SOURCE_DIR}")

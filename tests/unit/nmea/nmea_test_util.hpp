@@ -14,6 +14,7 @@
 #include <variant>
 
 #include "nmea/sentences.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::nmea::testing {
 
@@ -23,7 +24,7 @@ inline std::string LogDir() {
   if (const char* source = std::getenv("LDST_SOURCE_DIR"); source != nullptr && *source != '\0') {
     return std::string(source) + "/tests/data/nmea";
   }
-  return std::string(LDST_NMEA_PROJECT_DIR) + "/tests/data/nmea";
+  return std::string(test_paths::kSourceDir) + "/tests/data/nmea";
 }
 
 /// The whole file, or nullopt when it cannot be read.
