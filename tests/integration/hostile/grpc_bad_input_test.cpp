@@ -402,29 +402,38 @@ TEST_F(GrpcBadInput, OneMicrosecondDeadlinesAreDeadlineExceededAndLeaveNothingBe
   // DEADLINE_EXCEEDED, or OK when the answer beat gRPC's deadline timer: never another status.
   EXPECT_EQ(other, 0);
   EXPECT_EQ(stream_exceeded, kCalls / 4) << "a stream never ends by itself";
-  // A create answered OK exists. One that ended DEADLINE_EXCEEDED may or may not have been
-  // applied (gRPC's server deadline has 1 ms resolution, so a 1 us call usually still runs): its
-  // outcome is unknown to the client, as gRPC defines it, and a retry tells (OK, or
-  // ALREADY_EXISTS when it was applied). Nothing else appears.
+  // A create answered OK was applied. One that ended DEADLINE_EXCEEDED may or may not be:
+  // gRPC's server deadline has 1 ms resolution, so a 1 us call usually still runs, and it may
+  // still be running on the server now, after its client gave up. Its outcome is unknown to the
+  // client, as gRPC defines it, and a retry tells: ALREADY_EXISTS when it was applied first,
+  // else OK. After the retries every point exists exactly once and nothing else appears.
+  int applied_first = 0;
+  for (int i = 2; i < kCalls; i += 4) {
+    const std::string id = "D" + std::to_string(i);
+    const grpc::Status retry = CreatePoint(id);
+    if (created.contains(id)) {
+      EXPECT_EQ(retry.error_code(), grpc::StatusCode::ALREADY_EXISTS)
+          << id << " was created OK, yet its retry says: " << retry.error_message();
+    } else {
+      EXPECT_TRUE(retry.ok() || retry.error_code() == grpc::StatusCode::ALREADY_EXISTS)
+          << id << ": " << retry.error_code() << " " << retry.error_message();
+    }
+    if (retry.error_code() == grpc::StatusCode::ALREADY_EXISTS) ++applied_first;
+  }
   v1::ListReferencePointsRequest list;
   list.set_page_size(1000);
   v1::ListReferencePointsResponse points;
   ASSERT_TRUE(api().ListReferencePoints(Ctx().get(), list, &points).ok());
-  std::set<std::string> stored;
+  std::multiset<std::string> stored;
   for (const v1::ReferencePoint& p : points.reference_points())
     stored.insert(p.name().substr(std::strlen("referencePoints/")));
-  for (const std::string& id : created) EXPECT_TRUE(stored.contains(id)) << id;
-  for (int i = 2; i < kCalls; i += 4) {
-    const std::string id = "D" + std::to_string(i);
-    const grpc::Status retry = CreatePoint(id);
-    EXPECT_EQ(retry.error_code(),
-              stored.contains(id) ? grpc::StatusCode::ALREADY_EXISTS : grpc::StatusCode::OK)
-        << id << ": " << retry.error_message();
-  }
+  std::multiset<std::string> expected;
+  for (int i = 2; i < kCalls; i += 4) expected.insert("D" + std::to_string(i));
+  EXPECT_EQ(stored, expected);
   std::cout << fmt::format(
-      "grpc_bad_input: of {} creates with a 1 us deadline, {} were applied "
+      "grpc_bad_input: of {} creates with a 1 us deadline, {} were applied before their retry "
       "(the client saw OK for {})\n",
-      kCalls / 4, stored.size(), created.size());
+      kCalls / 4, applied_first, created.size());
   const ProcStatus after = ReadProcStatus(pid_);
   PrintProc("300 calls with 1 us deadlines", before, after);
   ExpectBounded(before, after);
