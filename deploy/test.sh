@@ -69,7 +69,7 @@ run_ctest() {
   # --rerun-failed runs exactly the tests of LastTestsFailed.log (and ignores -L); on a failure
   # ctest writes that file anew.
   ctest --test-dir "${dir}" "$@" --rerun-failed || rc=$?
-  local again=""
+  local again="" name
   if ((rc != 0)); then
     [[ -s "${tmp}/LastTestsFailed.log" ]] || return "${rc}"
     again="$(cut -d: -f2- "${tmp}/LastTestsFailed.log")"
