@@ -41,6 +41,9 @@ Status CalibrationService::DrainRequests() {
     Result<std::vector<bus::Owned<ldst_CalibrationRequest>>> taken = bus_->requests.Take(16);
     if (!taken.ok()) return taken.status();
     if (taken->empty()) return Status::Ok();
+    // Sightings (and reference points) delivered before these requests were taken are stored
+    // first: a window run requested after its sightings were acknowledged includes them.
+    if (Status s = DrainObservations(); !s.ok()) return s;
     for (const auto& request : *taken) HandleRequest(request);
   }
 }

@@ -254,6 +254,10 @@ Status CalibrationService::DrainObservations() {
         bus_->observations.TakeFromWriters(&bus_->writers, 1024);
     if (!taken.ok()) return taken.status();
     if (taken->empty()) return Status::Ok();
+    // Reference points delivered before these sightings were taken are applied first: a
+    // publisher that had its catalog update acknowledged before it sent the sightings never has
+    // them screened against the old catalog (the two readers are drained one after the other).
+    if (Status s = DrainCatalog(); !s.ok()) return s;
     counters_.Increment("observations_seen", taken->size());
     std::vector<StoredSighting> sightings, common;
     for (const auto& [idl, writer_tracker] : *taken) {

@@ -94,16 +94,9 @@ class CalibrationTest : public ::testing::Test {
     }
     ASSERT_TRUE(catalog_->writer.WaitForReaders(1, kMaxWait).ok());
     ASSERT_TRUE(catalog_->writer.WaitForAcks(kMaxWait).ok());
-    // An ack says the service's reader has the points, not that the service took them: it
-    // takes the catalog and the observations from two readers, so sightings published next
-    // could be screened before the catalog is (CI saw "reference_id is not in the reference
-    // catalog" under TSan). Its debug log says when each point is in.
-    if (!service_) return;
-    for (const ReferencePoint& r : run_.references) {
-      ASSERT_TRUE(service_->WaitForLog("\"event\":\"reference_point\",\"reference_id\":\"" +
-                                       r.reference_id + "\""))
-          << service_->Log();
-    }
+    // Acknowledged: the sightings published next are screened against these points (the
+    // service applies the catalog it has before the sightings it takes; CI under TSan once saw
+    // "reference_id is not in the reference catalog" when it drained the two readers in turn).
   }
 
   /// Publishes reference sightings [first, first + count) (and the target sightings between them,
