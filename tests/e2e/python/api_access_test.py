@@ -21,7 +21,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from api_e2e_test import (Network, expect_error, fail, generate_client, grpc, log,  # noqa: E402
-                          loopback_only, reserve_domain, wait_listening, wait_serving)
+                          loopback_only, reserve_domain, wait_listening, wait_serving, watchdog)
 
 TOKENS = {"viewer": "py-viewer-token-4c1f9a0e", "operator": "py-operator-token-9d2e7b13",
           "admin": "py-admin-token-51aa06c7"}
@@ -46,6 +46,7 @@ def main():
     parser.add_argument("--certs-script", required=True, help="deploy/security/make-grpc-certs.sh")
     parser.add_argument("--loopback-xml", required=True, help="deploy/cyclonedds/loopback.xml")
     args = parser.parse_args()
+    watchdog(80)  # ctest TIMEOUT 90
     loopback_only(args.loopback_xml)
     domain, domain_lock = reserve_domain()
     work_dir = tempfile.mkdtemp(prefix="ldst-api-access-")

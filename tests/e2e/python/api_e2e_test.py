@@ -17,6 +17,7 @@ failure, not a skip). Every wait is bounded; every process started is stopped, o
 """
 
 import argparse
+import faulthandler
 import csv
 import ctypes
 import fcntl
@@ -41,6 +42,13 @@ def log(message):
 def fail(message):
     print(f"FAIL: {message}", file=sys.stderr, flush=True)
     sys.exit(1)
+
+
+def watchdog(seconds):
+    """A run still going after `seconds` prints every thread's stack to stderr and exits 1, so
+    a hang says where it hangs before ctest's TIMEOUT kills the test without a word (set it a
+    little below that TIMEOUT). The services die with it (PR_SET_PDEATHSIG, Network.start)."""
+    faulthandler.dump_traceback_later(seconds, exit=True)
 
 
 try:
@@ -218,6 +226,7 @@ def main():
     parser.add_argument("--collect", type=int, default=30, help="reference sightings to collect")
     parser.add_argument("--keep", action="store_true", help="keep the temporary folder")
     args = parser.parse_args()
+    watchdog(80)  # ctest TIMEOUT 90
 
     loopback_only(args.loopback_xml)
     domain, domain_lock = reserve_domain()

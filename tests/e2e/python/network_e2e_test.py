@@ -32,7 +32,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from api_e2e_test import (Network, expect_error, fail, generate_client, grpc, log,  # noqa: E402
-                          loopback_only, reserve_domain, wait_listening, wait_serving)
+                          loopback_only, reserve_domain, wait_listening, wait_serving, watchdog)
 from google.protobuf import duration_pb2, timestamp_pb2  # noqa: E402
 
 DEG = math.pi / 180.0
@@ -283,6 +283,7 @@ def main():
     parser.add_argument("--loopback-xml", required=True, help="deploy/cyclonedds/loopback.xml")
     parser.add_argument("--duration", type=float, default=45.0, help="simulated session, s")
     args = parser.parse_args()
+    watchdog(80)  # ctest TIMEOUT 90
 
     loopback_only(args.loopback_xml)
     domain, domain_lock = reserve_domain()

@@ -33,7 +33,8 @@ import urllib.error
 import urllib.request
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
-from api_e2e_test import Network, fail, log, loopback_only, reserve_domain  # noqa: E402
+from api_e2e_test import (Network, fail, log, loopback_only, reserve_domain,  # noqa: E402
+                          watchdog)
 
 try:
     from selenium import webdriver
@@ -289,6 +290,7 @@ def main():
                  "scenario", "fast-scenario", "out-dir"):
         parser.add_argument("--" + name, required=True)
     args = parser.parse_args()
+    watchdog(140)  # ctest TIMEOUT 150
     here = os.path.dirname(os.path.abspath(__file__))
     loopback_only(os.path.join(here, "..", "..", "..", "deploy", "cyclonedds", "loopback.xml"))
     os.makedirs(args.out_dir, exist_ok=True)
