@@ -19,7 +19,6 @@ failure, not a skip). Every wait is bounded; every process started is stopped, o
 import argparse
 import faulthandler
 import csv
-import ctypes
 import fcntl
 import math
 import os
@@ -77,14 +76,13 @@ class Network:
         log_path = os.path.join(self.work_dir, f"{name}.log")
         log_file = open(log_path, "w")
         self.logs[name] = log_path
-        libc = ctypes.CDLL(None, use_errno=True)
-
-        def die_with_parent():
-            libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG: no orphan if this test is killed
-
-        proc = subprocess.Popen(argv, stdout=subprocess.PIPE if capture_stdout else log_file,
-                                stderr=log_file, stdin=subprocess.DEVNULL,
-                                preexec_fn=die_with_parent, text=True)
+        # No orphan if this test is killed: util-linux's setpriv sets PR_SET_PDEATHSIG, then
+        # execs the service (same pid). Not a preexec_fn: Python code run between fork and exec
+        # in a process with threads (gRPC's, the stdout pumps) can deadlock the child, and
+        # Popen waits for its exec forever (CI: a run silent for 90 s after its gateway started).
+        proc = subprocess.Popen(["setpriv", "--pdeathsig", "TERM", "--", *argv],
+                                stdout=subprocess.PIPE if capture_stdout else log_file,
+                                stderr=log_file, stdin=subprocess.DEVNULL, text=True)
         self.procs[name] = proc
         log(f"started {name} (pid {proc.pid}): {' '.join(argv)}")
         return proc
