@@ -53,6 +53,7 @@ class FaultsKill : public GatewayFlow {
     calibration_topic_.emplace(log_bus_->Topic<ldst_CalibrationParameters>());
     observations_.emplace(
         bus::Reader<ldst_Observation>::Create(log_bus_->participant, *observation_topic_).value());
+    test_observation_readers_ = 1;  // StartIngest's session waits for this reader too
   }
   /// Target observations seen on the bus, with the time they were taken here.
   void PollBus() {

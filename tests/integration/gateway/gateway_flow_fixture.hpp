@@ -91,15 +91,16 @@ class GatewayFlow : public ::testing::Test {
     p.reset();
   }
   /// Runs the paper:12 session; `speed` as ldst-ingest --speed. The session starts once every
-  /// Observation reader has matched: those of the running gateway, positioning and calibration
-  /// (each match is its own discovery, so one may come later than another).
+  /// Observation reader has matched: those of the running gateway, positioning and calibration,
+  /// and the test's own (each match is its own discovery, so one may come later than another).
   ChildProcess& StartIngest(const std::string& speed) {
     const auto running = [this](const std::string& name) {
       const auto it = services_.find(name);
       return it != services_.end() && it->second != nullptr ? 1 : 0;
     };
-    const int readers = std::max(
-        1, (gateway_.process != nullptr ? 1 : 0) + running("positioning") + running("calibration"));
+    const int readers =
+        std::max(1, test_observation_readers_ + (gateway_.process != nullptr ? 1 : 0) +
+                        running("positioning") + running("calibration"));
     return StartService(
         "ingest", test_paths::kIngest,
         {"--tracker", "tracker-1", "--source", "sim", "--scenario", "paper:12", "--seed", "1",
@@ -208,6 +209,7 @@ class GatewayFlow : public ::testing::Test {
 
   TempDir dir_;
   int domain_ = 0;
+  int test_observation_readers_ = 0;  ///< Observation readers of the test itself (StartIngest)
   std::unique_ptr<TestBus> bus_;
   std::optional<bus::Topic<ldst_ProcessStatus>> status_topic_;
   std::optional<bus::Reader<ldst_ProcessStatus>> status_reader_;

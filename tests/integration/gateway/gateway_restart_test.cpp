@@ -40,6 +40,7 @@ class GatewayRestart : public GatewayFlow {
         bus::Reader<ldst_TargetPosition>::Create(log_bus_->participant, *position_topic_).value());
     observations_.emplace(
         bus::Reader<ldst_Observation>::Create(log_bus_->participant, *observation_topic_).value());
+    test_observation_readers_ = 1;  // StartIngest's session waits for this reader too
   }
   const BusLog& PollBus() {
     for (std::size_t n = 1; n > 0;) {

@@ -32,12 +32,16 @@
 #include "live_track.hpp"
 #include "messages/messages.hpp"
 #include "nmea/geoid.hpp"
+#include "sanitizer_slowdown.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulator.hpp"
 #include "test_paths.hpp"
 
 namespace ldst::ingest::testing {
 namespace {
+
+/// ldst-ingest exits within 2 s of SIGTERM or SIGINT (scaled in the sanitized builds).
+constexpr double kStopBoundMs = 2000.0 * ldst::testing::kSanitizerSlowdown;
 
 constexpr auto kWait = 20s;
 
@@ -383,7 +387,7 @@ TEST(IngestIntegration, NmeaOverUdpGivesTheSamePosesAndSigtermExitsZero) {
   const double stop_ms = Ms(Clock::now() - stop);
   std::printf("SIGTERM -> exit in %.0f ms\n", stop_ms);
   EXPECT_EQ(code, 0) << ingest.Stderr();
-  EXPECT_LT(stop_ms, 2000.0);
+  EXPECT_LT(stop_ms, kStopBoundMs);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -484,7 +488,7 @@ TEST(IngestIntegration, LdsLinesOverTcpAndPtySerialAreReceivedAndMalformedCounte
   const auto stop = Clock::now();
   ASSERT_TRUE(ingest.Signal(SIGINT));
   EXPECT_EQ(ingest.WaitExit(kWait), 0) << ingest.Stderr();
-  EXPECT_LT(Ms(Clock::now() - stop), 2000.0);
+  EXPECT_LT(Ms(Clock::now() - stop), kStopBoundMs);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -625,7 +629,7 @@ TEST(IngestIntegration, SigtermDuringARealtimeSessionExitsZeroWithinTwoSeconds) 
   const double stop_ms = Ms(Clock::now() - stop);
   std::printf("realtime sim: SIGTERM -> exit in %.0f ms\n", stop_ms);
   EXPECT_EQ(code, 0) << ingest.Stderr();
-  EXPECT_LT(stop_ms, 2000.0);
+  EXPECT_LT(stop_ms, kStopBoundMs);
   observations.Poll();
   for (std::size_t i = 0; i < observations.samples().size(); ++i) {
     EXPECT_EQ(observations.samples()[i].sequence, i + 1);
