@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstring>
 #include <iostream>
 #include <map>
@@ -22,6 +23,7 @@
 
 #include "bus/bus.hpp"
 #include "bus_test_env.hpp"
+#include "sanitizer_slowdown.hpp"
 #include "test_paths.hpp"
 
 extern char** environ;
@@ -120,13 +122,19 @@ class Probe {
   std::string buffer_;
 };
 
-/// SIGTERM, then the probe must exit with status 0 within 2 s; returns how long it took.
+/// A process on the bus exits within 2 s of SIGTERM or SIGINT (scaled in the sanitized builds:
+/// Cyclone's shutdown under TSan once took 2.0 s).
+constexpr std::chrono::milliseconds kStopBound{
+    static_cast<std::int64_t>(2000 * ldst::testing::kSanitizerSlowdown)};
+
+/// SIGTERM, then the probe must exit with status 0 within kStopBound; returns how long it took.
 Clock::duration TerminateWithinTwoSeconds(Probe& probe, int signo = SIGTERM) {
   const auto t0 = Clock::now();
   EXPECT_TRUE(probe.Signal(signo));
-  const std::optional<int> status = probe.WaitExit(2000ms);
+  const std::optional<int> status = probe.WaitExit(kStopBound);
   const auto took = Clock::now() - t0;
-  EXPECT_TRUE(status.has_value()) << "probe still running 2 s after signal " << signo;
+  EXPECT_TRUE(status.has_value()) << "probe still running " << kStopBound.count()
+                                  << " ms after signal " << signo;
   if (status) {
     EXPECT_TRUE(WIFEXITED(*status)) << "wait status " << *status;
     EXPECT_EQ(WEXITSTATUS(*status), 0);
@@ -256,7 +264,7 @@ TEST(BusTwoProcess, SigtermStopsProbeWithinTwoSeconds) {
   ASSERT_TRUE(probe.WaitForLine("READY", 15s).has_value());
   const auto took = TerminateWithinTwoSeconds(probe, SIGTERM);
   std::cout << "[timing] SIGTERM -> exit 0 in " << Ms(took) << " ms\n";
-  EXPECT_LT(took, 2s);
+  EXPECT_LT(took, kStopBound);
 }
 
 TEST(BusTwoProcess, SigintStopsProbeWithinTwoSeconds) {
@@ -265,7 +273,7 @@ TEST(BusTwoProcess, SigintStopsProbeWithinTwoSeconds) {
   ASSERT_TRUE(probe.WaitForLine("READY", 15s).has_value());
   const auto took = TerminateWithinTwoSeconds(probe, SIGINT);
   std::cout << "[timing] SIGINT -> exit 0 in " << Ms(took) << " ms\n";
-  EXPECT_LT(took, 2s);
+  EXPECT_LT(took, kStopBound);
 }
 
 }  // namespace
