@@ -2,7 +2,7 @@ include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
 
 # The publisher the integration tests start as a separate process.
 add_executable(ldst_bus_probe bus_probe.cpp)
-target_link_libraries(ldst_bus_probe PRIVATE ldst_bus ldst_service)  # service: StopSignalsHeld
+target_link_libraries(ldst_bus_probe PRIVATE ldst_bus)
 ldst_target_warnings(ldst_bus_probe)
 ldst_test_paths(ldst_bus_probe kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}")
 

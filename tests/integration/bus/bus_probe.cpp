@@ -20,7 +20,6 @@
 #include <vector>
 
 #include "bus/bus.hpp"
-#include "service/process.hpp"
 #include "test_paths.hpp"
 
 namespace {
@@ -118,15 +117,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: bus_probe observations|calibration|idle ...\n");
     return 2;
   }
-  // As the services do: SIGINT/SIGTERM blocked while Cyclone starts its threads (they inherit
-  // the mask), so the kernel hands a stop to the main thread. Under TSan a signal handed to a
-  // Cyclone thread in uninstrumented code can wait there unseen (CI: no exit in 10 s, twice).
-  ldst::service::StopSignalsHeld stop_signals;
   auto participant = bus::Participant::Create();
   if (!participant.ok()) return Fail(participant.status());
   auto shutdown = bus::ShutdownSignal::Install(*participant);
   if (!shutdown.ok()) return Fail(shutdown.status());
-  stop_signals.Release();
   auto waitset = bus::WaitSet::Create(*participant);
   if (!waitset.ok()) return Fail(waitset.status());
   if (auto st = waitset->Attach((*shutdown)->guard(), 1); !st.ok()) return Fail(st);
