@@ -5,6 +5,8 @@
 
 #include <cstdlib>
 
+#include "service/installed_data.hpp"
+
 namespace ldst::service {
 
 StopSignalsHeld::StopSignalsHeld() {
@@ -22,10 +24,12 @@ void StopSignalsHeld::Release() {
   pthread_sigmask(SIG_UNBLOCK, &signals_, nullptr);
 }
 
+std::string DefaultCycloneDdsUri() { return "file://" + DataPath(kLoopbackDdsConfig); }
+
 std::string UseLoopbackDdsUnlessConfigured() {
   const char* uri = std::getenv("CYCLONEDDS_URI");
   if (uri == nullptr || *uri == '\0') {
-    ::setenv("CYCLONEDDS_URI", LDST_DEFAULT_CYCLONEDDS_URI, 1);
+    ::setenv("CYCLONEDDS_URI", DefaultCycloneDdsUri().c_str(), 1);
     uri = std::getenv("CYCLONEDDS_URI");
   }
   return uri;

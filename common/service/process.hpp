@@ -24,9 +24,13 @@ class StopSignalsHeld {
   bool held_ = true;
 };
 
+/// The loopback-only DDS configuration as a CYCLONEDDS_URI: file://<prefix>/share/ldst/cyclonedds/
+/// loopback.xml for an installed program, the source tree's deploy/cyclonedds/loopback.xml for
+/// one run from its build tree (service/installed_data.hpp).
+std::string DefaultCycloneDdsUri();
+
 /// Network safety: DDS never picks interfaces by itself. When CYCLONEDDS_URI is unset or empty,
-/// it becomes the project's loopback-only configuration (deploy/cyclonedds/loopback.xml of the
-/// source tree the binary was built from). Returns the URI in effect.
+/// it becomes DefaultCycloneDdsUri(). Returns the URI in effect.
 std::string UseLoopbackDdsUnlessConfigured();
 
 /// glibc malloc settings for processes that pass 10^4..10^5 samples/s through Cyclone: a fixed

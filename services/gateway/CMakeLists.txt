@@ -9,13 +9,12 @@ find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED cpp-httplib)
 find_library(HTTPLIB_LIB NAMES cpp-httplib REQUIRED HINTS ${HTTPLIB_LIBRARY_DIRS})
-include(GNUInstallDirs)
 
 ldst_add_library(ldst_gateway
   SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp store_audit.cpp gaps.cpp
           streams.cpp gateway.cpp runs.cpp service.cpp audit_service.cpp options.cpp access_policy.cpp
           grpc_access.cpp network_runs.cpp run_request.cpp
-          web/default_root.cpp web/feed.cpp web/json_api.cpp web/sources.cpp web/server.cpp
+          web/feed.cpp web/json_api.cpp web/sources.cpp web/server.cpp
   DEPS ldst_proto ldst_service ldst_messages ldst_sqlite ldst_io ldst_flags fmt::fmt
        OpenSSL::Crypto ${GRPCPP_REFLECTION_LIB} ${HTTPLIB_LIB})
 # Headers are included as "gateway/...": the folder's parent is the include root, PRIVATE, so no
@@ -23,10 +22,6 @@ ldst_add_library(ldst_gateway
 # benchmark link ldst_gateway_internals, which adds that include root.
 target_include_directories(ldst_gateway PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 set_source_files_properties(web/server.cpp PROPERTIES COMPILE_OPTIONS "${HTTPLIB_CFLAGS}")
-# Where the installed page lives (cmake/LdstInstall.cmake installs web/page there); the tests and
-# scripts of the tree pass --http-root services/gateway/web/page.
-set_source_files_properties(web/default_root.cpp PROPERTIES COMPILE_DEFINITIONS
-  "LDST_WEB_DEFAULT_ROOT=\"${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/ldst/web\"")
 add_library(ldst_gateway_internals INTERFACE)
 target_include_directories(ldst_gateway_internals INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(ldst_gateway_internals INTERFACE ldst_gateway)

@@ -5,6 +5,8 @@
 #include "base/exit_codes.hpp"
 #include "cli/command_line.hpp"
 #include "service/config.hpp"
+#include "service/installed_data.hpp"
+#include "service/process.hpp"
 #include "service/screen_config.hpp"
 
 namespace ldst::gateway {
@@ -61,7 +63,7 @@ flags given on the command line win):
     "http": {                           the web view (off unless listen is set; identities
                                         and roles: "access" above)
       "listen": "",                     host:port, e.g. "127.0.0.1:8080"; port 0 = any free port
-      "root": "<prefix>/share/ldst/web", the page's files
+      "root": "<prefix>/share/ldst/web", the page's files (this binary's default: below)
       "leaflet_dir": "/usr/share/javascript/leaflet",   Debian's libjs-leaflet
       "tile_url": "",                   optional map tiles ({z}/{x}/{y}); "" = grid only
       "max_clients": 8,                 live feeds at once (more get 503)
@@ -73,10 +75,18 @@ flags given on the command line win):
 
 A non-loopback listen address without tls.cert_file is refused (exit 2) unless --insecure.
 
-The process needs CYCLONEDDS_URI (source deploy/env.sh: loopback-only DDS). On start-up it prints
-"listening on HOST:PORT" on stdout, and "web page: http://HOST:PORT/" when the web view is on.
-Exit codes: 0 after SIGINT/SIGTERM, 2 bad flags/config, 1 runtime failure.
+On start-up it prints "listening on HOST:PORT" on stdout, and "web page: http://HOST:PORT/" when
+the web view is on. Exit codes: 0 after SIGINT/SIGTERM, 2 bad flags/config, 1 runtime failure.
 )";
+
+// The defaults that depend on where this binary is (service/installed_data.hpp).
+std::string InstalledDefaultsHelp() {
+  return "\nThis binary's defaults (installed: <prefix>/share/ldst; run from a build tree: the "
+         "source tree):\n  http.root:      " +
+         service::DataPath(service::kWebPage) +
+         "\n  CYCLONEDDS_URI: " + service::DefaultCycloneDdsUri() +
+         " (when the variable is unset or empty)\n";
+}
 
 Result<Role> RoleOf(const io::JsonValue& value, const std::string& where) {
   std::optional<Role> role = value.is_string() ? RoleFromName(value.AsString()) : std::nullopt;
@@ -242,7 +252,7 @@ Result<CommandLine> ParseCommandLine(const std::vector<std::string>& args, std::
   GatewayOptions values;
   std::string config_path, log_level = "info";
   AddFlags(app, &values, &config_path, &log_level);
-  app.footer(kConfigHelp);
+  app.footer(kConfigHelp + InstalledDefaultsHelp());
   CommandLine cl;
   if (std::optional<int> exit_code = cli::Parse(app, args, out, err)) {
     cl.exit_code = *exit_code;

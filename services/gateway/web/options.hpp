@@ -6,18 +6,17 @@
 #include <string>
 
 #include "base/result.hpp"
+#include "service/installed_data.hpp"
 
 namespace ldst::gateway {
-
-/// Where the package installs the page: <prefix>/share/ldst/web (cmake/LdstInstall.cmake).
-const char* DefaultWebRoot();
 
 struct WebOptions {
   /// host:port of the HTTP listener; "" = off (the default). Port 0 = any free port.
   /// The documented address for a site is 127.0.0.1:8080.
   std::string listen;
-  /// The page's files (index.html, app.js, style.css); served at /.
-  std::string root = DefaultWebRoot();
+  /// The page's files (index.html, app.js, style.css); served at /. Default: the installed page
+  /// (<prefix>/share/ldst/web), or the source tree's for a gateway run from its build tree.
+  std::string root = service::DataPath(service::kWebPage);
   /// Debian's libjs-leaflet; served at /leaflet/.
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
   /// A tile URL template for Leaflet ("https://tiles.example/{z}/{x}/{y}.png"); "" = none (a
