@@ -3,8 +3,11 @@
 #   share/ldst/config/         example service configs (deploy/config, ingest examples)
 #   share/ldst/cyclonedds/     Cyclone DDS configs: loopback and one per host role
 #   share/ldst/web/            the gateway's web page (services/gateway/web/page)
+#   share/doc/ldst/            deployment.md (deploy/README.md) and copyright (DEP-5)
 #   lib/systemd/system/        the systemd units of deploy/systemd
 #   /etc/ldst/                 conffiles: the host's settings and the services' configs
+# The programs find share/ldst relative to their own bin/ (common/service/installed_data.hpp:
+# its DataLocation constants name the files of this layout), so any prefix works.
 # /var/lib/ldst (the stores) is made by the package's postinst, owned by the system user ldst.
 include(GNUInstallDirs)
 
@@ -23,11 +26,12 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/services/ingest/examples/
         DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/examples/ingest FILES_MATCHING PATTERN "*.json")
 install(DIRECTORY ${ldst_deploy}/cyclonedds/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/cyclonedds
         FILES_MATCHING PATTERN "*.xml")
-# The gateway's web page (GatewayOptions http.root defaults to this folder).
+# The gateway's web page (http.root defaults to this folder: service::kWebPage).
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/services/gateway/web/page/
         DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/web)
 install(FILES ${ldst_deploy}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/ldst
         RENAME deployment.md)
+install(FILES ${ldst_deploy}/package/copyright DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/ldst)
 # Under the prefix: /usr/lib/systemd/system for the package (a unit path of systemd; /lib is
 # /usr/lib on Debian 12).
 # The units and their shared drop-in (ldst-.service.d applies to every ldst-* unit).

@@ -1,7 +1,10 @@
 # The Debian package (`cpack -G DEB` in the build folder, or deploy/package/build-deb.sh):
 # ldst_<version>_amd64.deb with the layout of LdstInstall under /usr, runtime dependencies from
 # dpkg-shlibdeps (Debian's shared-library packages), /etc/ldst/* as conffiles, and maintainer
-# scripts that make the system user ldst and /var/lib/ldst (deploy/package/postinst).
+# scripts that make the system user ldst and /var/lib/ldst and track the units' enablement with
+# deb-systemd-helper (deploy/package/postinst; postrm disables them and locks the user on purge).
+# Installed under /usr whatever CMAKE_INSTALL_PREFIX the build was configured with: the programs
+# find their data relative to themselves (common/service/installed_data.hpp).
 set(ldst_package_dir ${PROJECT_SOURCE_DIR}/deploy/package)
 file(GLOB ldst_conffiles RELATIVE ${ldst_package_dir}/etc ${ldst_package_dir}/etc/*)
 list(SORT ldst_conffiles)
@@ -20,8 +23,9 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # ldst_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "passwd, proj-data, libjs-leaflet")  # useradd; the EGM96 geoid
-# for NMEA; Leaflet for the gateway's web page (/usr/share/javascript/leaflet)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "passwd, init-system-helpers, proj-data, libjs-leaflet")
+# useradd/usermod; deb-systemd-helper (the maintainer scripts); the EGM96 geoid for NMEA;
+# Leaflet for the gateway's web page (/usr/share/javascript/leaflet)
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "chrony | linuxptp")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
     ${PROJECT_BINARY_DIR}/package/conffiles ${ldst_package_dir}/postinst ${ldst_package_dir}/prerm

@@ -4,8 +4,11 @@
 #   1. deploy/install-deps.sh, then deploy/check-format.sh (.clang-format is followed)
 #   2. build/      : RelWithDebInfo, -Werror        -> ctest: unit, integration, e2e
 #                    (e2e_multihost: three hosts in network namespaces, as root), then
-#                    deploy/check-deploy.sh: the .deb from build/ installed with apt, its units
-#                    through systemd-analyze verify, the compose file through docker-compose config
+#                    deploy/check-deploy.sh: the compose file through docker-compose config;
+#                    package: deploy/check-package.sh: build/'s .deb (cpack) installed with apt
+#                    into a fresh debian:12 container (podman, deploy/containers/engine.sh) and
+#                    run there from installed paths with --network none: the quick network, the
+#                    page, a calibration through ldstctl, ldst-probe, the units verified, a purge
 #   3. standalone  : a clone of HEAD alone in a fresh temp folder builds and passes the tests
 #                    that read data files (deploy/check-standalone.sh)
 #   4. build-asan/ : ASan + UBSan (gcc, -O1 -g1), the suites of LDST_SANITIZED_SUITES (default
@@ -131,6 +134,7 @@ if stage build bash deploy/build.sh build; then
   stage ctest run_ctest build --output-on-failure --no-tests=error -j2 --timeout 600 || true
   note_tests build
   stage deploy bash deploy/check-deploy.sh build || true
+  stage package bash deploy/check-package.sh build || true
 fi
 
 stage standalone bash deploy/check-standalone.sh || true
