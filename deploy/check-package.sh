@@ -166,15 +166,14 @@ start() {  # start NAME COMMAND...
   setpriv --reuid=ldst --regid=ldst --init-groups -- "$@" >"/tmp/t/${name}.out" 2>"/tmp/t/${name}.log" </dev/null &
   pids[${name}]=$!
 }
-cd /var/lib/ldst
-setpriv --reuid=ldst --regid=ldst --init-groups -- ldst simulate --scenario paper:12 --seed 1 --out /tmp/t/sim >/tmp/t/simulate.log 2>&1 ||
+setpriv --reuid=ldst --regid=ldst --init-groups -- ldst simulate --scenario paper:12 --seed 1 --out /tmp/sim >/tmp/t/simulate.log 2>&1 ||
   die "ldst simulate"
 start positioning ldst-positioning --config /etc/ldst/positioning.json
 start calibration ldst-calibration --config /etc/ldst/calibration.json
 start gateway ldst-gateway --config /etc/ldst/gateway.json --http-listen 127.0.0.1:8080
 ctl() { ldstctl "$1" "$2" --server 127.0.0.1:50051 "${@:3}"; }
 ctl health check --wait 30s >/dev/null || die "the gateway is not SERVING"
-ctl reference-points create --from-csv /tmp/t/sim/references.csv --skip-existing >/tmp/t/refs.log 2>&1 ||
+ctl reference-points create --from-csv /tmp/sim/references.csv --skip-existing >/tmp/t/refs.log 2>&1 ||
   die "reference points"
 started=$(now)
 start ingest ldst-ingest --config /usr/share/ldst/config/ingest.json
