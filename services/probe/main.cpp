@@ -29,7 +29,8 @@ std::string SettingsHelp() {
       "already in the environment wins; every other one the file names (CYCLONEDDS_URI,\n"
       "LDST_DOMAIN, LDST_SITE, LDST_INTERFACE, LDST_ADDRESS, LDST_CENTRAL, ...) is read from\n"
       "--host-env when that file exists (an installed host). --domain defaults to LDST_DOMAIN\n"
-      "(else 0); the site is LDST_SITE; the network CYCLONEDDS_URI, unset or empty = {}.\n"
+      "(else 0); the site is LDST_SITE; the network CYCLONEDDS_URI, unset or empty =\n"
+      "  {}\n"
       "What the file set and what the environment kept is one line on stderr.",
       ldst::service::DefaultCycloneDdsUri());
 }

@@ -83,7 +83,9 @@ class Network:
         return result.stdout
 
     def probe_args(self, timeout_ms, filters):
-        args = [self.bin["probe"], "--domain", "0", "--timeout-ms", str(timeout_ms)]
+        # --host-env "": the test's settings only, never an installed /etc/ldst/host.env.
+        args = [self.bin["probe"], "--domain", "0", "--host-env", "", "--timeout-ms",
+                str(timeout_ms)]
         for key, value in filters.items():
             args += [f"--{key.replace('_', '-')}", value]
         return args
