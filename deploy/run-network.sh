@@ -292,7 +292,7 @@ ctl health check --wait 20s >/dev/null
 ldst_log "gateway SERVING on ${server} (DDS domain ${domain}, out ${out_dir})"
 web_url=""
 if [[ -n "${http_listen}" ]]; then
-  web_url="$(sed -n 's/^web page: \(http:.*\)$/\1/p' "${logs}/gateway.out" | head -n 1)"
+  web_url="$(sed -n 's/^web page: \(https\?:.*\)$/\1/p' "${logs}/gateway.out" | head -n 1)"
   echo "== web page: ${web_url} (open it now to watch the run)"
 fi
 

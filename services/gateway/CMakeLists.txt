@@ -1,10 +1,12 @@
 # ldst-gateway: the gRPC API (proto/ldst/v1) with an embedded SQLite store, on the DDS bus.
 # The logic lives in ldst_gateway (tests and benchmarks link it); main.cpp only wires it.
 find_library(GRPCPP_REFLECTION_LIB NAMES grpc++_reflection REQUIRED)
-# SHA-256 and constant-time comparison of bearer tokens (access_policy.cpp).
+# SHA-256 and constant-time comparison of bearer tokens (access_policy.cpp), feed tickets
+# (web/feed_tickets.cpp) and the web view's HTTPS context (web/tls_context.cpp).
 find_package(OpenSSL REQUIRED)
 # The web view's HTTP server: cpp-httplib (Debian's libcpp-httplib-dev: the header and, as Debian
-# builds it, libcpp-httplib.so). Its pkg-config flags (TLS, zlib, brotli support) change the
+# builds it, libcpp-httplib.so, with CPPHTTPLIB_OPENSSL_SUPPORT: httplib::SSLServer is in it).
+# Its pkg-config flags (TLS, zlib, brotli support) change the
 # layout of its classes, so the one file that includes it (web/server.cpp) gets exactly them.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED cpp-httplib)
@@ -15,9 +17,10 @@ ldst_add_library(ldst_gateway
   SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp store_audit.cpp gaps.cpp
           streams.cpp gateway.cpp runs.cpp service.cpp audit_service.cpp options.cpp access_policy.cpp
           grpc_access.cpp network_runs.cpp run_request.cpp
-          web/default_root.cpp web/feed.cpp web/json_api.cpp web/sources.cpp web/server.cpp
+          web/default_root.cpp web/feed.cpp web/feed_tickets.cpp web/json_api.cpp web/sources.cpp
+          web/server.cpp web/tls_context.cpp
   DEPS ldst_proto ldst_service ldst_messages ldst_sqlite ldst_io ldst_flags fmt::fmt
-       OpenSSL::Crypto ${GRPCPP_REFLECTION_LIB} ${HTTPLIB_LIB})
+       OpenSSL::SSL OpenSSL::Crypto ${GRPCPP_REFLECTION_LIB} ${HTTPLIB_LIB})
 # Headers are included as "gateway/...": the folder's parent is the include root, PRIVATE, so no
 # other component can include the gateway's internals. The gateway's own main, tests and
 # benchmark link ldst_gateway_internals, which adds that include root.

@@ -30,6 +30,19 @@ constexpr std::uint32_t kTakeMax = 512;
 constexpr int kMaxTakesPerWake = 64;  // bounds one pass so deadlines and status still run
 constexpr const char* kServiceName = "ldst.v1.TrackerApi";
 
+/// The one rule for both listeners (gRPC `listen`, the web view's `http.listen`): plaintext only
+/// on loopback, unless --insecure.
+Status CheckPlaintextListen(const GatewayOptions& o, const std::string& member,
+                            const std::string& listen, const char* protocol) {
+  if (o.tls.enabled() || o.insecure || IsLoopbackListen(listen)) return Status::Ok();
+  return FailedPrecondition(member + ": " + listen +
+                            " is not a loopback address and tls.cert_file is not set: refusing "
+                            "to serve plaintext " +
+                            protocol +
+                            " on the network (configure tls, or give --insecure to accept that "
+                            "risk)");
+}
+
 }  // namespace
 
 Status ValidateOptions(const GatewayOptions& o) {
@@ -55,17 +68,14 @@ Status ValidateOptions(const GatewayOptions& o) {
   if (!duration_ms(o.shutdown_grace_ms, 0))
     return InvalidArgument("shutdown_grace_ms: must be in [0, 86400000]");
   if (Status s = ValidateTls(o.tls); !s.ok()) return s;
-  if (!o.tls.enabled() && !o.insecure && !IsLoopbackListen(o.listen)) {
-    return FailedPrecondition("listen: " + o.listen +
-                              " is not a loopback address and tls.cert_file is not set: refusing "
-                              "to serve plaintext gRPC on the network (configure tls, or give "
-                              "--insecure to accept that risk)");
-  }
+  if (Status s = CheckPlaintextListen(o, "listen", o.listen, "gRPC"); !s.ok()) return s;
   if (o.max_receive_message_bytes < 1024 || o.max_receive_message_bytes > 64 * 1024 * 1024)
     return InvalidArgument("max_receive_message_bytes: must be in [1024, 67108864]");
   if (Status s = service::ValidateScreenConfig(o.observations, "gateway"); !s.ok()) return s;
   if (Status s = ValidateStoreOptions(o.store); !s.ok()) return s;
-  return ValidateWebOptions(o.http);
+  if (Status s = ValidateWebOptions(o.http); !s.ok()) return s;
+  if (o.http.listen.empty()) return Status::Ok();
+  return CheckPlaintextListen(o, "http.listen", o.http.listen, "HTTP");
 }
 
 // ---- Core: lifecycle -------------------------------------------------------------------------

@@ -37,7 +37,8 @@
 
 namespace ldst::gateway {
 
-/// TLS of the gRPC port from PEM files (grpc_access.hpp). No cert_file = plaintext.
+/// TLS of the gRPC port (grpc_access.hpp) and of the web view (web/tls_context.hpp) from PEM
+/// files. No cert_file = plaintext.
 struct TlsOptions {
   std::string cert_file;       ///< server certificate chain (PEM)
   std::string key_file;        ///< its private key (PEM)
@@ -63,7 +64,7 @@ struct GatewayOptions {
   std::int64_t shutdown_grace_ms = 2000;  ///< grpc Server::Shutdown deadline
   TlsOptions tls;
   AccessOptions access;
-  /// Allows listening on a non-loopback address without TLS (flag --insecure only).
+  /// Allows gRPC and the web view on a non-loopback address without TLS (flag --insecure only).
   bool insecure = false;
   WebOptions http;  ///< the web view (gateway/web/server.hpp); off by default
   /// Largest request message accepted (bytes); a larger one fails with RESOURCE_EXHAUSTED before
@@ -75,8 +76,9 @@ struct GatewayOptions {
 };
 
 /// Checks the options (InvalidArgument naming the member, as in the config file). A listen
-/// address that is not loopback (127.0.0.0/8, ::1, localhost) without tls.cert_file is
-/// kFailedPrecondition unless `insecure`.
+/// address (gRPC `listen` or the web view's `http.listen`) that is not loopback (127.0.0.0/8,
+/// ::1, localhost) without tls.cert_file is kFailedPrecondition naming the member, unless
+/// `insecure`.
 Status ValidateOptions(const GatewayOptions& options);
 
 class Core;

@@ -25,6 +25,7 @@ class GatewayProcess {
     auto process = std::make_unique<GatewayProcess>();
     process->listen_ = options.listen;
     process->http_host_ = options.http.listen.substr(0, options.http.listen.rfind(':'));
+    process->http_scheme_ = options.tls.enabled() ? "https" : "http";
     LDST_ASSIGN_OR_RETURN(process->gateway_, gateway::Gateway::Create(options, logger));
     LDST_ASSIGN_OR_RETURN(process->signal_,
                           bus::ShutdownSignal::Install(process->gateway_->participant()));
@@ -35,7 +36,8 @@ class GatewayProcess {
     std::printf("listening on %s:%d\n", listen_.substr(0, listen_.rfind(':')).c_str(),
                 gateway_->port());
     if (gateway_->http_port() > 0)
-      std::printf("web page: http://%s:%d/\n", http_host_.c_str(), gateway_->http_port());
+      std::printf("web page: %s://%s:%d/\n", http_scheme_.c_str(), http_host_.c_str(),
+                  gateway_->http_port());
     std::fflush(stdout);
     const Status run = gateway_->Run(&signal_->guard());
     gateway_->Shutdown();
@@ -45,6 +47,7 @@ class GatewayProcess {
  private:
   std::string listen_;
   std::string http_host_;
+  std::string http_scheme_;
   std::unique_ptr<gateway::Gateway> gateway_;
   std::unique_ptr<bus::ShutdownSignal> signal_;
 };

@@ -43,7 +43,8 @@ flags given on the command line win):
       "trackers": [],                   allow-list of tracker ids ([] = any id)
       "max_future_s": 86400,            stamps further ahead of this clock are rejected
       "max_trackers": 4096              distinct ids kept when trackers is []
-    "tls": {                            no cert_file = plaintext (loopback only, or --insecure)
+    "tls": {                            gRPC and the web view; no cert_file = plaintext (loopback
+                                        only, or --insecure)
       "cert_file": "server.crt",        server certificate chain (PEM)
       "key_file": "server.key",         its private key (PEM)
       "client_ca_file": "ca.crt",       verifies client certificates (mutual TLS); "" = none
@@ -58,8 +59,9 @@ flags given on the command line win):
                                         operator reference points and runs, admin activation,
                                         deletion and ListAuditRecords)
     },
-    "http": {                           the web view (off unless listen is set; identities
-                                        and roles: "access" above)
+    "http": {                           the web view (off unless listen is set): HTTPS with the
+                                        "tls" files above, else plain HTTP; identities and roles:
+                                        "access" above
       "listen": "",                     host:port, e.g. "127.0.0.1:8080"; port 0 = any free port
       "root": "<prefix>/share/ldst/web", the page's files
       "leaflet_dir": "/usr/share/javascript/leaflet",   Debian's libjs-leaflet
@@ -67,14 +69,19 @@ flags given on the command line win):
       "max_clients": 8,                 live feeds at once (more get 503)
       "client_queue_depth": 4096,       positions queued per live feed (a slow page loses
                                         the oldest, counted)
-      "threads": 16                     HTTP worker threads (>= max_clients + 2)
+      "threads": 16,                    HTTP worker threads (>= max_clients + 2)
+      "feed_ticket_ttl_ms": 30000,      a live-feed ticket (POST /api/v1/events/tickets with
+                                        the token in the Authorization header; the feed is
+                                        opened with ?ticket=) works once, within this time
+      "max_feed_tickets": 64            unused tickets outstanding at most (more: 503)
     }
   }
 
-A non-loopback listen address without tls.cert_file is refused (exit 2) unless --insecure.
+A non-loopback listen or http.listen address without tls.cert_file is refused (exit 2, naming
+the member) unless --insecure. Tokens are never taken from a URL: ?access_token= gets 401.
 
 The process needs CYCLONEDDS_URI (source deploy/env.sh: loopback-only DDS). On start-up it prints
-"listening on HOST:PORT" on stdout, and "web page: http://HOST:PORT/" when the web view is on.
+"listening on HOST:PORT" on stdout, and "web page: http(s)://HOST:PORT/" when the web view is on.
 Exit codes: 0 after SIGINT/SIGTERM, 2 bad flags/config, 1 runtime failure.
 )";
 
@@ -173,7 +180,8 @@ Status ReadConfig(const io::JsonValue& json, CommandLine* cl) {
     r.String("listen", &w.listen).String("root", &w.root).String("leaflet_dir", &w.leaflet_dir);
     r.String("tile_url", &w.tile_url);
     r.Integer("max_clients", &w.max_clients).Integer("client_queue_depth", &w.client_queue_depth);
-    r.Integer("threads", &w.threads);
+    r.Integer("threads", &w.threads).Integer("feed_ticket_ttl_ms", &w.feed_ticket_ttl_ms);
+    r.Integer("max_feed_tickets", &w.max_feed_tickets);
     if (Status s = r.Finish(); !s.ok()) return s;
   }
   if (Status s = ReadTlsAndAccess(root, &o); !s.ok()) return s;
@@ -205,11 +213,12 @@ void AddFlags(CLI::App& app, GatewayOptions* values, std::string* config_path,
                  "ActivateCalibration wait for the republished set");
   app.add_option("--process-id", values->process_id, "ProcessStatus id (default gateway@host/pid)");
   app.add_option("--http-listen", values->http.listen,
-                 "web view listen address host:port (e.g. 127.0.0.1:8080; default off)");
+                 "web view listen address host:port (e.g. 127.0.0.1:8080; default off); HTTPS "
+                 "when tls.cert_file is set, plaintext only on loopback unless --insecure");
   app.add_option("--http-root", values->http.root, "the web page's files");
   app.add_flag("--insecure", values->insecure,
-               "allow plaintext gRPC on a non-loopback listen address (no TLS: anyone on the "
-               "network can read the traffic and replay tokens)");
+               "allow plaintext gRPC and HTTP on a non-loopback listen address (no TLS: anyone "
+               "on the network can read the traffic and replay tokens)");
 }
 
 // Copies the flags given on the command line over the file's values.

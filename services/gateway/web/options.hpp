@@ -1,6 +1,8 @@
 #pragma once
-// The gateway's web view (HTTP): where it listens and what it serves. Who may do what is the
-// gateway's access policy (GatewayOptions::access, gateway/access_policy.hpp), as on gRPC.
+// The gateway's web view (HTTP, or HTTPS from the gateway's `tls` files): where it listens and
+// what it serves. Who may do what is the gateway's access policy (GatewayOptions::access,
+// gateway/access_policy.hpp), as on gRPC; plaintext off loopback is refused as on gRPC
+// (ValidateOptions, gateway.hpp).
 
 #include <cstdint>
 #include <string>
@@ -13,8 +15,8 @@ namespace ldst::gateway {
 const char* DefaultWebRoot();
 
 struct WebOptions {
-  /// host:port of the HTTP listener; "" = off (the default). Port 0 = any free port.
-  /// The documented address for a site is 127.0.0.1:8080.
+  /// host:port of the HTTP(S) listener; "" = off (the default). Port 0 = any free port.
+  /// The documented address for a site is 127.0.0.1:8080. HTTPS when tls.cert_file is set.
   std::string listen;
   /// The page's files (index.html, app.js, style.css); served at /.
   std::string root = DefaultWebRoot();
@@ -27,6 +29,9 @@ struct WebOptions {
   std::int64_t client_queue_depth = 4096;  ///< positions queued per live feed; beyond: oldest
                                            ///< dropped and counted
   std::int64_t threads = 16;               ///< HTTP worker threads (each feed holds one)
+  /// Live-feed tickets (feed_tickets.hpp): each is valid this long after it was issued ...
+  std::int64_t feed_ticket_ttl_ms = 30000;
+  std::int64_t max_feed_tickets = 64;  ///< ... and at most this many are outstanding (more: 503)
 };
 
 /// InvalidArgument naming the member ("http.max_clients: ...").

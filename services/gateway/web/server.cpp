@@ -9,6 +9,7 @@
 #include "gateway/api_util.hpp"
 #include "gateway/core.hpp"
 #include "gateway/web/json_api.hpp"
+#include "gateway/web/tls_context.hpp"
 #include "io/json.hpp"
 
 // clang-format off: <httplib.h> comes last, because it pulls in <resolv.h>, whose macro _res breaks
@@ -29,12 +30,35 @@ void Send(httplib::Response& res, const JsonReply& reply) {
   res.set_content(reply.body, "application/json");
 }
 
-/// The caller's Authorization value: the header, or (live feed) ?access_token=.
-std::string AuthorizationOf(const httplib::Request& req, bool allow_query_token) {
-  std::string value = req.get_header_value("Authorization");
-  if (value.empty() && allow_query_token && req.has_param("access_token"))
-    value = "Bearer " + req.get_param_value("access_token");
-  return value;
+/// The caller's Authorization value ("" = none). Only the header: a token in a URL is refused
+/// before routing (RefuseTokenInUrl).
+std::string AuthorizationOf(const httplib::Request& req) {
+  return req.get_header_value("Authorization");
+}
+
+/// A token in the URL (?access_token=, as the feed took it before tickets) is refused on every
+/// path: URLs end up in access logs, proxies and browser history.
+httplib::Server::HandlerResponse RefuseTokenInUrl(const httplib::Request& req,
+                                                  httplib::Response& res) {
+  if (!req.has_param("access_token")) return httplib::Server::HandlerResponse::Unhandled;
+  Send(res, ErrorReply(grpc::StatusCode::UNAUTHENTICATED,
+                       "access_token: a token in a URL is refused (URLs end up in logs); send "
+                       "\"Authorization: Bearer TOKEN\", and open the live feed with a ticket "
+                       "from POST /api/v1/events/tickets"));
+  return httplib::Server::HandlerResponse::Handled;
+}
+
+/// The server: HTTPS from `tls` when it has a certificate, else plain HTTP. The TLS set-up's
+/// error goes to `*error`.
+std::unique_ptr<httplib::Server> MakeHttpServer(const TlsOptions& tls, Status* error) {
+  if (!tls.enabled()) return std::make_unique<httplib::Server>();
+  auto https = std::make_unique<httplib::SSLServer>([&tls, error](SSL_CTX& ctx) {
+    *error = ConfigureServerTls(ctx, tls);
+    return error->ok();
+  });
+  if (error->ok() && !https->is_valid())
+    *error = InvalidArgument("tls: cannot create the web view's TLS context");
+  return https;
 }
 
 /// The access decision for `method`, and the reply when it is refused.
@@ -80,6 +104,10 @@ Status ValidateWebOptions(const WebOptions& o) {
     return InvalidArgument("http.client_queue_depth: must be in [1, 1000000]");
   if (o.threads < o.max_clients + 2 || o.threads > 1024)
     return InvalidArgument("http.threads: must be in [max_clients + 2, 1024]");
+  if (o.feed_ticket_ttl_ms < 100 || o.feed_ticket_ttl_ms > 600000)
+    return InvalidArgument("http.feed_ticket_ttl_ms: must be in [100, 600000]");
+  if (o.max_feed_tickets < 1 || o.max_feed_tickets > 100000)
+    return InvalidArgument("http.max_feed_tickets: must be in [1, 100000]");
   return Status::Ok();
 }
 
@@ -91,7 +119,8 @@ WebServer::WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc
       policy_(core->access()),
       feed_(static_cast<std::size_t>(options.max_clients),
             static_cast<std::size_t>(options.client_queue_depth), &core->counters()),
-      http_(std::make_unique<httplib::Server>()) {}
+      tickets_(static_cast<std::size_t>(options.max_feed_tickets),
+               std::chrono::milliseconds(options.feed_ticket_ttl_ms)) {}
 
 Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, Core* core,
                                                     std::shared_ptr<grpc::Channel> channel) {
@@ -104,6 +133,10 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
     return InvalidArgument("http.leaflet_dir: no leaflet.js in " + options.leaflet_dir +
                            " (install libjs-leaflet)");
   std::unique_ptr<WebServer> web(new WebServer(options, core, std::move(channel)));
+  const TlsOptions& tls = core->options().tls;
+  Status tls_error = Status::Ok();
+  web->http_ = MakeHttpServer(tls, &tls_error);
+  if (!tls_error.ok()) return tls_error;
   httplib::Server& http = *web->http_;
   const std::size_t threads = static_cast<std::size_t>(options.threads);
   http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
@@ -119,7 +152,10 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
     return Status{StatusCode::kUnavailable,
                   "http.listen: cannot listen on " + options.listen + " (address in use?)"};
   web->listener_ = std::thread([&http] { http.listen_after_bind(); });
-  core->logger().Info("http_listening", {{"listen", options.listen}, {"port", web->port_}});
+  core->logger().Info("http_listening", {{"listen", options.listen},
+                                         {"port", web->port_},
+                                         {"tls", tls.enabled()},
+                                         {"client_ca", !tls.client_ca_file.empty()}});
   return web;
 }
 
@@ -129,7 +165,7 @@ void WebServer::Stop() {
   if (stopped_) return;
   stopped_ = true;
   feed_.Close();  // the feeds' handlers return (their sources stop), freeing their threads
-  http_->stop();
+  if (http_) http_->stop();
   if (listener_.joinable()) listener_.join();
 }
 
@@ -142,11 +178,12 @@ AccessDecision WebServer::Authorize(std::string_view method,
 
 void WebServer::AddRoutes() {
   httplib::Server& http = *http_;
+  http.set_pre_routing_handler(RefuseTokenInUrl);
   (void)http.set_mount_point("/leaflet", options_.leaflet_dir);
   (void)http.set_mount_point("/", options_.root);
   for (const ApiRoute& route : ApiRoutes()) {
     auto handler = [this, &route](const httplib::Request& req, httplib::Response& res) {
-      const std::string authorization = AuthorizationOf(req, false);
+      const std::string authorization = AuthorizationOf(req);
       if (std::optional<JsonReply> refused = Refusal(Authorize(route.rpc, authorization)))
         return Send(res, *refused);
       const auto deadline =
@@ -165,8 +202,33 @@ void WebServer::AddRoutes() {
 }
 
 void WebServer::AddFeedRoute() {
+  // A ticket for the caller of this POST (checked as StreamTargetPositions, as the feed is).
+  http_->Post("/api/v1/events/tickets", [this](const httplib::Request& req,
+                                               httplib::Response& res) {
+    const std::string authorization = AuthorizationOf(req);
+    if (std::optional<JsonReply> refused =
+            Refusal(Authorize("StreamTargetPositions", authorization)))
+      return Send(res, *refused);
+    Result<std::string> ticket = tickets_.Issue(authorization, FeedTickets::Clock::now());
+    if (!ticket.ok())
+      return Send(res, ErrorReply(ToGrpc(ticket.status()).error_code(), ticket.status().message()));
+    io::JsonValue out = io::JsonValue::Object{};
+    out.Set("ticket", *ticket);
+    out.Set("expires_in_ms", static_cast<double>(tickets_.lifetime().count()));
+    Send(res, {200, io::WriteJson(out, 0)});
+  });
+  // The feed: with ?ticket= (a browser's EventSource) the ticket's caller, else the
+  // Authorization header's (clients that can set headers).
   http_->Get("/api/v1/events", [this](const httplib::Request& req, httplib::Response& res) {
-    const std::string authorization = AuthorizationOf(req, true);
+    std::string authorization = AuthorizationOf(req);
+    if (req.has_param("ticket")) {
+      Result<std::string> redeemed =
+          tickets_.Redeem(req.get_param_value("ticket"), FeedTickets::Clock::now());
+      if (!redeemed.ok())
+        return Send(res,
+                    ErrorReply(grpc::StatusCode::UNAUTHENTICATED, redeemed.status().message()));
+      authorization = std::move(redeemed).value();
+    }
     if (std::optional<JsonReply> refused =
             Refusal(Authorize("StreamTargetPositions", authorization)))
       return Send(res, *refused);
@@ -198,7 +260,7 @@ void WebServer::AddWebOnlyRoutes() {
   // A web-only route, checked as the gRPC method `rpc`.
   auto guarded = [this](const char* rpc, auto body) {
     return [this, rpc, body](const httplib::Request& req, httplib::Response& res) {
-      const AccessDecision decision = Authorize(rpc, AuthorizationOf(req, false));
+      const AccessDecision decision = Authorize(rpc, AuthorizationOf(req));
       if (std::optional<JsonReply> refused = Refusal(decision)) return Send(res, *refused);
       Send(res, body(req, decision.identity));
     };

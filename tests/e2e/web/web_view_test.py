@@ -3,10 +3,15 @@
 
 Starts, with a DDS domain id of its own and a temp folder: ldst-positioning (with
 --include-references 1, so the page sees reference sightings), ldst-calibration, ldst-gateway
-(gRPC and HTTP on 127.0.0.1, free ports, a token file with an operator and a viewer), creates the
+(gRPC and HTTPS on 127.0.0.1, free ports, TLS from a test certificate made by
+deploy/security/make-grpc-certs.sh, a token file with an operator and a viewer), creates the
 scenario's reference points through the gRPC API (ldstctl), and plays the simulated tracker
 (ldst-ingest --source sim, the short condition-12 scenario). Then, with Debian's chromium +
-chromedriver through python3-selenium (headless):
+chromedriver through python3-selenium (headless; chromium trusts exactly the test server's key,
+--ignore-certificate-errors-spki-list, since the test CA is in no trust store):
+  * the page is served over HTTPS (location.protocol https:, a secure context), and the
+    feed is opened with a ticket: of the URLs chromium requested (its network log), the feed's
+    are /api/v1/events?ticket=..., and no URL holds a token;
   * viewer: the page shows the role and no run button; a POST with the viewer's token -> 403,
     without a token -> 401 (the same calls the page makes);
   * operator: the tracker, every reference point and the target markers appear (counted in the
@@ -23,8 +28,11 @@ Prints "1 passed, 0 failed" or "FAIL: ..." (exit 1). Every process started is st
 """
 
 import argparse
+import base64
+import hashlib
 import json
 import os
+import ssl
 import subprocess
 import sys
 import tempfile
@@ -67,6 +75,9 @@ def wait_for(what, predicate, seconds, network, step=0.2):
     fail(f"timed out after {seconds} s waiting for {what}")
 
 
+TLS = {}  # "context": the ssl context trusting the test CA (start_network)
+
+
 def http(url, token=None, method="GET", body=None):
     request = urllib.request.Request(url, method=method, data=body)
     if token:
@@ -74,7 +85,7 @@ def http(url, token=None, method="GET", body=None):
     if body is not None:
         request.add_header("Content-Type", "application/json")
     try:
-        with urllib.request.urlopen(request, timeout=10) as response:
+        with urllib.request.urlopen(request, timeout=10, context=TLS["context"]) as response:
             return response.status, json.loads(response.read() or b"{}")
     except urllib.error.HTTPError as error:
         return error.code, json.loads(error.read() or b"{}")
@@ -87,8 +98,17 @@ def start_network(args, network, work):
     with open(os.open(tokens, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:
         f.write(f"# test identities: TOKEN IDENTITY ROLE\n{OPERATOR} alice operator\n"
                 f"{VIEWER} bob viewer\n")
+    # TLS for gRPC and the page from the same files (a test CA made here).
+    certs = os.path.join(work, "certs")
+    subprocess.run(["bash", args.certs_script, certs, "operator"], check=True,
+                   capture_output=True, timeout=60)
+    args.ca_cert = f"{certs}/ca.crt"
+    TLS["context"] = ssl.create_default_context(cafile=args.ca_cert)
+    TLS["spki"] = spki_sha256(f"{certs}/server.crt")
     with open(os.path.join(work, "gateway.json"), "w") as f:
-        json.dump({"access": {"tokens_file": tokens}}, f)
+        json.dump({"access": {"tokens_file": tokens},
+                   "tls": {"cert_file": f"{certs}/server.crt",
+                           "key_file": f"{certs}/server.key"}}, f)
     with open(os.open(os.path.join(work, "operator.token"), os.O_WRONLY | os.O_CREAT, 0o600),
               "w") as f:
         f.write(OPERATOR + "\n")
@@ -100,14 +120,16 @@ def start_network(args, network, work):
                                         "--http-root", args.web_root], capture_stdout=True)
     grpc_line = gateway.stdout.readline().strip()
     web_line = gateway.stdout.readline().strip()
-    if not grpc_line.startswith("listening on 127.0.0.1:") or not web_line.startswith("web page: "):
+    if not grpc_line.startswith("listening on 127.0.0.1:") or not web_line.startswith(
+            "web page: https://"):
         fail(f"gateway printed {grpc_line!r} / {web_line!r}; log:\n{network.tail('gateway')}")
     return grpc_line.split(" ")[-1], web_line.split(" ")[-1].rstrip("/")
 
 
 def ldstctl(args, server, *argv):
     """ldstctl as the operator (the gRPC API checks the same tokens as the page)."""
-    out = subprocess.run([args.ldstctl, *argv, "--server", server, "--token-file", args.token_file],
+    out = subprocess.run([args.ldstctl, *argv, "--server", server, "--token-file", args.token_file,
+                          "--ca-cert", args.ca_cert],
                          capture_output=True, text=True, timeout=30)
     if out.returncode != 0:
         fail(f"ldstctl {' '.join(argv)}: exit {out.returncode}: {out.stderr}")
@@ -124,13 +146,24 @@ def json_items(text, member):
         return [json.loads(line) for line in text.splitlines() if line.strip()]
 
 
+def spki_sha256(cert):
+    """base64 SHA-256 of the certificate's public key (chromium's SPKI pin)."""
+    key = subprocess.run(["openssl", "x509", "-in", cert, "-noout", "-pubkey"], check=True,
+                         capture_output=True).stdout
+    der = subprocess.run(["openssl", "pkey", "-pubin", "-outform", "der"], input=key, check=True,
+                         capture_output=True).stdout
+    return base64.b64encode(hashlib.sha256(der).digest()).decode()
+
+
 def browser(width, height):
     options = webdriver.ChromeOptions()
     options.binary_location = "/usr/bin/chromium"
     for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-                 f"--window-size={width},{height}", "--no-proxy-server"):
+                 f"--window-size={width},{height}", "--no-proxy-server",
+                 f"--ignore-certificate-errors-spki-list={TLS['spki']}"):
         options.add_argument(flag)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    # "performance": chromium's network events, to see the URLs the page requests.
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
 
 
@@ -238,6 +271,26 @@ def check_run(driver, network):
         "coloured 'current calibration'")
 
 
+def check_tls_and_ticket(driver):
+    """The page came over HTTPS and opened its feed with a ticket, never a token in a URL."""
+    protocol, secure = driver.execute_script("return [location.protocol, window.isSecureContext]")
+    urls = []
+    for entry in driver.get_log("performance"):
+        message = json.loads(entry["message"])["message"]
+        if message.get("method") == "Network.requestWillBeSent":
+            urls.append(message["params"]["request"]["url"])
+    if protocol != "https:" or not secure:
+        fail(f"the page is not served over HTTPS: {protocol}, secure context {secure}")
+    feeds = [u for u in urls if "/api/v1/events?" in u]
+    if not feeds or not all("ticket=" in u for u in feeds):
+        fail(f"the page's feed URLs {feeds}: expected /api/v1/events?ticket=...")
+    tokens = [u for u in urls if "access_token" in u or OPERATOR in u or VIEWER in u]
+    if tokens:
+        fail(f"the page put a token in a URL: {tokens}")
+    log(f"page over {protocol} (secure context); feed opened {len(feeds)} time(s) with a ticket, "
+        f"no token in any of its {len(urls)} URLs")
+
+
 def check_console(driver):
     errors = [e for e in driver.get_log("browser") if e.get("level") == "SEVERE"]
     if errors:
@@ -287,7 +340,7 @@ def check_1khz(driver, args, network, domain_args, base):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     for name in ("ldst", "ldstctl", "ingest", "positioning", "calibration", "gateway", "web-root",
-                 "scenario", "fast-scenario", "out-dir"):
+                 "scenario", "fast-scenario", "out-dir", "certs-script"):
         parser.add_argument("--" + name, required=True)
     args = parser.parse_args()
     watchdog(140)  # ctest TIMEOUT 150
@@ -320,6 +373,7 @@ def main():
         wait_for("the tracker, the reference points and a target on the map", lambda: (
             count(driver, ".tracker-marker") >= 1 and count(driver, ".ref-marker") == refs and
             count(driver, ".target-marker") >= 1), 30, network)
+        check_tls_and_ticket(driver)
         log(f"DOM: {count(driver, '.tracker-marker')} tracker, {count(driver, '.ref-marker')} "
             f"reference points, {count(driver, '.target-marker')} target marker(s)")
         check_popup(driver, args, server, base, network)

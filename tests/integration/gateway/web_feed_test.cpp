@@ -1,12 +1,14 @@
-// The web view's live-feed queues (gateway/web/feed.hpp) and option checks: the bound per
-// client (oldest dropped and counted), snapshot replacement, the client limit, and the SSE
-// framing and position JSON the page parses.
+// The web view's live-feed queues (gateway/web/feed.hpp), its tickets (feed_tickets.hpp) and
+// option checks: the bound per client (oldest dropped and counted), snapshot replacement, the
+// client limit, the SSE framing and position JSON the page parses, and that a ticket works once,
+// expires, and is bounded in number.
 #include <chrono>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "gateway/web/feed.hpp"
+#include "gateway/web/feed_tickets.hpp"
 #include "gateway/web/options.hpp"
 #include "io/json.hpp"
 
@@ -93,6 +95,49 @@ TEST(WebFeed, ClientLimitAndClose) {
   EXPECT_EQ(feed.Add(), nullptr);
 }
 
+TEST(FeedTickets, ATicketWorksOnceForItsCaller) {
+  FeedTickets tickets(4, milliseconds(1000));
+  const auto t0 = FeedTickets::Clock::now();
+  Result<std::string> a = tickets.Issue("Bearer alice-token-000001", t0);
+  Result<std::string> b = tickets.Issue("", t0);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->size(), 64u);
+  EXPECT_NE(*a, *b);
+  Result<std::string> redeemed = tickets.Redeem(*a, t0 + milliseconds(999));
+  ASSERT_TRUE(redeemed.ok()) << redeemed.status().ToString();
+  EXPECT_EQ(*redeemed, "Bearer alice-token-000001");
+  Result<std::string> replayed = tickets.Redeem(*a, t0 + milliseconds(999));
+  EXPECT_EQ(replayed.status().code(), StatusCode::kUnauthenticated);
+  EXPECT_NE(replayed.status().message().find("already used"), std::string::npos);
+  EXPECT_EQ(tickets.Redeem(std::string(64, '0'), t0).status().code(), StatusCode::kUnauthenticated);
+  Result<std::string> anonymous = tickets.Redeem(*b, t0);
+  ASSERT_TRUE(anonymous.ok());
+  EXPECT_EQ(*anonymous, "");
+}
+
+TEST(FeedTickets, AnExpiredTicketIsRefusedAndSpent) {
+  FeedTickets tickets(4, milliseconds(1000));
+  const auto t0 = FeedTickets::Clock::now();
+  Result<std::string> a = tickets.Issue("Bearer x", t0);
+  ASSERT_TRUE(a.ok());
+  Result<std::string> late = tickets.Redeem(*a, t0 + milliseconds(1000));
+  EXPECT_EQ(late.status().code(), StatusCode::kUnauthenticated);
+  EXPECT_NE(late.status().message().find("expired"), std::string::npos);
+  EXPECT_EQ(tickets.outstanding(), 0u);
+}
+
+TEST(FeedTickets, BoundedInNumberUntilTheyExpire) {
+  FeedTickets tickets(2, milliseconds(1000));
+  const auto t0 = FeedTickets::Clock::now();
+  ASSERT_TRUE(tickets.Issue("a", t0).ok());
+  ASSERT_TRUE(tickets.Issue("b", t0).ok());
+  Result<std::string> full = tickets.Issue("c", t0 + milliseconds(999));
+  EXPECT_EQ(full.status().code(), StatusCode::kUnavailable);
+  EXPECT_NE(full.status().message().find("2 feed tickets are outstanding"), std::string::npos);
+  EXPECT_TRUE(tickets.Issue("c", t0 + milliseconds(1000)).ok());  // the first two expired
+  EXPECT_EQ(tickets.outstanding(), 1u);
+}
+
 TEST(WebOptions, BadValuesAreNamed) {
   WebOptions o;
   EXPECT_TRUE(ValidateWebOptions(o).ok());
@@ -104,6 +149,12 @@ TEST(WebOptions, BadValuesAreNamed) {
   EXPECT_NE(ValidateWebOptions(o).message().find("http.max_clients"), std::string::npos);
   o.max_clients = 30;
   EXPECT_NE(ValidateWebOptions(o).message().find("http.threads"), std::string::npos);
+  o.max_clients = 8;
+  o.feed_ticket_ttl_ms = 50;
+  EXPECT_NE(ValidateWebOptions(o).message().find("http.feed_ticket_ttl_ms"), std::string::npos);
+  o.feed_ticket_ttl_ms = 1000;
+  o.max_feed_tickets = 0;
+  EXPECT_NE(ValidateWebOptions(o).message().find("http.max_feed_tickets"), std::string::npos);
 }
 
 }  // namespace

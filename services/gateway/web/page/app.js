@@ -238,12 +238,26 @@ function drawTargets() {
   if (!fittedOnce) fitView();
 }
 
-function openFeed() {
-  const url = '/api/v1/events' + (S.token ? '?access_token=' + encodeURIComponent(S.token) : '');
-  const feed = new EventSource(url);
+// The feed is opened with a single-use ticket, asked for with the token in the Authorization
+// header: EventSource cannot set headers, and a token in a URL would end up in logs. A ticket
+// works once, so after an error the page closes the feed and opens it again with a new ticket.
+const FEED_RETRY_MS = 1000;
+async function openFeed() {
   const badge = document.getElementById('feed-state');
+  const retry = () => {
+    badge.textContent = 'reconnecting'; badge.className = 'badge down';
+    setTimeout(openFeed, FEED_RETRY_MS);
+  };
+  let ticket;
+  try {
+    ticket = (await api('/api/v1/events/tickets', {method: 'POST'})).ticket;
+  } catch (err) {
+    console.warn(err.message);
+    return retry();
+  }
+  const feed = new EventSource('/api/v1/events?ticket=' + encodeURIComponent(ticket));
   feed.onopen = () => { badge.textContent = 'live'; badge.className = 'badge live'; };
-  feed.onerror = () => { badge.textContent = 'reconnecting'; badge.className = 'badge down'; };
+  feed.onerror = () => { feed.close(); retry(); };
   feed.addEventListener('positions', (e) => busy(() => {
     const data = JSON.parse(e.data);
     S.dropped = data.dropped;
