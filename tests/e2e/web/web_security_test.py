@@ -108,6 +108,9 @@ def request(port, context, path, token=None, method="GET", body=None):
     conn.request(method, path, body=body if body is not None else (b"" if method == "POST"
                                                                   else None), headers=headers)
     response = conn.getresponse()
+    if response.getheader("Content-Type", "").startswith("text/event-stream"):
+        conn.close()  # a live feed was opened: its body never ends
+        return response.status, {"message": "(a live feed)"}, dict(response.getheaders())
     raw = response.read()
     conn.close()
     try:
