@@ -5,6 +5,6 @@
 find_package(CycloneDDS 0.10 REQUIRED)
 find_package(Threads REQUIRED)
 ldst_add_library(ldst_bus
-  SOURCES entity.cpp qos.cpp replay_window.cpp shutdown.cpp status.cpp strings.cpp
+  SOURCES entity.cpp qos.cpp replay_window.cpp security_plugins.cpp shutdown.cpp status.cpp strings.cpp
           tracker_partition.cpp waitset.cpp
-  DEPS ldst_base ldst_idl CycloneDDS::ddsc Threads::Threads fmt::fmt)
+  DEPS ldst_base ldst_idl CycloneDDS::ddsc Threads::Threads fmt::fmt ${CMAKE_DL_LIBS})

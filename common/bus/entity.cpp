@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "bus/qos.hpp"
+#include "bus/security_plugins.hpp"
 #include "bus/status.hpp"
 #include "bus/tracker_partition.hpp"
 
@@ -85,6 +86,7 @@ Result<Participant> Participant::Create(dds_domainid_t domain, std::string site,
                                         ReplayWindow replay) {
   if (Status s = ValidateSite(site); !s.ok()) return s;
   if (Status s = ValidateReplayWindow(replay); !s.ok()) return s;
+  SetDdsSecurityPluginDirUnlessSet();  // deploy/cyclonedds/secure.xml's ${LDST_DDS_PLUGINS}
   const dds_entity_t handle = dds_create_participant(domain, nullptr, nullptr);
   if (handle < 0) {
     return FromDds(

@@ -6,32 +6,40 @@
   in order), e.g. on loopback
 
     CYCLONEDDS_URI=file://<repo>/deploy/cyclonedds/loopback.xml,file://<repo>/deploy/cyclonedds/secure.xml
-    LDST_DDS_PKI=/etc/ldst/pki           the folder deploy/security/make-pki.sh made
-    LDST_DDS_IDENTITY=positioning        the process's identity: a sub-folder of LDST_DDS_PKI
+    LDST_DDS_PKI=/etc/ldst/pki           the host's PKI folder (deploy/security/install-pki.sh)
+    LDST_DDS_IDENTITY=positioning-mast3  the process's identity: a sub-folder of LDST_DDS_PKI
+    LDST_DDS_PLUGINS                     the folder of the plugins (see below; normally unset)
 
   Every service already reads CYCLONEDDS_URI; Cyclone expands ${...} from the environment when
   the first participant of a domain is created. README "### DDS" says what is protected.
 
-  The plugins are not on the loader's path (they live in a private folder of the Debian
-  package), hence absolute library paths: a name without '/' would be looked up as
-  lib<name>.so on LD_LIBRARY_PATH and not found.
+  The plugins are not on the loader's path (Debian's libddsc0debian keeps them in a private
+  folder, /usr/lib/<multiarch>/libddsc0debian/), so a library name without '/' would not be
+  found, and the folder differs per architecture. Every ldst process sets LDST_DDS_PLUGINS, when
+  it is unset, to the plugin folder beside the libddsc it loaded (common/bus/security_plugins.hpp,
+  found at run time); another Cyclone program (ddsperf) needs it set in its environment.
+
+  The identity CA's revocation list: identity_ca.crl (deploy/security/withdraw-identity.sh writes it;
+  make-pki.sh an empty one). Cyclone reads it when a process creates its participant and then
+  refuses the handshake of any participant whose certificate it lists.
 -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <Security>
       <Authentication>
-        <Library path="/usr/lib/x86_64-linux-gnu/libddsc0debian/libdds_security_auth.so"
+        <Library path="${LDST_DDS_PLUGINS}/libdds_security_auth.so"
                  initFunction="init_authentication" finalizeFunction="finalize_authentication"/>
         <IdentityCA>file:${LDST_DDS_PKI}/identity_ca.pem</IdentityCA>
         <IdentityCertificate>file:${LDST_DDS_PKI}/${LDST_DDS_IDENTITY}/cert.pem</IdentityCertificate>
         <PrivateKey>file:${LDST_DDS_PKI}/${LDST_DDS_IDENTITY}/key.pem</PrivateKey>
+        <CRL>file:${LDST_DDS_PKI}/identity_ca.crl</CRL>
       </Authentication>
       <Cryptographic>
-        <Library path="/usr/lib/x86_64-linux-gnu/libddsc0debian/libdds_security_crypto.so"
+        <Library path="${LDST_DDS_PLUGINS}/libdds_security_crypto.so"
                  initFunction="init_crypto" finalizeFunction="finalize_crypto"/>
       </Cryptographic>
       <AccessControl>
-        <Library path="/usr/lib/x86_64-linux-gnu/libddsc0debian/libdds_security_ac.so"
+        <Library path="${LDST_DDS_PLUGINS}/libdds_security_ac.so"
                  initFunction="init_access_control" finalizeFunction="finalize_access_control"/>
         <PermissionsCA>file:${LDST_DDS_PKI}/permissions_ca.pem</PermissionsCA>
         <Governance>file:${LDST_DDS_PKI}/governance.p7s</Governance>

@@ -18,6 +18,7 @@ Exit 0 when both runs printed figures, 1 otherwise, 2 on bad usage.
 """
 
 import argparse
+import glob
 import os
 import re
 import subprocess
@@ -92,8 +93,12 @@ def main():
             f.write(f'#!/bin/sh\nLDST_DDS_IDENTITY=positioning exec "{positioning}" "$@"\n')
         os.chmod(wrapper, 0o755)
         plain_env = dict(os.environ, LDST_BENCH_CYCLONEDDS_URI=LOOPBACK)
+        # ddsperf is not an ldst process, which finds the plugin folder itself (secure.xml):
+        # Debian's, /usr/lib/<multiarch>/libddsc0debian, unless the environment names one.
+        plugins = os.environ.get("LDST_DDS_PLUGINS") or next(
+            iter(glob.glob("/usr/lib/*/libddsc0debian")), "")
         secure_env = dict(os.environ, LDST_BENCH_CYCLONEDDS_URI=SECURE, LDST_DDS_PKI=pki,
-                          LDST_DDS_IDENTITY="bench")
+                          LDST_DDS_IDENTITY="bench", LDST_DDS_PLUGINS=plugins)
         plain_rc, plain = run("plain", bus_bench, args.bus_bench_args, plain_env)
         secure_rc, secure = run("secured", bus_bench,
                                 args.bus_bench_args + ["--positioning", wrapper], secure_env)
