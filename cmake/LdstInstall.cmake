@@ -4,6 +4,7 @@
 #   share/ldst/cyclonedds/     Cyclone DDS configs: loopback and one per host role
 #   share/ldst/web/            the gateway's web page (services/gateway/web/page)
 #   lib/systemd/system/        the systemd units of deploy/systemd
+#   lib/sysctl.d/60-ldst.conf  the socket buffer limit Cyclone's configs ask for
 #   /etc/ldst/                 conffiles: the host's settings and the services' configs
 # /var/lib/ldst (the stores) is made by the package's postinst, owned by the system user ldst.
 include(GNUInstallDirs)
@@ -32,6 +33,9 @@ install(FILES ${ldst_deploy}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/
 # /usr/lib on Debian 12).
 # The units and their shared drop-in (ldst-.service.d applies to every ldst-* unit).
 install(DIRECTORY ${ldst_deploy}/systemd/ DESTINATION lib/systemd/system)
+# net.core.rmem_max for the 4 MiB DDS receive buffers (tracker.xml, central.xml); systemd-sysctl
+# applies it at boot (postinst: `sysctl -p /usr/lib/sysctl.d/60-ldst.conf` applies it at once).
+install(FILES ${ldst_deploy}/package/sysctl/60-ldst.conf DESTINATION lib/sysctl.d)
 # /etc/ldst: the files an operator edits (listed as conffiles by LdstPackage).
 set(LDST_INSTALL_CONFDIR /etc/ldst CACHE PATH
     "Where the conffiles go (absolute: a prefix install into a clean folder uses DESTDIR)")

@@ -3,7 +3,9 @@
 #include <malloc.h>
 #include <pthread.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <ctime>
 
 namespace ldst::service {
 
@@ -20,6 +22,25 @@ void StopSignalsHeld::Release() {
   if (!held_) return;
   held_ = false;
   pthread_sigmask(SIG_UNBLOCK, &signals_, nullptr);
+}
+
+bool StopSignalsHeld::WaitForStop(std::chrono::milliseconds timeout) {
+  const auto seconds = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+  timespec wait{};
+  wait.tv_sec = static_cast<time_t>(seconds.count());
+  wait.tv_nsec = static_cast<long>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(timeout - seconds).count());
+  if (!held_) {
+    while (::nanosleep(&wait, &wait) != 0 && errno == EINTR) {
+    }
+    return false;
+  }
+  for (;;) {
+    const int taken = ::sigtimedwait(&signals_, nullptr, &wait);
+    if (taken == SIGINT || taken == SIGTERM) return true;
+    if (taken < 0 && errno == EINTR) continue;  // another signal: wait again (bounded by it)
+    return false;                              // EAGAIN: the timeout passed
+  }
 }
 
 std::string UseLoopbackDdsUnlessConfigured() {

@@ -3,6 +3,7 @@
 // -gateway): stop signals held back until the service can take them, the loopback-only DDS
 // configuration when none is given, and allocator settings for sustained sample streams.
 
+#include <chrono>
 #include <csignal>
 #include <string>
 
@@ -18,6 +19,9 @@ class StopSignalsHeld {
   StopSignalsHeld(const StopSignalsHeld&) = delete;
   StopSignalsHeld& operator=(const StopSignalsHeld&) = delete;
   void Release();
+  /// While held: waits up to `timeout` for SIGINT/SIGTERM and takes it (true: a stop was
+  /// asked for; the signal is consumed). Released: sleeps `timeout`, returns false.
+  bool WaitForStop(std::chrono::milliseconds timeout);
 
  private:
   sigset_t signals_{};

@@ -5,7 +5,8 @@
 //     --domain, --log-level, --process-id) and its own, --help with the config file's
 //     documentation, the file read and validated, flags applied over it; a service with its own
 //     parser (ldst-gateway) parses, then calls the second half itself;
-//   - StartService: the process prepared, the logger, Service::Create (which installs the
+//   - StartService: the process prepared, the logger, the DDS peer names resolved
+//     (WaitForDdsPeerNames: retried until they do), Service::Create (which installs the
 //     shutdown signal), the held stop signals released, Service::Run until SIGINT/SIGTERM.
 // CatchingExceptions wraps either: exceptions never leave the process.
 // Exit codes: 0 clean stop (SIGINT/SIGTERM) or --help, 1 runtime failure, 2 bad flags or config
@@ -21,6 +22,7 @@
 #include "base/exit_codes.hpp"
 #include "cli/command_line.hpp"
 #include "service/config.hpp"
+#include "service/dds_peers.hpp"
 #include "service/log.hpp"
 #include "service/process.hpp"
 
@@ -48,6 +50,7 @@ int StartService(const std::string& program, const std::string& component, LogLe
                  const Config& config, StopSignalsHeld* stop_signals) {
   PrepareServiceProcess();
   Logger logger(component, level);
+  if (!WaitForDdsPeerNames(&logger, stop_signals)) return kExitOk;  // stopped while waiting
   auto service = Service::Create(config, &logger);
   stop_signals->Release();
   if (!service.ok()) {

@@ -20,7 +20,10 @@
       </Interfaces>
       <AllowMulticast>false</AllowMulticast>
       <Transport>udp</Transport>
-      <DontRoute>true</DontRoute>
+      <!-- Routed paths (a router or a VPN between a mast and the central host) work: no
+           DontRoute. A site whose hosts all share one subnet and wants DDS never to leave it
+           adds <DontRoute>true</DontRoute> here (Cyclone: SO_DONTROUTE, only directly
+           connected destinations; a routed peer then never matches). -->
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
@@ -39,6 +42,11 @@
       <!-- A new participant announcing itself is answered within 100 ms (default 0 ms is
            fine too; bounded so that 100 trackers starting at once do not answer in a burst). -->
       <SPDPResponseMaxDelay>100ms</SPDPResponseMaxDelay>
+      <!-- Up to 4 MiB of receive buffer for bursts (a backlog after a link outage). The
+           kernel grants at most net.core.rmem_max (Debian's default 208 KiB) without a word:
+           the package's /usr/lib/sysctl.d/60-ldst.conf raises it to 4 MiB (deploy/README.md,
+           "Host settings"). No min=: with one, a host without that sysctl (a container, a
+           build machine) could not start DDS at all. -->
       <SocketReceiveBufferSize max="4MiB"/>
     </Internal>
     <Tracing>

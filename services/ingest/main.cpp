@@ -9,6 +9,7 @@
 #include "base/exit_codes.hpp"
 #include "ingest_config.hpp"
 #include "ingest_service.hpp"
+#include "service/dds_peers.hpp"
 #include "service/log.hpp"
 #include "service/process.hpp"
 
@@ -19,6 +20,7 @@ using ldst::kExitUsage;
 constexpr int kExitRuntime = ldst::kExitFailed;
 
 int RunIngest(int argc, char** argv) {
+  ldst::service::StopSignalsHeld stop_signals;  // until the service has started
   const std::vector<std::string> args(argv + 1, argv + argc);
   ldst::Result<ldst::ingest::CommandLine> line = ldst::ingest::ParseCommandLine(args);
   if (!line.ok()) {
@@ -32,7 +34,9 @@ int RunIngest(int argc, char** argv) {
   }
   ldst::service::PrepareServiceProcess();
   ldst::service::Logger logger("ingest", line->config.log_level);
+  if (!ldst::service::WaitForDdsPeerNames(&logger, &stop_signals)) return kExitOk;
   auto service = ldst::ingest::IngestService::Create(std::move(line->config), &logger);
+  stop_signals.Release();
   if (!service.ok()) {
     const bool usage = service.status().code() == ldst::StatusCode::kInvalidArgument;
     logger.Error("start_failed", {{"reason", service.status().message()}});

@@ -1,3 +1,3 @@
 ldst_add_test(ldst_service_unit_tests LABEL unit TIMEOUT 30
-  SOURCES clock_offset_test.cpp sd_notify_test.cpp
+  SOURCES clock_offset_test.cpp dds_peers_test.cpp sd_notify_test.cpp
   DEPS ldst_service)
