@@ -11,7 +11,7 @@ add_executable(ddssec_intruder ddssec_intruder.cpp)
 target_link_libraries(ddssec_intruder PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags)
 ldst_target_warnings(ddssec_intruder)
 
-ldst_add_test(ldst_ddssec_e2e_tests LABEL e2e TIMEOUT 90
+ldst_add_test(ldst_ddssec_e2e_tests LABEL e2e TIMEOUT 150
   SOURCES ddssec_e2e_test.cpp
   DEPS ldst_messages ldst_sim ldst_bus)
 ldst_bus_test_env(ldst_ddssec_e2e_tests)

@@ -18,8 +18,22 @@
 //     tracker_id binding, logged naming tracker_id), and cannot create a writer in T2's
 //     partition ("Not Allowed By Security"); positioning positions none of them, while T2's own
 //     identity gets its observation positioned.
+// (d) A network that grows, renews and withdraws (deploy/security/issue-identity.sh,
+//     install-pki.sh, withdraw-identity.sh on a copy of the suite's PKI): tracker 3's ingest and
+//     positioning identities issued with the existing CAs and installed on its host only; no
+//     installed file of another host changes, and both match: an older host's positioning
+//     positions tracker 3's observation, tracker 3's positioning reaches this test's gateway.
+//     Tracker 3's ingest renewed (same key and subject, later expiry) still matches. Withdrawn,
+//     with the new CRL on tracker 3's host and its positioning restarted, the old files of the
+//     identity (a stolen copy) match nothing there ("certificate revoked"), while another
+//     identity is still positioned by it.
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <map>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -34,6 +48,7 @@ namespace {
 
 const std::string kTracker = "ddssec-t1";
 const std::string kTracker2 = "ddssec-t2";
+const std::string kTracker3 = "ddssec-t3";  // added by the growth test
 const std::string kSourceDir = test_paths::kSourceDir;
 const std::string kLoopbackUri = "file://" + kSourceDir + "/deploy/cyclonedds/loopback.xml";
 const std::string kSecureUri =
@@ -141,7 +156,7 @@ class DdsSecurityTest : public ::testing::Test {
     const std::string real = pki_->path();
     const std::string command =
         "set -e; bash " + kSourceDir + "/deploy/security/make-pki.sh " + rogue +
-        " --days 2 >/dev/null; mkdir -p " + forged + "/probe; cp " + real + "/identity_ca.pem " +
+        " --days 2 >/dev/null; mkdir -p " + forged + "/probe; cp " + real + "/identity_ca.pem " + real + "/identity_ca.crl " +
         forged + "/; cp " + rogue + "/permissions_ca.pem " + rogue + "/governance.p7s " + forged +
         "/; cp " + real + "/probe/cert.pem " + real + "/probe/key.pem " + forged +
         "/probe/; sed -e 's#<topic>ldst/ProcessStatus</topic>#<topic>*</topic>#' -e "
@@ -152,6 +167,22 @@ class DdsSecurityTest : public ::testing::Test {
         "/permissions_ca.pem -inkey " + rogue + "/private/permissions_ca.key";
     EXPECT_EQ(std::system(command.c_str()), 0) << command;
     return forged;
+  }
+
+  /// `bash deploy/security/<script> <args>`, its output appended to script.log; true on exit 0.
+  bool Script(const std::string& script, const std::string& args) {
+    const std::string command = "bash " + kSourceDir + "/deploy/security/" + script + " " + args +
+                                " >> " + dir_.File("script.log") + " 2>&1";
+    return std::system(command.c_str()) == 0;
+  }
+
+  /// Every file under `root` (path relative to it -> its bytes).
+  static std::map<std::string, std::string> Files(const std::string& root) {
+    std::map<std::string, std::string> out;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+      if (e.is_regular_file())
+        out[std::filesystem::relative(e.path(), root).string()] = ReadFile(e.path().string());
+    return out;
   }
 
   static inline TempDir* pki_ = nullptr;
@@ -357,6 +388,117 @@ TEST_F(DdsSecurityTest, AnIngestIdentityPublishesOnlyForItsTracker) {
       kTracker.c_str(), kTracker2.c_str(), PositionsOf("rogue-t2-own").size(), kTracker2.c_str(),
       theirs.Has("observation writer refused") ? "refused" : "created", kTracker2.c_str(),
       PositionsOf("legit-t2").size());
+}
+
+TEST_F(DdsSecurityTest, ATrackerJoinsWithOneNewIdentityRenewsAndIsWithdrawn) {
+  const std::string admin = dir_.File("admin");  // the machine that holds the CA keys
+  ASSERT_EQ(std::system(("cp -a " + pki_->path() + " " + admin).c_str()), 0);
+  const std::string group = " --group $(id -gn)";
+  const std::string host_a = dir_.File("host-a"), host_c = dir_.File("host-c");
+  ASSERT_TRUE(Script("install-pki.sh", admin + " " + host_a + " positioning ingest-" + kTracker +
+                                           group))
+      << ReadFile(dir_.File("script.log"));
+  const auto host_a_before = Files(host_a);
+  auto admin_before = Files(admin);
+
+  // Tracker 3 added: two identities issued with the existing CAs, installed on its host only.
+  const std::string ingest3 = "ingest-" + kTracker3, positioning3 = "positioning-" + kTracker3;
+  ASSERT_TRUE(Script("issue-identity.sh", admin + " ingest " + kTracker3 + " --days 1"))
+      << ReadFile(dir_.File("script.log"));
+  ASSERT_TRUE(Script("issue-identity.sh", admin + " positioning " + kTracker3 + " --days 1"));
+  ASSERT_TRUE(Script("install-pki.sh", admin + " " + host_c + " " + ingest3 + " " + positioning3 +
+                                           group))
+      << ReadFile(dir_.File("script.log"));
+  EXPECT_EQ(Files(host_a), host_a_before) << "a file of another host changed";
+  const auto admin_after = Files(admin);
+  std::size_t changed_public = 0;
+  for (const auto& [path, bytes] : admin_before) {
+    if (path.rfind("private/", 0) == 0) continue;  // the CA's serial: never on a host
+    const auto it = admin_after.find(path);
+    if (it == admin_after.end() || it->second != bytes) {
+      ADD_FAILURE() << "the PKI's " << path << " changed when tracker 3 was added";
+      ++changed_public;
+    }
+  }
+  // The key is readable by the services' group only; the folders by nobody else.
+  struct stat key {};
+  ASSERT_EQ(::stat((host_c + "/" + ingest3 + "/key.pem").c_str(), &key), 0);
+  EXPECT_EQ(key.st_mode & 0777, 0640u);
+  EXPECT_EQ(key.st_gid, ::getgid());
+  struct stat folder {};
+  ASSERT_EQ(::stat((host_c + "/" + ingest3).c_str(), &folder), 0);
+  EXPECT_EQ(folder.st_mode & 0777, 0750u);
+
+  // An older host's positioning (its files from before) positions tracker 3's observation.
+  ChildProcess& positioning_a =
+      Start("positioning-a.log", "positioning", test_paths::kPositioning, {}, host_a);
+  ASSERT_TRUE(positioning_a.WaitForLog("\"event\":\"started\"")) << positioning_a.Log();
+  const IntruderReport grow1 = Intrude(ingest3, "grow-1", true, host_c, kTracker3);
+  EXPECT_TRUE(grow1.Has("observation writer created")) << grow1.out;
+  ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("grow-1").empty(); }))
+      << "host-a's positioning did not position tracker 3\n"
+      << grow1.out << positioning_a.Log();
+  EXPECT_EQ(positioning_a.Terminate(), 0) << positioning_a.Log();
+
+  // Tracker 3's own positioning reaches this test's gateway identity (the suite's files).
+  ChildProcess* positioning_c =
+      &Start("positioning-c.log", positioning3, test_paths::kPositioning, {}, host_c);
+  ASSERT_TRUE(positioning_c->WaitForLog("\"event\":\"started\"")) << positioning_c->Log();
+  const IntruderReport grow2 = Intrude(ingest3, "grow-2", true, host_c, kTracker3);
+  ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("grow-2").empty(); }))
+      << "tracker 3's positioning did not reach the gateway\n"
+      << grow2.out << positioning_c->Log();
+
+  // Renewal: the same key and subject, a later expiry, and it still matches.
+  const std::string cert3 = host_c + "/" + ingest3 + "/cert.pem";
+  ASSERT_EQ(std::system(("cp " + cert3 + " " + dir_.File("cert-before-renewal.pem")).c_str()), 0);
+  ASSERT_TRUE(Script("issue-identity.sh", admin + " --renew " + ingest3 + " --days 30"))
+      << ReadFile(dir_.File("script.log"));
+  ASSERT_TRUE(Script("install-pki.sh", admin + " " + host_c + " " + ingest3 + " " + positioning3 +
+                                           group));
+  const std::string before = dir_.File("cert-before-renewal.pem");
+  const std::string same_key = "bash -c 'cmp -s <(openssl x509 -in " + before +
+                               " -noout -pubkey -subject) <(openssl x509 -in " + cert3 +
+                               " -noout -pubkey -subject)'";
+  EXPECT_EQ(std::system(same_key.c_str()), 0) << "the renewed certificate has another key";
+  const std::string later = "bash -c 'openssl x509 -in " + before +
+                            " -noout -checkend 172800 && exit 1; openssl x509 -in " + cert3 +
+                            " -noout -checkend 2419200'";
+  EXPECT_EQ(std::system(later.c_str()), 0) << "expiry not moved from ~1 day to ~30 days";
+  const IntruderReport renewed = Intrude(ingest3, "renewed", true, host_c, kTracker3);
+  ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("renewed").empty(); }))
+      << "the renewed identity's observation was not positioned\n"
+      << renewed.out << positioning_c->Log();
+
+  // Withdrawal: a stolen copy of tracker 3's ingest files; the CRL on tracker 3's host, its
+  // positioning restarted (Cyclone reads the CRL when the participant is created).
+  const std::string stolen = dir_.File("stolen");
+  ASSERT_EQ(std::system(("cp -a " + host_c + " " + stolen).c_str()), 0);
+  ASSERT_TRUE(Script("withdraw-identity.sh", admin + " " + ingest3))
+      << ReadFile(dir_.File("script.log"));
+  ASSERT_TRUE(Script("install-pki.sh", admin + " " + host_c + " --crl-only" + group));
+  EXPECT_EQ(positioning_c->Terminate(), 0) << positioning_c->Log();
+  positioning_c = &Start("positioning-c2.log", positioning3, test_paths::kPositioning, {}, host_c);
+  ASSERT_TRUE(positioning_c->WaitForLog("\"event\":\"started\"")) << positioning_c->Log();
+  const IntruderReport withdrawn = Intrude(ingest3, "withdrawn", false, stolen, kTracker3);
+  EXPECT_TRUE(withdrawn.Has("observation writer created")) << withdrawn.out;
+  EXPECT_TRUE(withdrawn.Has("observation 0\n")) << "a reader matched it\n" << withdrawn.out;
+  EXPECT_TRUE(PositionsOf("withdrawn").empty());
+  EXPECT_NE(positioning_c->Log().find("certificate revoked"), std::string::npos)
+      << positioning_c->Log();
+  // Positive control: an identity not withdrawn (host-a's tracker 1 files) is still positioned.
+  const IntruderReport kept = Intrude("ingest-" + kTracker, "kept", true, host_a);
+  ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("kept").empty(); }))
+      << "after the withdrawal, tracker 1 was not positioned\n"
+      << kept.out << positioning_c->Log();
+  EXPECT_TRUE(PositionsOf("withdrawn").empty());
+  std::printf(
+      "grown: tracker 3 added (%zu files of other hosts / the PKI changed): host-a -> %zu "
+      "positions, its own positioning -> %zu; renewed -> %zu; withdrawn (stolen files) -> %zu, "
+      "tracker 1 after it -> %zu\n",
+      changed_public + (Files(host_a) == host_a_before ? 0 : 1), PositionsOf("grow-1").size(),
+      PositionsOf("grow-2").size(), PositionsOf("renewed").size(), PositionsOf("withdrawn").size(),
+      PositionsOf("kept").size());
 }
 
 }  // namespace

@@ -9,6 +9,6 @@ ldst_add_script_test(e2e_multihost
 # RUN_SERIAL: its processes and timings should not compete with other DDS tests on 2 cores.
 set_tests_properties(e2e_multihost PROPERTIES
   LABELS e2e
-  TIMEOUT 240
+  TIMEOUT 300
   RUN_SERIAL TRUE
   SKIP_RETURN_CODE 77)

@@ -18,7 +18,11 @@ LDST_SITE=site-1. Checks, in order, each printed with its figures:
      for the cut (positions by observation_sequence against `ldst simulate`'s truth) and the
      time to resume are printed; lost must stay within the history depth;
   6. a second site (LDST_SITE=site-2) on the same domain and hosts never reaches site-1's
-     gateway, though its processes are on the bus (a site-2 probe on central sees them).
+     gateway, though its processes are on the bus (a site-2 probe on central sees them);
+  7. a tracker host (trk-c, LDST_CENTRAL=central.ldst, a name) started before that name
+     resolves there: its processes wait, logging each attempt ("dds_peer_unresolved"), and once
+     the name is put in trk-c's /etc/hosts they start DDS and central stores its positions
+     (Cyclone resolves peer names once: before the wait, such a tracker stayed isolated).
 
 Exit 0 pass, 1 fail, 77 skipped (namespaces cannot be made here: the reason is printed).
 """
@@ -336,6 +340,40 @@ def second_site(n, figures):
     check(alone.returncode != 0, "a site-1 probe does not see tracker-x")
 
 
+def late_central_name(n, figures):
+    print("== 7. a tracker started before the central host's name resolves")
+    name = "central.ldst"
+    n.net.set_hosts("trk-c", {})  # the name does not resolve on trk-c yet
+    late = {"LDST_CENTRAL": name}
+    t0 = time.monotonic()
+    n.net.start("trk-c", "positioning-trk-c", [n.bin["positioning"], "--domain", "0",
+                "--process-id", "positioning-trk-c"], env={"LDST_SITE": SITE, **late})
+    n.net.start("trk-c", "ingest-trk-c", [
+        n.bin["ingest"], "--domain", "0", "--process-id", "ingest-trk-c", "--tracker",
+        "tracker-c", "--source", "sim", "--scenario", n.scenario("tracker-a"), "--seed", "7",
+        "--speed", "realtime"], env={"LDST_SITE": SITE, **late})
+    log = f"{n.net.logs_dir}/ingest-trk-c.log"
+    time.sleep(6.0)
+    check(all(n.net.alive(p) for p in ("ingest-trk-c", "positioning-trk-c")) and
+          "tracker-c" not in n.trackers(),
+          f"{name} unresolved on trk-c for {time.monotonic() - t0:.1f} s: its processes run, "
+          "central has no tracker-c")
+    t_resolve = time.monotonic()
+    n.net.set_hosts("trk-c", {name: n.net.address["central"]})
+
+    def stored():
+        return int(n.trackers().get("tracker-c", {}).get("target_positions_stored", 0))
+    count = n.wait_for(f"positions of tracker-c stored by central after {name} resolved",
+                       stored, 40)
+    figures["late_name_positions_s"] = time.monotonic() - t_resolve
+    check(True, f"once {name} resolves, central stores tracker-c's positions ({count}) "
+          f"{figures['late_name_positions_s']:.2f} s later")
+    text = open(log).read()
+    attempts = text.count('"dds_peer_unresolved"')
+    check(attempts >= 2 and "dds_peer_resolved" in text,
+          f"trk-c's ingest logged {attempts} unresolved attempts, then dds_peer_resolved")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build-dir", required=True)
@@ -350,7 +388,7 @@ def main():
     figures = {}
     started = time.monotonic()
     try:
-        with netns.Topology(f"ldst{os.getpid()}", ["central", "trk-a", "trk-b"], args.repo,
+        with netns.Topology(f"ldst{os.getpid()}", ["central", "trk-a", "trk-b", "trk-c"], args.repo,
                             f"{work}/logs") as net:
             n = Network(net, args.build_dir, args.repo, work)
             try:
@@ -362,6 +400,7 @@ def main():
                 link_cut(n, figures)
                 clocks(n, figures)
                 second_site(n, figures)
+                late_central_name(n, figures)
             except Failure:
                 for name, (_host, proc) in net.procs.items():
                     if proc.poll() not in (None, 0) and not name.startswith("probe-"):

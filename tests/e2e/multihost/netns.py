@@ -6,6 +6,7 @@ benchmark (deploy/bench/scale.py).
         net.start("central", "gateway", [gateway_bin, ...], env={"LDST_SITE": "site-1"})
         net.link("trk-a", up=False)       # cut trk-a's link (its port on the bridge goes down)
         net.counters("trk-a")             # {"tx_bytes": ..., "rx_bytes": ..., ...} of its eth0
+        net.set_hosts("trk-c", {"central.ldst": net.address["central"]})  # its /etc/hosts
 
 Every host is a namespace "<prefix>-<host>" with lo and one interface eth0 on the private subnet
 10.231.<net>.0/24 (central .1, then .11, .12, ... in the order given), plugged into the bridge br0
@@ -13,11 +14,12 @@ of the namespace "<prefix>-br". Nothing is added to the machine's own namespace:
 out of these hosts. Processes start inside their host with the Cyclone DDS config of its role
 (deploy/cyclonedds/central.xml or tracker.xml: unicast peers, eth0 only) and die with this
 process (setpriv --pdeathsig). close() stops them and deletes every namespace (with its
-interfaces); it runs on exit from the `with` block, also on failure, and on SIGTERM/SIGINT.
+interfaces) and the per-namespace files of /etc/netns (set_hosts); it runs on exit from the `with` block, also on failure, and on SIGTERM/SIGINT.
 """
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -46,6 +48,7 @@ class Topology:
         self.domain = domain
         self.procs = {}  # name -> (host, Popen)
         self.created = []  # namespaces made, deleted by close()
+        self.etc_dirs = []  # /etc/netns/<ns> folders made by set_hosts, deleted by close()
         others = [h for h in self.hosts if h != CENTRAL]
         self.address = {CENTRAL: f"10.231.{subnet}.1"}
         for i, host in enumerate(others):
@@ -104,6 +107,26 @@ class Topology:
         self.stop_all()
         while self.created:
             _ip("netns", "del", self.created.pop(), check=False)
+        while self.etc_dirs:
+            shutil.rmtree(self.etc_dirs.pop(), ignore_errors=True)
+
+    def set_hosts(self, host, names):
+        """The names `host` resolves: its /etc/hosts holds localhost and `names` ({name: address})
+        only. `ip netns exec` bind-mounts /etc/netns/<ns>/hosts over /etc/hosts for each process it
+        starts; the file is rewritten in place, so processes already running in `host` see the
+        change at their next lookup. Its resolv.conf names no server (glibc then asks the
+        namespace's own 127.0.0.1, where nothing answers): a name not in the file never resolves
+        and no query leaves the host."""
+        folder = f"/etc/netns/{self.ns(host)}"
+        if folder not in self.etc_dirs:
+            os.makedirs(folder, exist_ok=True)
+            self.etc_dirs.append(folder)
+            with open(f"{folder}/resolv.conf", "w") as f:
+                f.write("# no name server: names come from /etc/hosts only (netns.py)\n")
+        with open(f"{folder}/hosts", "w") as f:  # truncated in place: the same inode
+            f.write("127.0.0.1 localhost\n")
+            for name, address in names.items():
+                f.write(f"{address} {name}\n")
 
     # ---- processes ------------------------------------------------------------------------
     def env(self, host, extra=None):
