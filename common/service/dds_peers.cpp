@@ -1,12 +1,13 @@
 #include "service/dds_peers.hpp"
 
 #include <netdb.h>
-#include <sys/socket.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 
 #include <fmt/format.h>
+#include <sys/socket.h>
 
 #include "service/sd_notify.hpp"
 

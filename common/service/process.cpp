@@ -39,7 +39,7 @@ bool StopSignalsHeld::WaitForStop(std::chrono::milliseconds timeout) {
     const int taken = ::sigtimedwait(&signals_, nullptr, &wait);
     if (taken == SIGINT || taken == SIGTERM) return true;
     if (taken < 0 && errno == EINTR) continue;  // another signal: wait again (bounded by it)
-    return false;                              // EAGAIN: the timeout passed
+    return false;                               // EAGAIN: the timeout passed
   }
 }
 

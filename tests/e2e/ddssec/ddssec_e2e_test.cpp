@@ -28,7 +28,6 @@
 //     identity (a stolen copy) match nothing there ("certificate revoked"), while another
 //     identity is still positioned by it.
 
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -37,6 +36,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "messages/messages.hpp"
 #include "service_harness.hpp"
@@ -156,9 +156,10 @@ class DdsSecurityTest : public ::testing::Test {
     const std::string real = pki_->path();
     const std::string command =
         "set -e; bash " + kSourceDir + "/deploy/security/make-pki.sh " + rogue +
-        " --days 2 >/dev/null; mkdir -p " + forged + "/probe; cp " + real + "/identity_ca.pem " + real + "/identity_ca.crl " +
-        forged + "/; cp " + rogue + "/permissions_ca.pem " + rogue + "/governance.p7s " + forged +
-        "/; cp " + real + "/probe/cert.pem " + real + "/probe/key.pem " + forged +
+        " --days 2 >/dev/null; mkdir -p " + forged + "/probe; cp " + real + "/identity_ca.pem " +
+        real + "/identity_ca.crl " + forged + "/; cp " + rogue + "/permissions_ca.pem " + rogue +
+        "/governance.p7s " + forged + "/; cp " + real + "/probe/cert.pem " + real +
+        "/probe/key.pem " + forged +
         "/probe/; sed -e 's#<topic>ldst/ProcessStatus</topic>#<topic>*</topic>#' -e "
         "'s#<partition></partition>#<partition>*</partition>#' " +
         real + "/probe/permissions.xml > " + forged +
@@ -395,8 +396,8 @@ TEST_F(DdsSecurityTest, ATrackerJoinsWithOneNewIdentityRenewsAndIsWithdrawn) {
   ASSERT_EQ(std::system(("cp -a " + pki_->path() + " " + admin).c_str()), 0);
   const std::string group = " --group $(id -gn)";
   const std::string host_a = dir_.File("host-a"), host_c = dir_.File("host-c");
-  ASSERT_TRUE(Script("install-pki.sh", admin + " " + host_a + " positioning ingest-" + kTracker +
-                                           group))
+  ASSERT_TRUE(
+      Script("install-pki.sh", admin + " " + host_a + " positioning ingest-" + kTracker + group))
       << ReadFile(dir_.File("script.log"));
   const auto host_a_before = Files(host_a);
   auto admin_before = Files(admin);
@@ -406,8 +407,8 @@ TEST_F(DdsSecurityTest, ATrackerJoinsWithOneNewIdentityRenewsAndIsWithdrawn) {
   ASSERT_TRUE(Script("issue-identity.sh", admin + " ingest " + kTracker3 + " --days 1"))
       << ReadFile(dir_.File("script.log"));
   ASSERT_TRUE(Script("issue-identity.sh", admin + " positioning " + kTracker3 + " --days 1"));
-  ASSERT_TRUE(Script("install-pki.sh", admin + " " + host_c + " " + ingest3 + " " + positioning3 +
-                                           group))
+  ASSERT_TRUE(
+      Script("install-pki.sh", admin + " " + host_c + " " + ingest3 + " " + positioning3 + group))
       << ReadFile(dir_.File("script.log"));
   EXPECT_EQ(Files(host_a), host_a_before) << "a file of another host changed";
   const auto admin_after = Files(admin);
@@ -454,8 +455,8 @@ TEST_F(DdsSecurityTest, ATrackerJoinsWithOneNewIdentityRenewsAndIsWithdrawn) {
   ASSERT_EQ(std::system(("cp " + cert3 + " " + dir_.File("cert-before-renewal.pem")).c_str()), 0);
   ASSERT_TRUE(Script("issue-identity.sh", admin + " --renew " + ingest3 + " --days 30"))
       << ReadFile(dir_.File("script.log"));
-  ASSERT_TRUE(Script("install-pki.sh", admin + " " + host_c + " " + ingest3 + " " + positioning3 +
-                                           group));
+  ASSERT_TRUE(
+      Script("install-pki.sh", admin + " " + host_c + " " + ingest3 + " " + positioning3 + group));
   const std::string before = dir_.File("cert-before-renewal.pem");
   const std::string same_key = "bash -c 'cmp -s <(openssl x509 -in " + before +
                                " -noout -pubkey -subject) <(openssl x509 -in " + cert3 +

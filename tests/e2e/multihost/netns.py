@@ -109,6 +109,10 @@ class Topology:
             _ip("netns", "del", self.created.pop(), check=False)
         while self.etc_dirs:
             shutil.rmtree(self.etc_dirs.pop(), ignore_errors=True)
+            try:
+                os.rmdir("/etc/netns")  # when no other namespace has files there
+            except OSError:
+                pass
 
     def set_hosts(self, host, names):
         """The names `host` resolves: its /etc/hosts holds localhost and `names` ({name: address})
