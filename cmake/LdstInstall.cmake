@@ -3,6 +3,7 @@
 #   share/ldst/config/         example service configs (deploy/config, ingest examples)
 #   share/ldst/cyclonedds/     Cyclone DDS configs: loopback and one per host role
 #   share/ldst/web/            the gateway's web page (services/gateway/web/page)
+#   share/ldst/security/       the DDS Security PKI scripts (deploy/security: make-pki.sh, ...)
 #   lib/systemd/system/        the systemd units of deploy/systemd
 #   lib/sysctl.d/60-ldst.conf  the socket buffer limit Cyclone's configs ask for
 #   /etc/ldst/                 conffiles: the host's settings and the services' configs
@@ -27,6 +28,11 @@ install(DIRECTORY ${ldst_deploy}/cyclonedds/ DESTINATION ${CMAKE_INSTALL_DATADIR
 # The gateway's web page (GatewayOptions http.root defaults to this folder).
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/services/gateway/web/page/
         DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/web)
+# The PKI scripts: install-pki.sh runs on each host, the others where the CA keys are.
+install(PROGRAMS ${ldst_deploy}/security/make-pki.sh ${ldst_deploy}/security/issue-identity.sh
+                 ${ldst_deploy}/security/withdraw-identity.sh ${ldst_deploy}/security/install-pki.sh
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/security)
+install(FILES ${ldst_deploy}/security/pki-common.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/ldst/security)
 install(FILES ${ldst_deploy}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/ldst
         RENAME deployment.md)
 # Under the prefix: /usr/lib/systemd/system for the package (a unit path of systemd; /lib is
