@@ -20,12 +20,8 @@ set -euo pipefail
 # shellcheck source=deploy/security/pki-common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/pki-common.sh"
 
-usage() {
-  awk 'NR > 1 && /^set -euo/ { exit } NR > 1' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
-  exit 2
-}
 
-[[ $# -ge 3 && "$1" != -* && "$2" != -* ]] || usage
+[[ $# -ge 3 && "$1" != -* && "$2" != -* ]] || pki_usage
 pki="$1"
 dest="$2"
 shift 2
@@ -36,12 +32,12 @@ while [[ $# -gt 0 ]]; do
   case "$1" in
     --group) group="${2:?--group needs a group}"; shift 2 ;;
     --crl-only) crl_only=1; shift ;;
-    -h|--help) usage ;;
-    -*) echo "install-pki.sh: unknown argument '$1'" >&2; usage ;;
+    -h|--help) pki_usage ;;
+    -*) echo "install-pki.sh: unknown argument '$1'" >&2; pki_usage ;;
     *) pki_check_name identity "$1"; identities+=("$1"); shift ;;
   esac
 done
-[[ -n "${crl_only}" || ${#identities[@]} -gt 0 ]] || usage
+[[ -n "${crl_only}" || ${#identities[@]} -gt 0 ]] || pki_usage
 getent group "${group}" >/dev/null ||
   pki_die 2 "group '${group}' does not exist (install the ldst package first, or --group G)"
 

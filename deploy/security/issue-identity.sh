@@ -21,13 +21,9 @@ set -euo pipefail
 # shellcheck source=deploy/security/pki-common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/pki-common.sh"
 
-usage() {
-  awk 'NR > 1 && /^set -euo/ { exit } NR > 1' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
-  exit 2
-}
 
 pki="${1:-}"
-[[ -n "${pki}" && "${pki}" != -* ]] || usage
+[[ -n "${pki}" && "${pki}" != -* ]] || pki_usage
 shift
 days=365
 renew=""
@@ -37,12 +33,12 @@ while [[ $# -gt 0 ]]; do
   case "$1" in
     --days) days="${2:?--days needs a number}"; shift 2 ;;
     --renew) renew="${2:?--renew needs an identity}"; shift 2 ;;
-    -h|--help) usage ;;
-    -*) echo "issue-identity.sh: unknown argument '$1'" >&2; usage ;;
+    -h|--help) pki_usage ;;
+    -*) echo "issue-identity.sh: unknown argument '$1'" >&2; pki_usage ;;
     *)
       if [[ -z "${kind}" ]]; then kind="$1"
       elif [[ -z "${tracker}" ]]; then tracker="$1"
-      else echo "issue-identity.sh: unexpected argument '$1'" >&2; usage
+      else echo "issue-identity.sh: unexpected argument '$1'" >&2; pki_usage
       fi
       shift ;;
   esac
@@ -59,7 +55,7 @@ if [[ -n "${renew}" ]]; then
   exit 0
 fi
 
-[[ -n "${kind}" ]] || usage
+[[ -n "${kind}" ]] || pki_usage
 identity_rules "${kind}" "${tracker}" >/dev/null  # an unknown kind stops here
 [[ "${kind}" != ingest || -n "${tracker}" ]] || pki_die 2 "an ingest identity needs its TRACKER"
 [[ -z "${tracker}" ]] || pki_check_name tracker "${tracker}"

@@ -54,13 +54,9 @@ set -euo pipefail
 # shellcheck source=deploy/security/pki-common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/pki-common.sh"
 
-usage() {
-  awk 'NR > 1 && /^set -euo/ { exit } NR > 1' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
-  exit 2
-}
 
 pki="${1:-}"
-[[ -n "${pki}" && "${pki}" != -* ]] || usage
+[[ -n "${pki}" && "${pki}" != -* ]] || pki_usage
 shift
 trackers=()
 site=""
@@ -76,8 +72,8 @@ while [[ $# -gt 0 ]]; do
     --domains) domains="${2:?--domains needs MIN-MAX}"; shift 2 ;;
     --data-protection) data_protection="${2:?--data-protection needs a kind}"; shift 2 ;;
     --metadata-protection) metadata_protection="${2:?--metadata-protection needs a kind}"; shift 2 ;;
-    -h|--help) usage ;;
-    *) echo "make-pki.sh: unknown argument '$1'" >&2; usage ;;
+    -h|--help) pki_usage ;;
+    *) echo "make-pki.sh: unknown argument '$1'" >&2; pki_usage ;;
   esac
 done
 [[ ${#trackers[@]} -gt 0 ]] || trackers=(tracker-1)

@@ -13,6 +13,12 @@
 
 org="O=lds-tracker"
 
+# pki_usage: the running script's header comment (its usage) on stderr, exit 2.
+pki_usage() {
+  awk 'NR > 1 && /^set -euo/ { exit } NR > 1' "$0" | sed 's/^# \{0,1\}//' >&2
+  exit 2
+}
+
 pki_die() { echo "$(basename "$0"): $2" >&2; exit "$1"; }
 
 pki_require_openssl() {

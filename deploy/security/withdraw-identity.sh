@@ -13,10 +13,7 @@ set -euo pipefail
 # shellcheck source=deploy/security/pki-common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/pki-common.sh"
 
-[[ $# -eq 2 && "$1" != -* && "$2" != -* ]] || {
-  awk 'NR > 1 && /^set -euo/ { exit } NR > 1' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
-  exit 2
-}
+[[ $# -eq 2 && "$1" != -* && "$2" != -* ]] || pki_usage
 pki="$1"
 name="$2"
 pki_check_name identity "${name}"
