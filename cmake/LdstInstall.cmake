@@ -11,7 +11,7 @@
 include(GNUInstallDirs)
 
 set(ldst_installed_programs
-    ldst-ingest ldst-positioning ldst-calibration ldst-gateway ldstctl ldst ldst-probe)
+    ldst-ingest ldst-positioning ldst-calibration ldst-gateway ldst-cot ldstctl ldst ldst-probe)
 foreach(program ${ldst_installed_programs})
   if(TARGET ${program})
     install(TARGETS ${program} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

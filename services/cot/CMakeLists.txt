@@ -1,6 +1,6 @@
 # ldst-cot: TargetPosition + Observation -> Cursor-on-Target events over UDP and TCP (see
 # cot_service.hpp). The event writer (cot_event) is a pure library of its own; main.cpp wires.
-ldst_add_library(ldst_cot_event SOURCES cot_event.cpp DEPS ldst_bus fmt::fmt)
+ldst_add_library(ldst_cot_event SOURCES cot_event.cpp DEPS ldst_bus ldst_plot fmt::fmt)
 target_include_directories(ldst_cot_event PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 ldst_add_library(ldst_cot

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "plot/svg_text.hpp"
+
 namespace ldst::cot {
 
 void ErrorsFromCovariance(const double cov_enu_m2[9], bool valid, double* ce_m, double* le_m) {
@@ -109,34 +111,8 @@ std::string FormatCotTime(std::int64_t stamp_ns) {
                      rest_ns / 1'000'000);
 }
 
-std::string EscapeXml(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 std::string WriteCotXml(const CotEvent& e) {
+  using plot::EscapeXml;  // also makes control characters and invalid UTF-8 safe
   const std::int64_t stale_ns =
       e.stamp_ns + static_cast<std::int64_t>(std::llround(e.stale_s * 1e9));
   const std::string time = FormatCotTime(e.stamp_ns);

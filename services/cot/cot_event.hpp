@@ -3,7 +3,7 @@
 // or from the observer pose of an Observation, and written as the XML text that TAK clients and
 // servers read. Pure functions: no I/O, no clock.
 //
-// The event, as written (one line, attribute values XML-escaped):
+// The event, as written (one line, attribute values escaped by plot::EscapeXml):
 //   <?xml version="1.0" encoding="UTF-8"?>
 //   <event version="2.0" uid="..." type="..." time="..." start="..." stale="..." how="...">
 //     <point lat="..." lon="..." hae="..." ce="..." le="..."/>
@@ -97,8 +97,6 @@ Status CheckEvent(const CotEvent& event);
 
 /// "YYYY-MM-DDThh:mm:ss.mmmZ" (UTC; the nanoseconds truncated to milliseconds, toward the past).
 std::string FormatCotTime(std::int64_t stamp_ns);
-/// `text` with & < > " ' as XML entities.
-std::string EscapeXml(const std::string& text);
 /// The event as XML text (declaration, one <event> element), ending in "\n".
 std::string WriteCotXml(const CotEvent& event);
 

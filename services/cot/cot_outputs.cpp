@@ -124,8 +124,10 @@ void TcpOutput::Fail(SteadyTime now, const std::string& why) {
                   {{"endpoint", description_}, {"reason", why}, {"retry_s", retry_s}});
   } else {
     counters_->Increment("cot_tcp_connect_failures");
-    logger_->Debug("tcp_connect_failed",
-                   {{"endpoint", description_}, {"reason", why}, {"retry_s", retry_s}});
+    // The first failure of a streak at warn, the retries after it at debug.
+    const bool first = backoff_ == Seconds(endpoint_.reconnect_initial_s);
+    logger_->Log(first ? service::LogLevel::kWarn : service::LogLevel::kDebug, "tcp_connect_failed",
+                 {{"endpoint", description_}, {"reason", why}, {"retry_s", retry_s}});
   }
   backoff_ = std::min(backoff_ * 2, Seconds(endpoint_.reconnect_max_s));
 }

@@ -65,7 +65,8 @@ class TcpOutput {
   static constexpr std::size_t kMaxPendingBytes = 1 << 20;
 
   /// Counters: cot_tcp_connects, cot_tcp_disconnects, cot_tcp_connect_failures; connection
-  /// changes are logged (tcp_connected, tcp_disconnected, tcp_connect_failed).
+  /// changes are logged (tcp_connected, tcp_disconnected; tcp_connect_failed at warn for the
+  /// first failure of a streak, at debug for its retries).
   TcpOutput(const TcpEndpoint& endpoint, service::Counters* counters, service::Logger* logger);
   ~TcpOutput();
   TcpOutput(const TcpOutput&) = delete;

@@ -12,6 +12,7 @@ extern const char* const kIngest;              // ldst-ingest
 extern const char* const kPositioning;         // ldst-positioning
 extern const char* const kCalibration;         // ldst-calibration
 extern const char* const kGateway;             // ldst-gateway
+extern const char* const kCot;                 // ldst-cot
 extern const char* const kLdstctl;             // ldstctl
 extern const char* const kBusProbe;            // ldst_bus_probe (tests/integration/bus)
 extern const char* const kOverboundPublisher;  // overbound_publisher (tests/integration/hostile)
