@@ -44,7 +44,7 @@ for lib in libddsc0debian libgrpc++ libprotobuf libsqlite3 libgeographiclib; do
   [[ "${depends}" == *"${lib}"* ]] || fail "Depends lacks ${lib} (dpkg-shlibdeps)"
 done
 conffiles="$(dpkg-deb --ctrl-tarfile "${deb}" | tar -xO ./conffiles)"
-for f in host.env gateway.json calibration.json positioning.json ingest-tracker-1.json; do
+for f in host.env gateway.json calibration.json positioning.json cot.json ingest-tracker-1.json; do
   grep -qx "/etc/ldst/${f}" <<<"${conffiles}" || fail "conffiles lacks /etc/ldst/${f}"
 done
 for f in ./usr/bin/ldst-gateway ./usr/bin/ldst-probe ./usr/lib/systemd/system/ldst-ingest@.service \
@@ -75,14 +75,14 @@ getent passwd ldst >/dev/null || fail "postinst made no user ldst"
 [[ -f /etc/ldst/host.env ]] || fail "/etc/ldst/host.env missing"
 /usr/bin/ldst-gateway --help >"${build_dir}/installed-gateway-help.txt" || fail "/usr/bin/ldst-gateway --help exited $?"
 grep -q "listen" "${build_dir}/installed-gateway-help.txt" || fail "/usr/bin/ldst-gateway --help printed no usage"
-for program in ldst-ingest ldst-positioning ldst-calibration ldstctl ldst-probe; do
+for program in ldst-ingest ldst-positioning ldst-calibration ldst-cot ldstctl ldst-probe; do
   "/usr/bin/${program}" --help >/dev/null || fail "/usr/bin/${program} --help exited $?"
 done
 ldst_log "check-deploy: installed; /usr/bin/ldst-gateway --help ok; user ldst, /var/lib/ldst, /etc/ldst present"
 
 # ---- 3. systemd units ---------------------------------------------------------------------
 units=(/usr/lib/systemd/system/ldst-gateway.service /usr/lib/systemd/system/ldst-calibration.service
-       /usr/lib/systemd/system/ldst-positioning.service)
+       /usr/lib/systemd/system/ldst-positioning.service /usr/lib/systemd/system/ldst-cot.service)
 verify_log="${build_dir}/systemd-verify.log"
 # A template is verified through an instance; ldst-ingest@tracker-1 reads the shipped
 # /etc/ldst/ingest-tracker-1.json.
