@@ -66,10 +66,11 @@ for lib in libddsc0debian libgrpc++ libprotobuf libsqlite3 libgeographiclib init
   [[ "${depends}" == *"${lib}"* ]] || fail "Depends lacks ${lib}"
 done
 conffiles="$(dpkg-deb --ctrl-tarfile "${deb}" | tar -xO ./conffiles)"
-for f in host.env gateway.json calibration.json positioning.json ingest-tracker-1.json; do
+for f in host.env gateway.json calibration.json positioning.json ingest-tracker-1.json cot.json; do
   grep -qx "/etc/ldst/${f}" <<<"${conffiles}" || fail "conffiles lacks /etc/ldst/${f}"
 done
-for f in ./usr/bin/ldst-gateway ./usr/bin/ldst-probe ./usr/lib/systemd/system/ldst-ingest@.service \
+for f in ./usr/bin/ldst-gateway ./usr/bin/ldst-probe ./usr/bin/ldst-cot ./usr/lib/systemd/system/ldst-ingest@.service \
+  ./usr/lib/systemd/system/ldst-cot.service \
   ./usr/lib/systemd/system/ldst-.service.d/10-ldst.conf ./usr/share/ldst/cyclonedds/loopback.xml \
   ./usr/share/ldst/config/ingest.json ./etc/ldst/host.env ./usr/share/ldst/web/index.html \
   ./usr/share/doc/ldst/copyright; do
@@ -141,14 +142,14 @@ step "systemd-analyze verify"
 ln -s /usr/lib/systemd/system/ldst-ingest@.service /tmp/t/ldst-ingest@tracker-1.service
 if ! SYSTEMD_LOG_LEVEL=notice systemd-analyze verify --man=no /usr/lib/systemd/system/ldst-gateway.service \
     /usr/lib/systemd/system/ldst-calibration.service /usr/lib/systemd/system/ldst-positioning.service \
-    /tmp/t/ldst-ingest@tracker-1.service >/tmp/t/verify.out 2>&1 || [ -s /tmp/t/verify.out ]; then
+    /usr/lib/systemd/system/ldst-cot.service /tmp/t/ldst-ingest@tracker-1.service >/tmp/t/verify.out 2>&1 || [ -s /tmp/t/verify.out ]; then
   cat /tmp/t/verify.out
   die "systemd-analyze verify"
 fi
-echo "figure: systemd-analyze verify: 3 units + ldst-ingest@tracker-1 clean"
+echo "figure: systemd-analyze verify: 4 units + ldst-ingest@tracker-1 clean"
 
 step "installed programs and their defaults"
-for program in ldst-ingest ldst-positioning ldst-calibration ldst-gateway ldstctl ldst ldst-probe; do
+for program in ldst-ingest ldst-positioning ldst-calibration ldst-gateway ldstctl ldst ldst-probe ldst-cot; do
   "/usr/bin/${program}" --help >/dev/null || die "/usr/bin/${program} --help exited $?"
 done
 ldst-gateway --help >/tmp/t/gateway-help.txt
