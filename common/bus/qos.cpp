@@ -25,9 +25,17 @@ void Reliable(dds_qos_t* qos) {
 
 // The replay window of kObservations / kTargetPositions. Cyclone keeps a transient-local
 // writer's samples for late joiners up to the durability service's history depth (KEEP_LAST 1
-// by default), not the writer's own history: the window needs both. The resource limits bound
-// the window in count (Depth() per tracker, max_trackers trackers); a live reader is VOLATILE
-// and keeps kLiveDepth per tracker, so it pays nothing for the window.
+// by default), not the writer's own history: the window needs both. Depth() per tracker bounds
+// the window per instance; the number of instances is not limited in DDS, so no tracker is ever
+// refused and no tracker's sample can stall a reliable writer that carries others: a Cyclone
+// reader refuses (and makes a reliable writer retry, holding back every later sample) a sample
+// of an instance beyond its max_instances or beyond its max_samples, while a KEEP_LAST reader
+// never refuses a sample for max_samples_per_instance = depth (it drops the instance's oldest).
+// The writers' resource limits are not enforced by Cyclone 0.10 (a write of an instance beyond
+// them returns OK, neither blocks nor fails: checked with 0.10.2), so they are left unlimited
+// too rather than pretend a bound. The memory bound is ReplayWindow's: Depth() shrinks with the
+// site's max_trackers, and services count trackers beyond it (service::ReplayTrackers). A live
+// reader is VOLATILE and keeps kLiveDepth per tracker, so it pays nothing for the window.
 void Windowed(dds_qos_t* qos, QosTarget target, const ReplayWindow& replay) {
   Reliable(qos);
   if (target == QosTarget::kReader) {
@@ -38,13 +46,12 @@ void Windowed(dds_qos_t* qos, QosTarget target, const ReplayWindow& replay) {
     return;
   }
   const int32_t depth = replay.Depth();
-  const auto max_samples = static_cast<int32_t>(replay.MaxSamples());
   dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, depth);
-  dds_qset_resource_limits(qos, max_samples, replay.max_trackers, depth);
+  dds_qset_resource_limits(qos, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, depth);
   if (target == QosTarget::kReplayReader) return;
-  dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, depth, max_samples,
-                              replay.max_trackers, depth);
+  dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED,
+                              DDS_LENGTH_UNLIMITED, depth);
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 //   kObservations     RELIABLE     TRANSIENT_LOCAL  writer, replay reader:   replay window
 //   kTargetPositions  RELIABLE     (reader:         KEEP_LAST Depth() of     (bus/replay_window
 //                                  VOLATILE unless  the site's window;       .hpp): durability
-//                                  a replay reader) live reader: KEEP_LAST   service and resource
-//                                                   kLiveDepth               limits too
+//                                  a replay reader) live reader: KEEP_LAST   service too; any
+//                                                   kLiveDepth               number of instances
 //   kCalibration      RELIABLE     TRANSIENT_LOCAL  KEEP_LAST 1              durability service
 //                                                                            KEEP_LAST 1; writer
 //                                                                            does not autodispose

@@ -1,5 +1,6 @@
 #include "bus/replay_window.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -27,11 +28,20 @@ Status ReadPositive(const char* name, double max, double* value) {
 }  // namespace
 
 std::int32_t ReplayWindow::Depth() const {
-  const double depth = std::ceil(window_s * rate_hz);
+  double depth = std::ceil(window_s * rate_hz);
+  if (max_trackers >= 1 && max_mib >= 1) {
+    const std::int64_t per_tracker = (max_mib << 20) / (kReplaySampleBytes * max_trackers);
+    depth = std::min(depth, static_cast<double>(per_tracker));
+  }
   if (!(depth >= 1)) return 1;
   if (depth >= static_cast<double>(kMaxReplayDepth))
     return static_cast<std::int32_t>(kMaxReplayDepth);
   return static_cast<std::int32_t>(depth);
+}
+
+std::string ReplayWindow::Describe() const {
+  return fmt::format("{:g} s at {:g} Hz: {} samples per tracker for {} trackers, {} MiB at most",
+                     WindowS(), rate_hz, Depth(), max_trackers, MaxBytes() >> 20);
 }
 
 Status ValidateReplayWindow(const ReplayWindow& window) {
@@ -47,15 +57,26 @@ Status ValidateReplayWindow(const ReplayWindow& window) {
     return InvalidArgument(fmt::format("{}: {} is not in [1, 100000]", kReplayMaxTrackersVariable,
                                        window.max_trackers));
   }
-  if (std::ceil(window.window_s * window.rate_hz) > static_cast<double>(kMaxReplayDepth) ||
-      window.MaxSamples() > kMaxReplaySamples) {
+  if (window.max_mib < 16 || window.max_mib > kMaxReplayMib) {
+    return InvalidArgument(fmt::format("{}: {} is not in [16, {}]", kReplayMaxMibVariable,
+                                       window.max_mib, kMaxReplayMib));
+  }
+  const double wanted = std::ceil(window.window_s * window.rate_hz);
+  if (wanted > static_cast<double>(kMaxReplayDepth)) {
+    return InvalidArgument(
+        fmt::format("{} * {}: {} s at {} Hz is {:.0f} samples per tracker; at "
+                    "most {}",
+                    kReplayWindowVariable, kReplayRateVariable, window.window_s, window.rate_hz,
+                    wanted, kMaxReplayDepth));
+  }
+  // At least 1 s of the window (or all of a shorter one) must survive the memory bound.
+  if (window.Depth() < std::min(wanted, std::ceil(window.rate_hz))) {
     return InvalidArgument(fmt::format(
-        "{} * {} * {}: a window of {} s at {} Hz for {} trackers is {:.0f} samples; at most {} "
-        "per tracker and {} in all (about {} MiB)",
-        kReplayWindowVariable, kReplayRateVariable, kReplayMaxTrackersVariable, window.window_s,
-        window.rate_hz, window.max_trackers,
-        std::ceil(window.window_s * window.rate_hz) * window.max_trackers, kMaxReplayDepth,
-        kMaxReplaySamples, kMaxReplayBytes >> 20));
+        "{} / {}: {} MiB for {} trackers leaves {} samples per tracker, {:g} s at {} Hz ({}); "
+        "at least 1 s is needed: raise {} or lower {} or {}",
+        kReplayMaxMibVariable, kReplayMaxTrackersVariable, window.max_mib, window.max_trackers,
+        window.Depth(), window.WindowS(), window.rate_hz, kReplayRateVariable,
+        kReplayMaxMibVariable, kReplayMaxTrackersVariable, kReplayRateVariable));
   }
   return Status::Ok();
 }
@@ -71,6 +92,12 @@ Result<ReplayWindow> ReplayWindowFromEnvironment() {
         fmt::format("{}: {} is not a whole number", kReplayMaxTrackersVariable, trackers));
   }
   window.max_trackers = static_cast<std::int32_t>(trackers);
+  double mib = static_cast<double>(window.max_mib);
+  if (Status s = ReadPositive(kReplayMaxMibVariable, kMaxReplayMib, &mib); !s.ok()) return s;
+  if (mib != std::floor(mib)) {
+    return InvalidArgument(fmt::format("{}: {} is not a whole number", kReplayMaxMibVariable, mib));
+  }
+  window.max_mib = static_cast<std::int64_t>(mib);
   if (Status s = ValidateReplayWindow(window); !s.ok()) return s;
   return window;
 }

@@ -1,6 +1,6 @@
 # What every service process shares: structured logs, counters, config files, status topic.
 ldst_add_library(ldst_service SOURCES log.cpp counters.cpp status.cpp process.cpp matched_writers.cpp sd_notify.cpp
-  clock_offset.cpp screen_config.cpp
+  clock_offset.cpp screen_config.cpp replay_trackers.cpp
   DEPS ldst_bus ldst_io ldst_messages ldst_flags)
 # The loopback-only DDS configuration services fall back to (service/process.hpp): the source
 # tree's by default; an image or package build points it at the installed copy.

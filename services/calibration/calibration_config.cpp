@@ -105,7 +105,9 @@ const char* CalibrationConfigHelp() {
       "  calibrations_republished, continuous_updates, continuous_rejected, store_errors,\n"
       "  common_target_sightings_received, common_target_sightings_stored (OBS_COMMON_TARGET\n"
       "  sightings, kept in the store's common_target_sightings table for network "
-      "calibration).\n";
+      "calibration),\n"
+      "  replay_trackers, replay_trackers_over_window (trackers beyond LDST_REPLAY_MAX_TRACKERS:\n"
+      "  kept, and each logged as replay_window_trackers_exceeded).\n";
   return text.c_str();
 }
 

@@ -136,13 +136,28 @@ Result<std::unique_ptr<CalibrationService>> CalibrationService::Create(
   self->matched_writers_.Watch("catalog_writers", catalog.handle());
   if (Status s = self->matched_writers_.WakeOn(&waitset, kWritersMatchedToken); !s.ok()) return s;
   bus::WriterTrackers writers(participant.site());
-  self->bus_.reset(
-      new Bus{std::move(participant), std::move(observation_topic), std::move(catalog_topic),
-              std::move(request_topic), std::move(reply_topic), std::move(calibration_topic),
-              std::move(observations), std::move(writers), std::move(catalog), std::move(requests),
-              std::move(replies), std::move(calibrations), std::move(observation_ready),
-              std::move(catalog_ready), std::move(request_ready), std::move(worker_done),
-              std::move(stop), std::move(waitset), std::move(status)});
+  service::ReplayTrackers observation_trackers(participant.replay_window(), "ldst/Observation",
+                                               &self->counters_, self->logger_);
+  self->bus_.reset(new Bus{std::move(participant),
+                           std::move(observation_topic),
+                           std::move(catalog_topic),
+                           std::move(request_topic),
+                           std::move(reply_topic),
+                           std::move(calibration_topic),
+                           std::move(observations),
+                           std::move(writers),
+                           std::move(observation_trackers),
+                           std::move(catalog),
+                           std::move(requests),
+                           std::move(replies),
+                           std::move(calibrations),
+                           std::move(observation_ready),
+                           std::move(catalog_ready),
+                           std::move(request_ready),
+                           std::move(worker_done),
+                           std::move(stop),
+                           std::move(waitset),
+                           std::move(status)});
 
   Result<std::vector<ReferencePoint>> stored = self->store_.References();
   if (!stored.ok()) return stored.status();
@@ -261,6 +276,8 @@ Status CalibrationService::DrainObservations() {
     counters_.Increment("observations_seen", taken->size());
     std::vector<StoredSighting> sightings, common;
     for (const auto& [idl, writer_tracker] : *taken) {
+      if (const std::string_view tracker = bus::ViewFixed(idl.tracker_id); !tracker.empty())
+        bus_->observation_trackers.Note(tracker);
       const bool reference = !bus::ViewFixed(idl.reference_id).empty();
       const bool common_target = !reference && (idl.flags & ldst_OBS_COMMON_TARGET) != 0 &&
                                  !bus::ViewFixed(idl.target_id).empty();

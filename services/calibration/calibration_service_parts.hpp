@@ -19,6 +19,7 @@
 #include "estimation/summary.hpp"
 #include "io/json.hpp"
 #include "model/parameters.hpp"
+#include "service/replay_trackers.hpp"
 #include "service/status.hpp"
 
 namespace ldst::calibration {
@@ -32,6 +33,7 @@ struct CalibrationService::Bus {
   bus::Topic<ldst_CalibrationParameters> calibration_topic;
   bus::Reader<ldst_Observation> observations;
   bus::WriterTrackers writers;  ///< the tracker each Observation writer is bound to
+  service::ReplayTrackers observation_trackers;  ///< the trackers the replay reader carries
   bus::Reader<ldst_ReferencePoint> catalog;
   bus::Reader<ldst_CalibrationRequest> requests;
   bus::Writer<ldst_CalibrationReply> replies;

@@ -21,6 +21,7 @@
 #include "gateway/streams.hpp"
 #include "ldst/v1/ldst.grpc.pb.h"
 #include "service/clock_offset.hpp"
+#include "service/replay_trackers.hpp"
 #include "service/status.hpp"
 
 namespace ldst::gateway {
@@ -169,6 +170,7 @@ class Core {
   std::optional<bus::Topic<ldst_ReferencePoint>> reference_topic_;
   std::optional<bus::Topic<ldst_ProcessStatus>> status_topic_;
   std::optional<bus::Reader<ldst_TargetPosition>> position_reader_;
+  std::optional<service::ReplayTrackers> position_trackers_;  ///< trackers position_reader_ has
   std::optional<bus::Reader<ldst_Observation>> observation_reader_;
   std::optional<bus::WriterTrackers> observation_writers_;  ///< the tracker each writer is bound to
   msg::ObservationScreen observation_screen_;  ///< the DDS loop's; before a tracker is "seen"

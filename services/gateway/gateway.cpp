@@ -134,6 +134,7 @@ Status Core::CreateBus() {
   LDST_EMPLACE_OR_RETURN(status_topic_, bus::Topic<ldst_ProcessStatus>::Create(p));
   LDST_EMPLACE_OR_RETURN(position_reader_,
                          bus::Reader<ldst_TargetPosition>::CreateReplay(p, *position_topic_));
+  position_trackers_.emplace(p.replay_window(), "ldst/TargetPosition", &counters_, logger_);
   LDST_EMPLACE_OR_RETURN(observation_reader_,
                          bus::Reader<ldst_Observation>::Create(p, *observation_topic_));
   observation_writers_.emplace(p.site());
@@ -374,6 +375,7 @@ void Core::DrainPositions() {
     hub_.Publish(p);
     if (seen.find(p.tracker_id) == seen.end()) seen.emplace(p.tracker_id, now);
   }
+  for (const auto& [tracker, ns] : seen) position_trackers_->Note(tracker);
   // Gap detection: a position counts as received once queued; one the store dropped (queue
   // full) is forgotten again, so its successor marks a gap.
   const std::uint64_t before = store_->enqueued();

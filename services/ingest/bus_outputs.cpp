@@ -24,6 +24,15 @@ Status BusOutputs::Open(int domain, const std::vector<std::string>& trackers, bo
                   fmt::format("cannot join DDS domain {}: {}", domain, joined.status().message()));
   }
   participant.emplace(std::move(joined).value());
+  // Each tracker's Observation writer keeps the site's replay window, whose per-tracker depth is
+  // sized so that LDST_REPLAY_MAX_TRACKERS of them fit the window's memory bound.
+  const bus::ReplayWindow& window = participant->replay_window();
+  if (trackers.size() > static_cast<std::size_t>(window.max_trackers)) {
+    return InvalidArgument(fmt::format(
+        "config.trackers: {} trackers, more than {} = {} (the site's replay window, {}, is sized "
+        "for that many; bus/replay_window.hpp)",
+        trackers.size(), bus::kReplayMaxTrackersVariable, window.max_trackers, window.Describe()));
+  }
   Status s = Make(&pose_topic, bus::Topic<ldst_PoseSample>::Create(*participant));
   if (s.ok()) s = Make(&range_topic, bus::Topic<ldst_RangeSample>::Create(*participant));
   if (s.ok()) s = Make(&observation_topic, bus::Topic<ldst_Observation>::Create(*participant));

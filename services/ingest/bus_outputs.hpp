@@ -27,7 +27,8 @@ struct TrackerWriters {
 
 struct BusOutputs {
   /// Joins `domain` and creates each of `trackers`' writers, and the ReferencePoint one (in the
-  /// site partition) only with `references`.
+  /// site partition) only with `references`. InvalidArgument naming config.trackers and
+  /// LDST_REPLAY_MAX_TRACKERS for more trackers than the site's replay window is sized for.
   Status Open(int domain, const std::vector<std::string>& trackers, bool references);
 
   std::optional<bus::Participant> participant;

@@ -8,6 +8,7 @@
 #include "base/status_macros.hpp"
 #include "bus/bus.hpp"
 #include "service/config.hpp"
+#include "service/replay_trackers.hpp"
 #include "service/screen_config.hpp"
 #include "service/status.hpp"
 
@@ -37,7 +38,8 @@ struct PositioningService::Bus {
   std::unique_ptr<bus::ShutdownSignal> stop;
   bus::WaitSet waitset;
   std::unique_ptr<service::StatusPublisher> status;
-  std::vector<ldst_TargetPosition> out;  // reused per batch
+  std::vector<ldst_TargetPosition> out;       // reused per batch
+  service::ReplayTrackers position_trackers;  ///< the trackers the writer keeps a window of
 };
 
 PositioningService::PositioningService(const PositioningConfig& config, service::Logger* logger)
@@ -94,6 +96,8 @@ Result<std::unique_ptr<PositioningService>> PositioningService::Create(
   if (Status s = self->matched_writers_.WakeOn(&waitset, kWritersMatchedToken); !s.ok()) return s;
   if (Status s = waitset.Attach(calibration_ready, kCalibrationToken); !s.ok()) return s;
   bus::WriterTrackers writers(participant.site());
+  service::ReplayTrackers position_trackers(participant.replay_window(), "ldst/TargetPosition",
+                                            &self->counters_, logger);
   self->bus_.reset(new Bus{std::move(participant),
                            std::move(observation_topic),
                            std::move(calibration_topic),
@@ -107,7 +111,8 @@ Result<std::unique_ptr<PositioningService>> PositioningService::Create(
                            std::move(stop),
                            std::move(waitset),
                            std::move(status),
-                           {}});
+                           {},
+                           std::move(position_trackers)});
   return self;
 }
 
@@ -205,8 +210,10 @@ Status PositioningService::DrainObservations() {
           // The chain a receiver checks for gaps: each position names its tracker's previous one.
           const std::string_view tracker = bus::ViewFixed(position.tracker_id);
           auto last = last_published_.find(tracker);
-          if (last == last_published_.end())
+          if (last == last_published_.end()) {
             last = last_published_.emplace(std::string(tracker), 0).first;
+            bus_->position_trackers.Note(tracker);
+          }
           position.previous_observation_sequence = last->second;
           if (Status s = bus_->positions.Write(position); s.ok()) {
             last->second = position.observation_sequence;

@@ -82,3 +82,19 @@ ldst_bus_test_env(gateway_access_test)
 # The web view's live-feed queues and options, linked directly.
 ldst_add_test(gateway_web_feed_test LABEL integration SOURCES web_feed_test.cpp
   DEPS ldst_gateway_internals TIMEOUT 30)
+
+# The scale test of issue 25: 200 simulated trackers (two ingest processes) into one
+# positioning, calibration and gateway on loopback, the site's window sized for 100; every
+# position and reference sighting stored, the 100 beyond the window counted and logged; prints
+# "scale_figures: trackers=200 published=... stored=... references_stored=... seconds=...".
+if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
+  ldst_add_test(gateway_scale_test LABEL integration SOURCES gateway_scale_test.cpp
+    DEPS ldst_proto ldst_bus ldst_messages ldst_sim ldst_sqlite TIMEOUT 360)
+  ldst_test_paths(gateway_scale_test
+    kGateway "$<TARGET_FILE:ldst-gateway>"
+    kCalibration "$<TARGET_FILE:ldst-calibration>"
+    kPositioning "$<TARGET_FILE:ldst-positioning>"
+    kIngest "$<TARGET_FILE:ldst-ingest>")
+  add_dependencies(gateway_scale_test ldst-gateway ldst-calibration ldst-positioning ldst-ingest)
+  ldst_bus_test_env(gateway_scale_test)
+endif()

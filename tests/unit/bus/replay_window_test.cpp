@@ -3,10 +3,12 @@
 // tracker_id, so all targets of a tracker share one window), live readers are volatile and
 // receive no history.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -40,6 +42,7 @@ TEST(ReplayWindow, DepthIsTimeTimesRateRoundedUp) {
   w.window_s = 1e-6;
   EXPECT_EQ(w.Depth(), 1);
   EXPECT_EQ(w.MaxSamples(), 64);
+  EXPECT_EQ(w.MaxBytes(), 64 * kReplaySampleBytes);
 }
 
 TEST(ReplayWindow, EnvironmentIsParsedAndBounded) {
@@ -65,14 +68,59 @@ TEST(ReplayWindow, EnvironmentIsParsedAndBounded) {
     EXPECT_FALSE(ReplayWindowFromEnvironment().ok());
   }
   {
-    // 3600 s at 10 kHz for 64 trackers: far beyond kMaxReplaySamples.
-    ScopedEnv a(kReplayWindowVariable, "3600");
+    // 300 s at 10 kHz for 64 trackers: 3,000,000 samples per tracker, beyond kMaxReplayDepth.
+    ScopedEnv a(kReplayWindowVariable, "300");
     ScopedEnv b(kReplayRateVariable, "10000");
     Result<ReplayWindow> w = ReplayWindowFromEnvironment();
     ASSERT_FALSE(w.ok());
-    EXPECT_NE(w.status().message().find("MiB"), std::string::npos) << w.status().message();
+    EXPECT_NE(w.status().message().find(kReplayRateVariable), std::string::npos)
+        << w.status().message();
     // ... and a participant is not created with it.
     EXPECT_FALSE(Participant::Create(DDS_DOMAIN_DEFAULT, "").ok());
+  }
+  {
+    // 10 kHz for 1000 trackers in 16 MiB: 3 samples per tracker, less than 1 s.
+    ScopedEnv a(kReplayRateVariable, "10000");
+    ScopedEnv b(kReplayMaxTrackersVariable, "1000");
+    ScopedEnv c(kReplayMaxMibVariable, "16");
+    Result<ReplayWindow> w = ReplayWindowFromEnvironment();
+    ASSERT_FALSE(w.ok());
+    EXPECT_NE(w.status().message().find(kReplayMaxMibVariable), std::string::npos)
+        << w.status().message();
+    EXPECT_NE(w.status().message().find("at least 1 s"), std::string::npos) << w.status().message();
+  }
+  for (const char* bad : {"15", "2.5", "x", "2000000"}) {
+    ScopedEnv a(kReplayMaxMibVariable, bad);
+    Result<ReplayWindow> w = ReplayWindowFromEnvironment();
+    ASSERT_FALSE(w.ok()) << bad;
+    EXPECT_NE(w.status().message().find(kReplayMaxMibVariable), std::string::npos)
+        << w.status().message();
+  }
+}
+
+TEST(ReplayWindow, TheDepthShrinksSoThatTheWindowStaysWithinItsMemoryBound) {
+  ReplayWindow w;  // 60 s at 100 Hz, 2048 MiB
+  for (const auto& [trackers, depth] : std::vector<std::pair<int, int>>{
+           {64, 6000}, {77, 6000}, {128, 3640}, {200, 2330}, {500, 932}}) {
+    w.max_trackers = trackers;
+    EXPECT_EQ(w.Depth(), depth) << trackers << " trackers";
+    EXPECT_LE(w.MaxBytes(), w.max_mib << 20) << trackers << " trackers";
+    EXPECT_TRUE(ValidateReplayWindow(w).ok()) << trackers;
+  }
+  EXPECT_DOUBLE_EQ(w.WindowS(), 9.32);
+  w.max_trackers = 200;
+  EXPECT_EQ(w.Describe(),
+            "23.3 s at 100 Hz: 2330 samples per tracker for 200 trackers, 2047 MiB "
+            "at most");
+  // Less than 1 s of the window left: refused.
+  w.max_trackers = 5000;  // 93 samples per tracker
+  EXPECT_FALSE(ValidateReplayWindow(w).ok());
+  {
+    ScopedEnv a(kReplayMaxTrackersVariable, "200");
+    ScopedEnv b(kReplayMaxMibVariable, "4096");
+    Result<ReplayWindow> e = ReplayWindowFromEnvironment();
+    ASSERT_TRUE(e.ok()) << e.status().ToString();
+    EXPECT_EQ(e->Depth(), 4660);
   }
 }
 
@@ -95,8 +143,10 @@ TEST(ReplayWindow, QosOfWritersReplayReadersAndLiveReaders) {
       EXPECT_EQ(depth, live ? qos_params::kLiveDepth : 100);
       int32_t ms = 0, mi = 0, mspi = 0;
       ASSERT_TRUE(dds_qget_resource_limits(q.get(), &ms, &mi, &mspi));
-      EXPECT_EQ(ms, live ? DDS_LENGTH_UNLIMITED : 800);
-      EXPECT_EQ(mi, live ? DDS_LENGTH_UNLIMITED : 8);
+      // Never a limit on instances or samples in all: a reader refusing a tracker's sample
+      // stalls a reliable writer carrying every tracker's (bus/qos.cpp).
+      EXPECT_EQ(ms, DDS_LENGTH_UNLIMITED);
+      EXPECT_EQ(mi, DDS_LENGTH_UNLIMITED);
       EXPECT_EQ(mspi, live ? DDS_LENGTH_UNLIMITED : 100);
       dds_duration_t cleanup = 0;
       dds_history_kind_t ds_kind{};
@@ -165,6 +215,36 @@ TEST(ReplayWindow, AJoiningReplayReaderGetsTheLastDepthPerTrackerALiveReaderNoth
   ASSERT_TRUE(writer->Write(Position("trk-a", "T9", 21)).ok());
   EXPECT_EQ(TakeSequences(*replay, 1), (std::vector<std::uint64_t>{21}));
   EXPECT_EQ(TakeSequences(*live, 1), (std::vector<std::uint64_t>{21}));
+}
+
+TEST(ReplayWindow, TrackersBeyondMaxTrackersAreNeitherRefusedNorStallTheOthers) {
+  ReplayWindow w;
+  w.window_s = 1;
+  w.rate_hz = 3;  // 3 per tracker
+  w.max_trackers = 2;
+  Result<Participant> p = Participant::Create(DDS_DOMAIN_DEFAULT, "", w);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  auto topic = Topic<ldst_TargetPosition>::Create(*p, UniqueTopic("ReplayTrackers"));
+  ASSERT_TRUE(topic.ok());
+  auto writer = Writer<ldst_TargetPosition>::Create(*p, *topic);
+  ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+  // 5 trackers, interleaved as one positioning writer carries them: all written (Cyclone does
+  // not hold a writer to its resource limits) ...
+  std::uint64_t s = 0;
+  for (int round = 0; round < 3; ++round)
+    for (int t = 0; t < 5; ++t)
+      ASSERT_TRUE(writer->Write(Position("trk-" + std::to_string(t), "T", ++s)).ok());
+  auto replay = Reader<ldst_TargetPosition>::CreateReplay(*p, *topic);
+  ASSERT_TRUE(replay.ok());
+  ASSERT_TRUE(replay->WaitForWriters(1, 5s).ok());
+  // ... and all replayed: no sample of trackers 3..5 refused, none after them held back.
+  std::vector<std::uint64_t> got = TakeSequences(*replay, 15);
+  std::sort(got.begin(), got.end());
+  std::vector<std::uint64_t> all(15);
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i + 1;
+  EXPECT_EQ(got, all);
+  ASSERT_TRUE(writer->Write(Position("trk-9", "T", 16)).ok());
+  EXPECT_EQ(TakeSequences(*replay, 1), (std::vector<std::uint64_t>{16}));
 }
 
 }  // namespace
