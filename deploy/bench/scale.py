@@ -80,7 +80,7 @@ def scenario_for(work, index, rate_hz):
 
 
 def stored(net, ctl):
-    out = net.run("central", [ctl, "trackers", "list", "--format", "csv"]).stdout
+    out = net.run("central", [ctl, "trackers", "list", "--all", "--format", "csv"]).stdout
     return {r["tracker_id"]: int(r["target_positions_stored"])
             for r in csv.DictReader(io.StringIO(out))}
 
@@ -160,7 +160,7 @@ def run_single_host(args, n, bins):
                               capture_output=True, text=True, timeout=60)
 
     def stored_now():
-        out = ctl("trackers", "list", "--format", "csv").stdout
+        out = ctl("trackers", "list", "--all", "--format", "csv").stdout
         return {r["tracker_id"]: int(r["target_positions_stored"])
                 for r in csv.DictReader(io.StringIO(out))}
 
