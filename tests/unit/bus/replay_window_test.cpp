@@ -188,17 +188,26 @@ std::vector<std::uint64_t> TakeSequences(Reader<ldst_TargetPosition>& reader,
   return out;
 }
 
+// A participant with the window `w`, a TargetPosition topic of its own and a writer of it.
+struct WindowedBus {
+  WindowedBus(const ReplayWindow& w, const std::string& topic_name)
+      : participant(Participant::Create(DDS_DOMAIN_DEFAULT, "", w).value()),
+        topic(Topic<ldst_TargetPosition>::Create(participant, UniqueTopic(topic_name)).value()),
+        writer(Writer<ldst_TargetPosition>::Create(participant, topic).value()) {}
+  Participant participant;
+  Topic<ldst_TargetPosition> topic;
+  Writer<ldst_TargetPosition> writer;
+};
+
 TEST(ReplayWindow, AJoiningReplayReaderGetsTheLastDepthPerTrackerALiveReaderNothing) {
   ReplayWindow w;
   w.window_s = 1;
   w.rate_hz = 5;  // 5 per tracker
   w.max_trackers = 4;
-  Result<Participant> p = Participant::Create(DDS_DOMAIN_DEFAULT, "", w);
-  ASSERT_TRUE(p.ok()) << p.status().ToString();
-  auto topic = Topic<ldst_TargetPosition>::Create(*p, UniqueTopic("ReplayPositions"));
-  ASSERT_TRUE(topic.ok());
-  auto writer = Writer<ldst_TargetPosition>::Create(*p, *topic);
-  ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+  WindowedBus bus(w, "ReplayPositions");
+  Participant* p = &bus.participant;
+  Topic<ldst_TargetPosition>* topic = &bus.topic;
+  Writer<ldst_TargetPosition>* writer = &bus.writer;
   // 20 positions of one tracker over 4 targets: one window of 5, not 5 per target.
   for (std::uint64_t s = 1; s <= 20; ++s)
     ASSERT_TRUE(writer->Write(Position("trk-a", "T" + std::to_string(s % 4), s)).ok());
@@ -222,12 +231,10 @@ TEST(ReplayWindow, TrackersBeyondMaxTrackersAreNeitherRefusedNorStallTheOthers) 
   w.window_s = 1;
   w.rate_hz = 3;  // 3 per tracker
   w.max_trackers = 2;
-  Result<Participant> p = Participant::Create(DDS_DOMAIN_DEFAULT, "", w);
-  ASSERT_TRUE(p.ok()) << p.status().ToString();
-  auto topic = Topic<ldst_TargetPosition>::Create(*p, UniqueTopic("ReplayTrackers"));
-  ASSERT_TRUE(topic.ok());
-  auto writer = Writer<ldst_TargetPosition>::Create(*p, *topic);
-  ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+  WindowedBus bus(w, "ReplayTrackers");
+  Participant* p = &bus.participant;
+  Topic<ldst_TargetPosition>* topic = &bus.topic;
+  Writer<ldst_TargetPosition>* writer = &bus.writer;
   // 5 trackers, interleaved as one positioning writer carries them: all written (Cyclone does
   // not hold a writer to its resource limits) ...
   std::uint64_t s = 0;
