@@ -31,6 +31,9 @@ packages=(
   # deploy/security/make-grpc-certs.sh and make-pki.sh (openssl; the DDS Security
   # plugins come with libddsc0debian)
   libssl-dev openssl
+  # the gateway's /metrics under a real Prometheus (e2e_metrics_prometheus: the server; the
+  # example rules of deploy/prometheus checked by deploy_prometheus_rules: promtool)
+  prometheus
   # the .clang-format check of deploy/test.sh
   clang-format
   # the fuzz stage of deploy/test.sh (deploy/fuzz.sh): clang with libFuzzer and its sanitizers

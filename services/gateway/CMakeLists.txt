@@ -18,7 +18,8 @@ ldst_add_library(ldst_gateway
           streams.cpp gateway.cpp runs.cpp service.cpp audit_service.cpp options.cpp access_policy.cpp
           grpc_access.cpp network_runs.cpp run_request.cpp
           web/default_root.cpp web/feed.cpp web/feed_tickets.cpp web/json_api.cpp web/sources.cpp
-          web/server.cpp web/tls_context.cpp
+          web/server.cpp web/tls_context.cpp web/prometheus_text.cpp web/metrics.cpp
+          web/metrics_source.cpp
   DEPS ldst_proto ldst_service ldst_messages ldst_sqlite ldst_io ldst_flags fmt::fmt
        OpenSSL::SSL OpenSSL::Crypto ${GRPCPP_REFLECTION_LIB} ${HTTPLIB_LIB})
 # Headers are included as "gateway/...": the folder's parent is the include root, PRIVATE, so no

@@ -192,9 +192,17 @@ const std::map<std::string, MethodRule, std::less<>>& DefaultMethodRules() {
   return rules;
 }
 
+const std::map<std::string, MethodRule, std::less<>>& WebResourceRules() {
+  static const std::map<std::string, MethodRule, std::less<>> rules = {
+      {std::string(kMetricsRule), {Role::kViewer, false}},
+  };
+  return rules;
+}
+
 Result<AccessPolicy> AccessPolicy::Create(const AccessOptions& options, bool client_ca_configured) {
   AccessPolicy policy;
   policy.rules_ = DefaultMethodRules();
+  policy.rules_.insert(WebResourceRules().begin(), WebResourceRules().end());
   for (const auto& [method, role] : options.method_roles) {
     auto it = policy.rules_.find(method);
     if (it == policy.rules_.end())

@@ -9,7 +9,8 @@
 //   admin     + activation and deletion (ActivateCalibration, DeleteReferencePoint), the audit
 //             log (ListAuditRecords)
 // DefaultMethodRules() lists every ldst.v1.TrackerApi rpc (a test checks it against the proto's
-// descriptor); the gateway config's "access.methods" may change any method's role.
+// descriptor), WebResourceRules() the web view's other resources (/metrics: viewer); the
+// gateway config's "access.methods" may change any of their roles.
 //
 // Identities, in this order:
 //   1. a bearer token ("authorization: Bearer <token>"), looked up in the tokens file; a token
@@ -93,6 +94,13 @@ struct MethodRule {
 
 /// Every ldst.v1.TrackerApi method by its short name ("ListTrackers") with its default rule.
 const std::map<std::string, MethodRule, std::less<>>& DefaultMethodRules();
+
+/// The web view's resources that are no rpc, checked as method-like rules of their own (the
+/// policy holds them beside DefaultMethodRules(); "access.methods" may change their role too):
+///   "Metrics"  GET /metrics, the Prometheus exposition (web/server.cpp): viewer
+const std::map<std::string, MethodRule, std::less<>>& WebResourceRules();
+/// The rule name of GET /metrics.
+inline constexpr std::string_view kMetricsRule = "Metrics";
 
 /// The access section of the gateway config.
 struct AccessOptions {

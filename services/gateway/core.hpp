@@ -17,6 +17,7 @@
 #include "gateway/access_policy.hpp"
 #include "gateway/gaps.hpp"
 #include "gateway/gateway.hpp"
+#include "gateway/process_report.hpp"
 #include "gateway/store.hpp"
 #include "gateway/streams.hpp"
 #include "ldst/v1/ldst.grpc.pb.h"
@@ -48,6 +49,10 @@ struct TrackerInfo {
   std::map<std::string, service::ClockOffsetEstimator> clocks;
   std::optional<ObserverPose> pose;  ///< from the latest Observation seen; none before one
 };
+
+/// A process silent this long is dropped from Core::Processes() (a new run of a process has a
+/// new process_id; without this the list would grow with every restart).
+inline constexpr std::int64_t kForgetProcessAfterNs = 3600LL * 1'000'000'000;
 
 /// A tracker's clock offset past this is logged (warn) and flagged in Tracker.clock_offset_warning.
 inline constexpr std::int64_t kClockOffsetWarnNs = 50'000'000;
@@ -108,6 +113,9 @@ class Core {
 
   std::map<std::string, TrackerInfo> Trackers() const;
   std::optional<TrackerInfo> Tracker(const std::string& tracker_id) const;
+  /// The latest ProcessStatus of every process heard from within kForgetProcessAfterNs (those
+  /// silent longer are dropped here), ordered by process_id.
+  std::vector<ProcessReport> Processes();
 
  private:
   struct Activation {
@@ -193,6 +201,7 @@ class Core {
 
   mutable std::mutex trackers_mutex_;
   std::map<std::string, TrackerInfo> trackers_;
+  std::map<std::string, ProcessReport> processes_;  // by process_id (trackers_mutex_)
 
   std::mutex activations_mutex_;
   std::vector<Activation> activations_;

@@ -492,10 +492,17 @@ void Core::DrainStatus() {
   if (!samples.ok()) return;
   for (const auto& status : *samples) {
     const std::string tracker = bus::FromFixed(status.tracker_id);
-    if (tracker.empty()) continue;
     const std::string kind = bus::FromFixed(status.process_kind);
     const std::string process = bus::FromFixed(status.process_id);
     const std::int64_t now_ns = msg::NowNs();
+    {
+      std::lock_guard<std::mutex> lock(trackers_mutex_);
+      ProcessReport& report = processes_[process];
+      report = {process, kind, tracker, status.state, status.stamp_ns, now_ns, {}};
+      for (const ldst_Counter& c : bus::ViewSequence(status.counters))
+        report.counters.emplace_back(bus::FromFixed(c.name), c.value);
+    }
+    if (tracker.empty()) continue;
     std::optional<std::int64_t> offset_ns;
     {
       std::lock_guard<std::mutex> lock(trackers_mutex_);
@@ -520,6 +527,21 @@ void Core::DrainStatus() {
     }
     SeeTracker(tracker, now_ns);
   }
+}
+
+std::vector<ProcessReport> Core::Processes() {
+  const std::int64_t forget_before_ns = msg::NowNs() - kForgetProcessAfterNs;
+  std::vector<ProcessReport> out;
+  std::lock_guard<std::mutex> lock(trackers_mutex_);
+  for (auto it = processes_.begin(); it != processes_.end();) {
+    if (it->second.received_ns < forget_before_ns) {
+      it = processes_.erase(it);
+      continue;
+    }
+    out.push_back(it->second);
+    ++it;
+  }
+  return out;
 }
 
 // ---- Gateway ---------------------------------------------------------------------------------

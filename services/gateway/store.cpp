@@ -788,7 +788,10 @@ void Store::WriterLoop() {
     }
     const std::uint64_t count = batch.size();
     if (!batch.empty() || !seen.empty()) {
-      if (Status s = WriteBatch(&batch, &seen); !s.ok()) {
+      const auto started = Clock::now();
+      const Status s = WriteBatch(&batch, &seen);
+      batch_latency_.Observe(std::chrono::duration<double>(Clock::now() - started).count());
+      if (!s.ok()) {
         if (counters_ != nullptr) counters_->Increment("positions_store_failed", count);
         if (logger_ != nullptr)
           logger_->Error("store_batch_failed",

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "base/result.hpp"
+#include "gateway/latency_histogram.hpp"
 #include "gateway/position.hpp"
 #include "messages/messages.hpp"
 #include "service/counters.hpp"
@@ -254,6 +255,10 @@ class Store {
 
   /// Queued positions not yet committed.
   std::size_t queued() const;
+  /// Queued positions beyond which EnqueuePosition drops (StoreOptions::queue_max_rows).
+  std::int64_t queue_capacity() const { return options_.queue_max_rows; }
+  /// How long each position batch's transaction took (WriteBatch, failed ones too), seconds.
+  LatencySnapshot batch_latency() const { return batch_latency_.Snapshot(); }
   /// Positions ever queued, and of those the ones the writer thread is done with (committed,
   /// ignored as duplicates or failed): a position queued when enqueued() was n has been
   /// written once done() >= n.
@@ -330,6 +335,8 @@ class Store {
   std::map<std::string, std::uint64_t> gaps_;         // gap records per tracker
   std::atomic<std::int64_t> total_positions_{0};
   std::atomic<bool> disk_full_{false};  // the last write failed with SQLITE_FULL
+  LatencyHistogram batch_latency_{
+      {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5}};
 
   std::thread writer_thread_;
 };

@@ -9,6 +9,8 @@
 #include "gateway/api_util.hpp"
 #include "gateway/core.hpp"
 #include "gateway/web/json_api.hpp"
+#include "gateway/web/metrics_source.hpp"
+#include "gateway/web/prometheus_text.hpp"
 #include "gateway/web/tls_context.hpp"
 #include "io/json.hpp"
 
@@ -171,9 +173,14 @@ void WebServer::Stop() {
 
 AccessDecision WebServer::Authorize(std::string_view method,
                                     const std::string& authorization) const {
-  return policy_.Authorize(
+  AccessDecision decision = policy_.Authorize(
       method, authorization.empty() ? std::nullopt : std::optional<std::string_view>(authorization),
       {});
+  if (!decision.status.ok())
+    core_->counters().Increment(decision.status.code() == StatusCode::kUnauthenticated
+                                    ? "web_access_unauthenticated"
+                                    : "web_access_denied");
+  return decision;
 }
 
 void WebServer::AddRoutes() {
@@ -279,6 +286,21 @@ void WebServer::AddWebOnlyRoutes() {
     out.Set("tile_url", options_.tile_url);
     out.Set("tokens_required", policy_.anonymous_role() == Role::kNone);
     Send(res, {200, io::WriteJson(out, 0)});
+  });
+  // Prometheus' scrape: the rule kMetricsRule (access_policy.hpp: viewer), so a scraper sends a
+  // viewer's token ("Authorization: Bearer", Prometheus' authorization.credentials_file), or
+  // none where the policy gives anonymous callers a role.
+  http_->Get("/metrics", [this](const httplib::Request& req, httplib::Response& res) {
+    if (std::optional<JsonReply> refused = Refusal(Authorize(kMetricsRule, AuthorizationOf(req))))
+      return Send(res, *refused);
+    Result<std::string> text = GatewayMetricsText(
+        TakeMetricsSnapshot(*core_, feed_.size(), static_cast<std::size_t>(options_.max_clients)));
+    if (!text.ok()) {
+      core_->logger().Error("metrics_failed", {{"reason", text.status().ToString()}});
+      return Send(res, ErrorReply(grpc::StatusCode::INTERNAL, text.status().message()));
+    }
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(*text, kPrometheusContentType);
   });
   http_->Get("/api/v1/poses",
              guarded("ListTrackers", [this](const httplib::Request&, const Identity&) {

@@ -10,15 +10,18 @@
 //   /api/v1/whoami     {"name", "role", "may_run", "may_activate"} of the caller
 //   /api/v1/config     {"tile_url", "tokens_required"}
 //   /api/v1/poses      the trackers' observer poses (sources.hpp PosesJson)
+//   /metrics           Prometheus' text exposition 0.0.4 (metrics.hpp says what is in it)
 //   /api/v1/trackers/{t}/calibrationRuns/{r}/residuals
 //                      the run's per-sighting residuals after its fit (the "residuals" of its
 //                      result, report/calibration_json.hpp), [] before it succeeded
 // Identities and roles are the gRPC API's: the gateway's one AccessPolicy (Core::access(), from
 // the config's "access" section: tokens file, per-method rules): each /api route is checked as its
 // ldst.v1 method (the feed as StreamTargetPositions, poses as ListTrackers, residuals as
-// GetCalibrationRun) with "Authorization: Bearer TOKEN": no or an unknown token -> 401; a role too
-// low -> 403. The live feed, which EventSource opens without headers, takes ?ticket=TICKET from
-// POST /api/v1/events/tickets (made with the header) instead; an unknown, used or expired ticket
+// GetCalibrationRun; /metrics as the rule "Metrics", access_policy.hpp WebResourceRules) with
+// "Authorization: Bearer TOKEN": no or an unknown token -> 401; a role too low -> 403 (each
+// refusal counted: web_access_unauthenticated, web_access_denied). The live feed, which EventSource
+// opens without headers, takes ?ticket=TICKET from POST /api/v1/events/tickets (made with the
+// header) instead; an unknown, used or expired ticket
 // -> 401. A token in a URL (?access_token=, on any path) -> 401 before routing: URLs end up in
 // logs. The JSON API forwards the header to the in-process gRPC call, so the gRPC layer sees the
 // same caller. Threads: httplib's pool of WebOptions::threads; each live feed holds one while it is
@@ -62,7 +65,8 @@ class WebServer {
   void AddRoutes();
   void AddFeedRoute();
   void AddWebOnlyRoutes();
-  /// The policy's decision for a caller with this Authorization value ("" = none).
+  /// The policy's decision for a caller with this Authorization value ("" = none); a refusal
+  /// is counted (web_access_unauthenticated / web_access_denied).
   AccessDecision Authorize(std::string_view method, const std::string& authorization) const;
 
   WebOptions options_;

@@ -84,6 +84,11 @@ def start_tls_gateway(args, network, work, certs, name, require_client_certifica
         json.dump(config, f)
     gateway = network.start(name, gateway_argv(args, network, work, name, "127.0.0.1:0"),
                             capture_stdout=True)
+    return https_port(network, name, gateway)
+
+
+def https_port(network, name, gateway):
+    """The web view's port from the gateway's first lines of stdout (it must print https)."""
     grpc_line = gateway.stdout.readline().strip()
     web_line = gateway.stdout.readline().strip()
     if not web_line.startswith("web page: https://127.0.0.1:"):

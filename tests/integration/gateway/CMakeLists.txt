@@ -82,3 +82,8 @@ ldst_bus_test_env(gateway_access_test)
 # The web view's live-feed queues and options, linked directly.
 ldst_add_test(gateway_web_feed_test LABEL integration SOURCES web_feed_test.cpp
   DEPS ldst_gateway_internals TIMEOUT 30)
+
+# The Prometheus exposition of /metrics (web/prometheus_text.hpp, web/metrics.hpp), linked
+# directly: types, names, escaping, histograms, and the gateway's families from a snapshot.
+ldst_add_test(gateway_metrics_text_test LABEL unit SOURCES metrics_text_test.cpp
+  DEPS ldst_gateway_internals TIMEOUT 30)

@@ -214,5 +214,30 @@ TEST(BearerToken, OnlyTheBearerSchemeWithAToken) {
   EXPECT_FALSE(BearerToken("").has_value());
 }
 
+// GET /metrics is checked as the rule "Metrics" (WebResourceRules): a viewer's token, or
+// anonymous where the policy gives anonymous a role; access.methods may change it.
+TEST_F(AccessPolicyTest, MetricsNeedsAViewer) {
+  ASSERT_EQ(WebResourceRules().count(std::string(kMetricsRule)), 1u);
+  EXPECT_EQ(WebResourceRules().at(std::string(kMetricsRule)).role, Role::kViewer);
+  AccessOptions options;
+  options.tokens_file = TokensFile();
+  Result<AccessPolicy> policy = AccessPolicy::Create(options, false);
+  ASSERT_TRUE(policy.ok()) << policy.status().ToString();
+  EXPECT_TRUE(
+      policy->Authorize(kMetricsRule, std::string("Bearer ") + kViewerToken, {}).status.ok());
+  EXPECT_EQ(policy->Authorize(kMetricsRule, std::nullopt, {}).status.code(),
+            StatusCode::kUnauthenticated);
+  Result<AccessPolicy> open = AccessPolicy::Create(AccessOptions{}, false);  // loopback default
+  ASSERT_TRUE(open.ok());
+  EXPECT_TRUE(open->Authorize(kMetricsRule, std::nullopt, {}).status.ok());
+  AccessOptions raised = options;
+  raised.method_roles[std::string(kMetricsRule)] = Role::kAdmin;
+  Result<AccessPolicy> admin_only = AccessPolicy::Create(raised, false);
+  ASSERT_TRUE(admin_only.ok()) << admin_only.status().ToString();
+  EXPECT_EQ(
+      admin_only->Authorize(kMetricsRule, std::string("Bearer ") + kViewerToken, {}).status.code(),
+      StatusCode::kPermissionDenied);
+}
+
 }  // namespace
 }  // namespace ldst::gateway
