@@ -9,13 +9,16 @@ https://127.0.0.1:<web port>/metrics every 1 s with a viewer's token (authorizat
 credentials_file) and the test CA; job ldst-gateway-no-token scrapes the same without one; the
 rule file deploy/prometheus/ldst-alerts.yml is loaded. Prometheus listens on 127.0.0.1:<free
 port>, its storage in the temp folder. Checks:
+  * ldst-positioning runs with the process id `positioning "e2e" \\ 1`, so label values must be
+    escaped for Prometheus to parse the page and find that id;
   * the test's own requests: /metrics without a token -> 401, with the viewer's -> 200,
     Content-Type text/plain; version=0.0.4;
   * /api/v1/targets: ldst-gateway health "up" (the test fails when it is down, with its
     lastError), ldst-gateway-no-token "down" with a 401 (the access rule holds for Prometheus);
   * /api/v1/query: ldst_gateway_positions_stored_total rises between two queries 3 s apart while
     the ingest plays, and so does the ingest's ProcessStatus counter
-    ldst_process_observations_out_total; ldst_process_state{kind="positioning",state="running"} is 1 and
+    ldst_process_observations_out_total; ldst_process_state{kind="positioning",
+    process_id=<that id>,state="running"} is 1 and
     {kind="sensor-ingest",state="running"} is 1; the store latency histogram has observations;
   * /api/v1/rules: every alert of ldst-alerts.yml is loaded and healthy.
 Prints "1 passed, 0 failed" or "FAIL: ..." (exit 1). Every wait is bounded; every process started
@@ -40,6 +43,7 @@ from api_e2e_test import Network, fail, log, loopback_only, reserve_domain, watc
 from web_security_test import gateway_argv, https_port, write_private  # noqa: E402
 
 VIEWER = "viewer-token-00001"  # >= 16 characters
+POSITIONING_ID = 'positioning "e2e" \\ 1'
 NO_PROXY = urllib.request.build_opener(urllib.request.ProxyHandler({}))
 
 
@@ -175,7 +179,9 @@ def main():
     log(f"work {work}, DDS domain {domain}")
     try:
         d = ["--domain", str(domain), "--log-level", "info"]
-        network.start("positioning", [args.positioning, *d])
+        # A process id with a quote and a backslash: /metrics must escape them in label values,
+        # or Prometheus cannot parse the page (target down) or reads another id.
+        network.start("positioning", [args.positioning, *d, "--process-id", POSITIONING_ID])
         web_port = start_gateway(args, network, work, certs)
         check_direct(web_port, context)
         network.start("ingest", [args.ingest, *d, "--tracker", "tracker-fast", "--source", "sim",
@@ -217,8 +223,10 @@ def main():
             f"{first_observed:.0f} -> {second_observed:.0f} in 3 s")
         if prom.targets()["ldst-gateway"]["health"] != "up":
             fail(f"the target went down: {prom.targets()['ldst-gateway']}")
-        for kind in ("positioning", "sensor-ingest"):
-            q = f'ldst_process_state{{kind="{kind}",state="running"}}'
+        promql_id = POSITIONING_ID.replace("\\", "\\\\").replace('"', '\\"')
+        for q in (f'ldst_process_state{{kind="positioning",process_id="{promql_id}",'
+                  'state="running"}',
+                  'ldst_process_state{kind="sensor-ingest",state="running"}'):
             state = wait_for(q, lambda q=q: ((v := prom.value(q)) == 1.0, v), 10, network)
             log(f"{q} = {state}")
         batches = prom.value("sum(ldst_gateway_store_batch_duration_seconds_count)")
