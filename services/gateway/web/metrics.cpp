@@ -1,5 +1,6 @@
 #include "gateway/web/metrics.hpp"
 
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <set>
@@ -126,7 +127,16 @@ void AddProcesses(const std::vector<ProcessReport>& processes, Families* out) {
 }
 
 void AddGateway(const GatewayMetricsSnapshot& s, Families* out) {
-  for (const auto& [raw, value] : s.gateway_counters) {
+  // The counters alerts use are on the page from the start: one not counted yet is 0 (a
+  // service::Counters entry appears at its first increment).
+  std::vector<std::pair<std::string, std::uint64_t>> counters = s.gateway_counters;
+  for (const auto& [name, help] : GatewayCounterHelp()) {
+    const bool present = std::any_of(counters.begin(), counters.end(),
+                                     [&name](const auto& c) { return c.first == name; });
+    if (!present) counters.emplace_back(name, 0);
+  }
+  std::sort(counters.begin(), counters.end());
+  for (const auto& [raw, value] : counters) {
     const auto [tracker, name] = SplitCounterName(raw);
     auto help = GatewayCounterHelp().find(name);
     MetricFamily* f =

@@ -17,7 +17,9 @@
 //   the gateway itself:
 //     ldst_gateway_<counter>_total                 counter, each of its service::Counters
 //                                                  (positions_stored, position_gaps,
-//                                                  access_denied, web_access_denied, ...)
+//                                                  access_denied, web_access_denied, ...);
+//                                                  those GatewayCounterHelp names (metrics.cpp)
+//                                                  are 0 until they first count
 //     ldst_gateway_tracker_last_seen_timestamp_seconds{tracker}  gauge
 //     ldst_gateway_stored_positions{tracker}       gauge, positions held in the store
 //     ldst_gateway_position_gap_records{tracker}   gauge, gap records in the store

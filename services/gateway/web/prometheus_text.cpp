@@ -157,7 +157,7 @@ std::string FormatMetricValue(double value) {
   if (std::isinf(value)) return value > 0 ? "+Inf" : "-Inf";
   if (value == std::floor(value) && std::fabs(value) <= 9007199254740992.0)
     return fmt::format("{}", static_cast<std::int64_t>(value));
-  return fmt::format("{:.17g}", value);
+  return fmt::format("{}", value);  // the shortest text that reads back as the same double
 }
 
 }  // namespace ldst::gateway

@@ -11,7 +11,8 @@
 //   * a family's name appears once, a label set at most once in a family;
 //   * a histogram's bucket bounds rise strictly; its +Inf bucket is written by Write (= count).
 // Escaping: label values \ " and newline as \\ \" \n; HELP text \ and newline as \\ \n.
-// Values: integers up to 2^53 exactly, others with 17 significant digits; +Inf, -Inf, NaN.
+// Values: integers up to 2^53 exactly, others as the shortest decimal that reads back as the
+// same double ("0.1", "1e+300"); +Inf, -Inf, NaN.
 
 #include <cstdint>
 #include <string>

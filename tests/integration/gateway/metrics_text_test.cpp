@@ -55,11 +55,13 @@ TEST(PrometheusText, HistogramBucketsAreCumulativeWithInf) {
 TEST(PrometheusText, ValuesAndNames) {
   EXPECT_EQ(FormatMetricValue(42), "42");
   EXPECT_EQ(FormatMetricValue(-3), "-3");
-  EXPECT_EQ(FormatMetricValue(0.1), "0.10000000000000001");
+  EXPECT_EQ(FormatMetricValue(0.1), "0.1");
+  EXPECT_EQ(FormatMetricValue(0.0025), "0.0025");
+  EXPECT_EQ(FormatMetricValue(0.1 + 0.2), "0.30000000000000004");
   EXPECT_EQ(FormatMetricValue(1.0 / 0.0), "+Inf");
   EXPECT_EQ(FormatMetricValue(-1.0 / 0.0), "-Inf");
   EXPECT_EQ(FormatMetricValue(0.0 / 0.0), "NaN");
-  EXPECT_EQ(FormatMetricValue(1e300), "1.0000000000000001e+300");
+  EXPECT_EQ(FormatMetricValue(1e300), "1e+300");
   EXPECT_EQ(MetricNamePart("tracker-1.obs in"), "tracker_1_obs_in");
   EXPECT_EQ(MetricNamePart(""), "_");
 }
@@ -189,6 +191,8 @@ TEST(GatewayMetrics, FamiliesTypedAndLabelledFromASnapshot) {
   EXPECT_EQ(p.samples.at("ldst_gateway_positions_stored_total"), "100");
   EXPECT_EQ(p.samples.at("ldst_gateway_position_gaps_total"), "1");
   EXPECT_EQ(p.samples.at("ldst_gateway_web_access_denied_total"), "2");
+  EXPECT_EQ(p.samples.at("ldst_gateway_access_unauthenticated_total"), "0");  // not counted yet
+  EXPECT_EQ(p.types.at("ldst_gateway_positions_store_dropped_total"), "counter");
   EXPECT_EQ(p.samples.at(R"(ldst_gateway_stored_positions{tracker="tracker-1"})"), "90");
   EXPECT_EQ(p.samples.at(R"(ldst_gateway_position_gap_records{tracker="tracker-1"})"), "1");
   EXPECT_EQ(
