@@ -17,8 +17,16 @@ tests:
         values: '0 0 0 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1'
       - series: 'ldst_gateway_tracker_last_seen_timestamp_seconds{tracker="tracker-1"}'
         values: '0 15 30 45 60 60 60 60 60 60 60 60 60 60 60 60 60 60 60 60 60'
-      - series: 'ldst_gateway_web_access_unauthenticated_total'
+      - series: 'ldst_gateway_web_access_unauthenticated_total{instance="a"}'
         values: '0+5x20'
+      - series: 'ldst_gateway_web_access_unauthenticated_total{instance="b"}'
+        values: '0+1x20'
+      - series: 'ldst_gateway_web_access_denied_total{instance="a"}'
+        values: '0x20'
+      - series: 'ldst_gateway_access_denied_total{instance="a"}'
+        values: '0 0 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1'
+      - series: 'ldst_gateway_access_unauthenticated_total{instance="a"}'
+        values: '0x20'
       - series: 'up{job="ldst-gateway",instance="127.0.0.1:8080"}'
         values: '1x20'
     alert_rule_test:
@@ -49,7 +57,7 @@ tests:
         alertname: LdstAccessDenials
         exp_alerts:
           - exp_labels: {severity: warning}
-            exp_annotations: {summary: "80 refused API/web requests in 5 min"}
+            exp_annotations: {summary: "97 refused API/web requests in 5 min"}
       - eval_time: 4m
         alertname: LdstGatewayScrapeFailing
         exp_alerts: []

@@ -63,9 +63,14 @@ groups:
           summary: "The gateway's store queue is full: positions dropped"
 
       - alert: LdstAccessDenials
-        # Refused gRPC calls and web requests (no/unknown token, role too low).
+        # Refused gRPC calls and web requests (no/unknown token, role too low). The four
+        # counters are on /metrics from the start (0), so the sum exists. (One selector over
+        # the four names does not work: increase() drops the name and the series collide.)
         expr: >
-          sum(increase({__name__=~"ldst_gateway_(web_)?access_(denied|unauthenticated)_total"}[5m]))
+          sum(increase(ldst_gateway_access_denied_total[5m]))
+          + sum(increase(ldst_gateway_access_unauthenticated_total[5m]))
+          + sum(increase(ldst_gateway_web_access_denied_total[5m]))
+          + sum(increase(ldst_gateway_web_access_unauthenticated_total[5m]))
           > 20
         labels: {severity: warning}
         annotations:

@@ -20,7 +20,8 @@ port>, its storage in the temp folder. Checks:
     ldst_process_observations_out_total; ldst_process_state{kind="positioning",
     process_id=<that id>,state="running"} is 1 and
     {kind="sensor-ingest",state="running"} is 1; the store latency histogram has observations;
-  * /api/v1/rules: every alert of ldst-alerts.yml is loaded and healthy.
+  * /api/v1/rules: every alert of ldst-alerts.yml is loaded and evaluated without error (health
+    "ok": a rule whose query fails on the real series, e.g. with colliding label sets, fails).
 Prints "1 passed, 0 failed" or "FAIL: ..." (exit 1). Every wait is bounded; every process started
 is stopped.
 """
@@ -239,11 +240,14 @@ def main():
         with open(args.rules) as f:
             wanted = {line.split(":", 1)[1].strip() for line in f
                       if line.strip().startswith("- alert:")}
-        rules = prom.api("rules") or {}
-        loaded = {r["name"]: r.get("health") for g in rules.get("groups", [])
-                  for r in g["rules"]}
-        if not wanted or any(loaded.get(name) not in ("ok", "unknown") for name in wanted):
-            fail(f"alert rules: wanted {sorted(wanted)}, Prometheus has {loaded}")
+        def rules_evaluated():
+            groups = (prom.api("rules") or {}).get("groups", [])
+            health = {r["name"]: (r.get("health"), r.get("lastError")) for g in groups
+                      for r in g["rules"]}
+            bad = {n: health.get(n, ("missing", "")) for n in wanted
+                   if health.get(n, ("missing",))[0] != "ok"}
+            return bool(wanted) and not bad, bad or health
+        loaded = wait_for("every alert rule evaluated without error", rules_evaluated, 10, network)
         log(f"{len(wanted)} alert rules loaded by Prometheus: {sorted(loaded)}")
     finally:
         codes = network.stop_all()
