@@ -14,6 +14,8 @@
 //     CalibrationRequest of kind ACTIVATE and answers once the service republished the set.
 //   * Target positions: stores every TargetPosition (batched) and streams them live.
 //   * Trackers: seen on Observation, TargetPosition, ProcessStatus and CalibrationParameters.
+//   * Processes: the latest ProcessStatus of each process on the bus (Core::Processes), served
+//     with the gateway's own numbers on the web view's /metrics (web/metrics.hpp).
 //   * grpc.health.v1.Health (default service) and server reflection.
 //
 // Threads: the DDS loop runs in Run() on the caller's thread (main); gRPC handlers run on
