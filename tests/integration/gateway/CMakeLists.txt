@@ -102,3 +102,8 @@ if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest
   add_dependencies(gateway_scale_test ldst-gateway ldst-calibration ldst-positioning ldst-ingest)
   ldst_bus_test_env(gateway_scale_test)
 endif()
+
+# The Prometheus exposition of /metrics (web/prometheus_text.hpp, web/metrics.hpp), linked
+# directly: types, names, escaping, histograms, and the gateway's families from a snapshot.
+ldst_add_test(gateway_metrics_text_test LABEL unit SOURCES metrics_text_test.cpp
+  DEPS ldst_gateway_internals TIMEOUT 30)
