@@ -159,42 +159,27 @@ LdsParseOutcome ParseLdsLine(std::string_view line) {
   return outcome;
 }
 
-void LdsLineFramer::EndLine(const LineHandler& on_line) {
-  if (too_long_) {
-    too_long_ = false;
-    line_.clear();
-    return;  // already reported when it overflowed
-  }
-  const LdsParseOutcome outcome = ParseLdsLine(line_);
-  on_line(line_, outcome);
-  line_.clear();
+namespace {
+
+// A framed line's outcome: the parsed line, or malformed when it was too long.
+LineFramer::LineHandler Parsing(const LdsLineFramer::LineHandler& on_line) {
+  return [&on_line](std::string_view line, bool too_long) {
+    if (too_long) {
+      on_line(line, Malformed("line longer than " + std::to_string(kMaxLdsLineLength) +
+                              " bytes (skipped to its end)"));
+      return;
+    }
+    on_line(line, ParseLdsLine(line));
+  };
 }
+
+}  // namespace
 
 void LdsLineFramer::Feed(std::string_view bytes, bool end_of_message, const LineHandler& on_line) {
-  for (char c : bytes) {
-    if (c == '\n' || c == '\r') {
-      // CR LF, LF CR, or runs of them: an empty line between them is ignored anyway, but do not
-      // report it as one.
-      if (line_.empty() && !too_long_) continue;
-      EndLine(on_line);
-      continue;
-    }
-    if (too_long_) continue;
-    line_.push_back(c);
-    if (line_.size() > kMaxLdsLineLength) {
-      LdsParseOutcome outcome = Malformed("line longer than " + std::to_string(kMaxLdsLineLength) +
-                                          " bytes (skipped to its end)");
-      on_line(line_, outcome);
-      too_long_ = true;
-      line_.clear();
-    }
-  }
-  if (end_of_message && (!line_.empty() || too_long_)) EndLine(on_line);
+  framer_.Feed(bytes, end_of_message, Parsing(on_line));
 }
 
-void LdsLineFramer::Finish(const LineHandler& on_line) {
-  if (!line_.empty() || too_long_) EndLine(on_line);
-}
+void LdsLineFramer::Finish(const LineHandler& on_line) { framer_.Finish(Parsing(on_line)); }
 
 std::string PrintableExcerpt(std::string_view text, std::size_t max_bytes) {
   std::string out;

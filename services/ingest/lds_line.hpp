@@ -25,6 +25,8 @@
 #include <string>
 #include <string_view>
 
+#include "line_framer.hpp"
+
 namespace ldst::ingest {
 
 /// Longest accepted line (bytes, without CR/LF); longer lines are malformed.
@@ -55,9 +57,9 @@ struct LdsParseOutcome {
 /// Parses one line (trailing CR/LF tolerated). Never throws.
 LdsParseOutcome ParseLdsLine(std::string_view line);
 
-/// Splits a byte stream (chunks split anywhere) into lines for ParseLdsLine. A line longer
-/// than kMaxLdsLineLength is reported once as malformed (its first bytes as text) and skipped
-/// up to its end.
+/// Splits a byte stream (chunks split anywhere) into lines (LineFramer) for ParseLdsLine. A line
+/// longer than kMaxLdsLineLength is reported once as malformed (its first bytes as text) and
+/// skipped up to its end.
 class LdsLineFramer {
  public:
   using LineHandler = std::function<void(std::string_view line, const LdsParseOutcome& outcome)>;
@@ -69,9 +71,7 @@ class LdsLineFramer {
   void Finish(const LineHandler& on_line);
 
  private:
-  void EndLine(const LineHandler& on_line);
-  std::string line_;
-  bool too_long_ = false;
+  LineFramer framer_{kMaxLdsLineLength};
 };
 
 /// `text` made safe for a log line: non-printable bytes as \xHH, cut to `max_bytes` with "...".
