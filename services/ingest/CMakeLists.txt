@@ -5,7 +5,8 @@
 #   ldst_ingest       the service: bus outputs, runners, the poll loop, the command line.
 # main.cpp only wires flags, logs and the service.
 ldst_add_library(ldst_ingest_core
-  SOURCES lds_line.cpp stream_interpolation.cpp aligner.cpp nmea_pose.cpp transport.cpp
+  SOURCES lds_line.cpp line_framer.cpp rangefinder_sentence.cpp pointing_check.cpp
+          stream_interpolation.cpp aligner.cpp nmea_pose.cpp transport.cpp
           config_checks.cpp transport_config_json.cpp sensor_config_json.cpp
           tracker_config_json.cpp ingest_counters.cpp sensor_pipeline.cpp recording.cpp
           geoid_cache.cpp recording_observations.cpp

@@ -68,7 +68,7 @@ struct PositionFix {
   PositionSensor sensor = PositionSensor::kPose;
 };
 
-/// One LDS range reading.
+/// One range reading (an LDS line or a rangefinder sentence).
 struct RangeReading {
   std::int64_t stamp_ns = 0;
   double range_m = 0.0;           ///< along the beam, metres, > 0
@@ -76,6 +76,11 @@ struct RangeReading {
   double sigma_range_m = -1.0;
   std::string reference_id;  ///< set for an operator-marked reference sighting
   std::string target_id;     ///< set for a sighting tagged tgt= (a common target)
+  /// The rangefinder's own compass azimuth (degrees clockwise from north, as sent) and
+  /// inclination (degrees, up positive), range formats "pltit"/"ptnla"; both set or neither
+  /// (nullopt: LDS lines, or the device left one out): the pointing check's input.
+  std::optional<double> device_azimuth_deg;
+  std::optional<double> device_inclination_deg;
 };
 
 /// The two streams' parts of a combined pose, and a pose from them (stamp `stamp_ns`).

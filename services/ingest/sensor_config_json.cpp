@@ -5,6 +5,7 @@
 
 #include "config_checks.hpp"
 #include "io/config_reader.hpp"
+#include "rangefinder_sentence.hpp"
 #include "transport_config_json.hpp"
 
 namespace ldst::ingest {
@@ -93,11 +94,14 @@ Status ReadRange(const io::JsonValue& json, const std::string& where, RangeSourc
       .Require("transport")
       .Number("latency_offset_s", &range->latency_offset_s)
       .Number("sigma_range_m", &range->sigma_range_m)
-      .Number("weak_signal_below", &range->weak_signal_below);
+      .Number("weak_signal_below", &range->weak_signal_below)
+      .Number("pointing_check_deg", &range->pointing_check_deg)
+      .Number("declination_deg", &range->declination_deg);
   const io::JsonValue* transport = r.Child("transport");
   LDST_RETURN_IF_ERROR(r.Finish());
-  if (range->format != "lds")
-    return Bad(Member(where, "format"), "'" + range->format + "' is not supported (lds)");
+  if (range->format != "lds" && !RangefinderFormatOf(range->format)) {
+    return Bad(Member(where, "format"), "'" + range->format + "' is not one of lds, pltit, ptnla");
+  }
   LDST_RETURN_IF_ERROR(ReadTransport(*transport, Member(where, "transport"), &range->transport));
   LDST_RETURN_IF_ERROR(
       CheckRange(Member(where, "latency_offset_s"), range->latency_offset_s, -60, 60));
@@ -105,6 +109,11 @@ Status ReadRange(const io::JsonValue& json, const std::string& where, RangeSourc
       !(std::isfinite(range->weak_signal_below) && range->weak_signal_below >= 0)) {
     return Bad(Member(where, "weak_signal_below"), "must be a finite number >= 0");
   }
+  if (!(range->pointing_check_deg > 0.0 && range->pointing_check_deg <= 180.0)) {
+    return Bad(Member(where, "pointing_check_deg"), "must be > 0 and <= 180 degrees");
+  }
+  LDST_RETURN_IF_ERROR(
+      CheckRange(Member(where, "declination_deg"), range->declination_deg, -180, 180));
   return Status::Ok();
 }
 

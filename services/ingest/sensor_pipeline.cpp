@@ -43,7 +43,14 @@ SensorPipeline::SensorPipeline(const TrackerConfig& tracker, const nmea::GeoidMo
     : tracker_(tracker), sink_(sink), aligner_(AlignerOptionsOf(tracker)) {
   if (tracker.has_pose()) pose_.emplace(PoseOptions(tracker, geoid));
   if (tracker.has_position()) position_.emplace(PositionOptions(tracker, position_geoid));
-  if (tracker.has_range()) lds_.emplace();
+  if (const auto format = RangefinderFormatOf(tracker.range.format)) {
+    sentences_.emplace(kMaxRangefinderSentenceLength);
+    rangefinder_format_ = *format;
+    pointing_.bound_deg = tracker.range.pointing_check_deg;
+    pointing_.declination_deg = tracker.range.declination_deg;
+  } else if (tracker.has_range()) {
+    lds_.emplace();
+  }
 }
 
 bool SensorPipeline::has(Channel channel) const {
@@ -53,7 +60,7 @@ bool SensorPipeline::has(Channel channel) const {
     case Channel::kPosition:
       return position_.has_value();
     case Channel::kRange:
-      return lds_.has_value();
+      return lds_.has_value() || sentences_.has_value();
   }
   return false;
 }
@@ -69,11 +76,7 @@ void SensorPipeline::Feed(Channel channel, std::string_view bytes, bool end_of_m
   receive_ns_ = receive_ns;
   Expire(receive_ns);
   if (channel == Channel::kRange) {
-    if (!lds_) return;
-    lds_->Feed(bytes, end_of_message, [&](std::string_view line, const LdsParseOutcome& o) {
-      sink_->OnLine(channel, line, receive_ns_);
-      OnLdsLine(line, o);
-    });
+    FrameRange(bytes, end_of_message, false);
     return;
   }
   Nmea* n = NmeaOf(channel);
@@ -98,11 +101,8 @@ void SensorPipeline::FeedLine(Channel channel, std::string_view line, std::int64
 
 void SensorPipeline::EndOfStream(Channel channel) {
   if (channel == Channel::kRange) {
-    if (lds_) {
-      lds_->Finish([&](std::string_view line, const LdsParseOutcome& o) {
-        sink_->OnLine(channel, line, receive_ns_);
-        OnLdsLine(line, o);
-      });
+    if (has(Channel::kRange)) {
+      FrameRange({}, false, true);
       sink_->OnEndOfStream(channel, receive_ns_);
     }
     return;
@@ -120,8 +120,24 @@ void SensorPipeline::EndOfStream(Channel channel) {
   SyncNmeaCounters(n);
 }
 
+void SensorPipeline::FrameRange(std::string_view bytes, bool end_of_message, bool end_of_stream) {
+  if (lds_) {
+    const auto on_line = [&](std::string_view line, const LdsParseOutcome& o) {
+      sink_->OnLine(Channel::kRange, line, receive_ns_);
+      OnLdsLine(line, o);
+    };
+    end_of_stream ? lds_->Finish(on_line) : lds_->Feed(bytes, end_of_message, on_line);
+  } else if (sentences_) {
+    const auto on_line = [&](std::string_view line, bool too_long) {
+      sink_->OnLine(Channel::kRange, line, receive_ns_);
+      OnRangefinderLine(line, too_long);
+    };
+    end_of_stream ? sentences_->Finish(on_line) : sentences_->Feed(bytes, end_of_message, on_line);
+  }
+}
+
 void SensorPipeline::Expire(std::int64_t now_ns) {
-  if (!lds_ && aligner_.pending_ranges() == 0) return;
+  if (!has(Channel::kRange) && aligner_.pending_ranges() == 0) return;
   const auto max_wait_ns = static_cast<std::int64_t>(std::llround(tracker_.max_wait_s * 1e9));
   std::vector<AlignedSighting> out;
   aligner_.Expire(now_ns - max_wait_ns, &out);
@@ -194,6 +210,63 @@ void SensorPipeline::OnLdsLine(std::string_view line, const LdsParseOutcome& out
   range.sigma_range_m = tracker_.range.sigma_range_m;
   range.reference_id = outcome.reading->reference_id;
   range.target_id = outcome.reading->target_id;
+  AddRange(range);
+}
+
+void SensorPipeline::OnRangefinderLine(std::string_view line, bool too_long) {
+  const RangefinderOutcome outcome =
+      too_long
+          ? RangefinderOutcome{RangefinderKind::kMalformed,
+                               std::nullopt,
+                               {},
+                               fmt::format("sentence longer than {} bytes (skipped to its end)",
+                                           kMaxRangefinderSentenceLength)}
+          : ParseRangefinderSentence(rangefinder_format_, line);
+  const char* address = RangefinderAddress(rangefinder_format_);
+  switch (outcome.kind) {
+    case RangefinderKind::kIgnored:
+      sink_->OnCount(counter::kRangefinderIgnoredLines, 1);
+      return;
+    case RangefinderKind::kOtherMessage:
+      sink_->OnCount(counter::kRangefinderOtherMessages, 1);
+      return;
+    case RangefinderKind::kChecksum:
+    case RangefinderKind::kMalformed:
+    case RangefinderKind::kNoRange: {
+      const bool checksum = outcome.kind == RangefinderKind::kChecksum;
+      const bool no_range = outcome.kind == RangefinderKind::kNoRange;
+      sink_->OnCount(checksum   ? counter::kRangefinderChecksumErrors
+                     : no_range ? counter::kRangefinderNoRange
+                                : counter::kRangefinderMalformed,
+                     1);
+      sink_->OnWarning(checksum   ? "rangefinder_checksum_error"
+                       : no_range ? "rangefinder_no_range"
+                                  : "rangefinder_malformed",
+                       fmt::format("{} sentence '{}': {}", address, PrintableExcerpt(line, 40),
+                                   no_range ? "no slope distance, no range (" + outcome.error + ")"
+                                            : outcome.error),
+                       line);
+      return;
+    }
+    case RangefinderKind::kReading:
+      break;
+  }
+  const RangefinderReading& reading = *outcome.reading;
+  sink_->OnCount(counter::kRangefinderSentencesOk, 1);
+  RangeReading range;
+  range.stamp_ns = receive_ns_;
+  range.range_m = reading.slope_distance_m;
+  range.sigma_range_m = tracker_.range.sigma_range_m;
+  if (reading.has_pointing()) {
+    range.device_azimuth_deg = reading.azimuth_deg;
+    range.device_inclination_deg = reading.inclination_deg;
+  } else {
+    sink_->OnCount(counter::kRangefinderNoPointing, 1);
+  }
+  AddRange(range);
+}
+
+void SensorPipeline::AddRange(const RangeReading& range) {
   RangeReading corrected = range;
   corrected.stamp_ns = aligner_.CorrectedRangeStampNs(range.stamp_ns);
   sink_->OnRange(corrected);
@@ -276,6 +349,24 @@ void SensorPipeline::Publish(const std::vector<AlignedSighting>& sightings) {
     o.sigma.range_m = sigma(s.range.sigma_range_m, d.range_m);
     flags.pose_extrapolated = s.extrapolated;
     flags.weak_signal = IsWeak(s.range.signal_strength, tracker_.range.weak_signal_below);
+    if (s.range.device_azimuth_deg && s.range.device_inclination_deg) {
+      const PointingCheckResult check = CheckPointing(s.pose.attitude, *s.range.device_azimuth_deg,
+                                                      *s.range.device_inclination_deg, pointing_);
+      sink_->OnCount(counter::kPointingChecked, 1);
+      if (check.mismatch) {
+        flags.pointing_mismatch = true;
+        sink_->OnCount(counter::kPointingMismatch, 1);
+        sink_->OnWarning(
+            "pointing_mismatch",
+            fmt::format("rangefinder azimuth {:.1f} deg (declination {:.1f} deg), inclination "
+                        "{:.1f} deg differ from the INS/GPS beam by {:.1f} / {:.1f} deg (bound "
+                        "{:.1f} deg): sighting flagged OBS_POINTING_MISMATCH, kept as measured",
+                        *s.range.device_azimuth_deg, pointing_.declination_deg,
+                        *s.range.device_inclination_deg, check.azimuth_difference_deg,
+                        check.elevation_difference_deg, pointing_.bound_deg),
+            "");
+      }
+    }
     ++observations_;
     if (s.extrapolated) sink_->OnCount(counter::kObservationsExtrapolated, 1);
     sink_->OnObservation(o, s.range.stamp_ns, flags);

@@ -5,7 +5,9 @@
 //   pose bytes     -> NmeaStreamParser -> NmeaPoseAssembler -> attitude samples (+ fixes)
 //   position bytes -> NmeaStreamParser -> NmeaPoseAssembler -> fixes (a separate receiver)
 //   range bytes    -> LdsLineFramer    -> RangeReading (stamped receive_ns - latency)
+//                  or LineFramer -> ParseRangefinderSentence (range format "pltit" / "ptnla")
 //   samples + ranges -> PoseRangeAligner -> Observation (each stream interpolated at the range)
+//                                       -> pointing check of a rangefinder's compass reading
 //                                       -> PoseSample poses at the fix or the attitude rate
 //
 // Every framed line goes to PipelineSink::OnLine first (the recorder), then to its parser.
@@ -20,10 +22,13 @@
 
 #include "aligner.hpp"
 #include "lds_line.hpp"
+#include "line_framer.hpp"
 #include "model/observation.hpp"
 #include "nmea/geoid.hpp"
 #include "nmea/stream_parser.hpp"
 #include "nmea_pose.hpp"
+#include "pointing_check.hpp"
+#include "rangefinder_sentence.hpp"
 #include "readings.hpp"
 #include "tracker_config.hpp"
 
@@ -33,6 +38,7 @@ namespace ldst::ingest {
 struct ObservationFlags {
   bool pose_extrapolated = false;
   bool weak_signal = false;
+  bool pointing_mismatch = false;  ///< OBS_POINTING_MISMATCH (pointing_check.hpp)
 };
 
 /// What a pipeline hands out. Counters arrive as increments of ingest_counters.hpp names.
@@ -93,6 +99,9 @@ class SensorPipeline {
                   const nmea::ParseOutcome& outcome);
   void OnNmeaSamples(const NmeaSamples& samples);
   void OnLdsLine(std::string_view line, const LdsParseOutcome& outcome);
+  void OnRangefinderLine(std::string_view line, bool too_long);
+  void AddRange(const RangeReading& range);
+  void FrameRange(std::string_view bytes, bool end_of_message, bool end_of_stream);
   void SyncNmeaCounters(Nmea* n);
   void Publish(const std::vector<AlignedSighting>& sightings);
   Nmea* NmeaOf(Channel channel);
@@ -102,6 +111,9 @@ class SensorPipeline {
   std::optional<Nmea> pose_;
   std::optional<Nmea> position_;
   std::optional<LdsLineFramer> lds_;
+  std::optional<LineFramer> sentences_;  ///< range format "pltit" / "ptnla"
+  RangefinderFormat rangefinder_format_ = RangefinderFormat::kPltit;  ///< with sentences_
+  PointingCheckOptions pointing_;
   PoseRangeAligner aligner_;
   std::int64_t receive_ns_ = 0;
   AlignerCounters seen_aligner_;

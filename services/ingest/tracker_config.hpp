@@ -58,6 +58,8 @@ struct PoseSourceConfig {
 };
 
 struct RangeSourceConfig {
+  /// "lds" (lds_line.hpp), "pltit" (TruPulse) or "ptnla" (LaserAce): rangefinder_sentence.hpp.
+  /// No auto-detection: a channel reads the one format it is configured for.
   std::string format = "lds";
   TransportConfig transport;
   double latency_offset_s = 0.0;  ///< LDS readings are taken this long before they arrive
@@ -65,6 +67,12 @@ struct RangeSourceConfig {
   /// A reported signal strength below this flags the sighting OBS_WEAK_SIGNAL (device units);
   /// NaN (the default) = never flagged. Ranges without a reported strength are never flagged.
   double weak_signal_below = std::numeric_limits<double>::quiet_NaN();
+  /// Rangefinder formats: the device's azimuth (+ declination_deg) or inclination more than this
+  /// off the INS/GPS beam direction flags the sighting OBS_POINTING_MISMATCH (degrees, > 0).
+  double pointing_check_deg = 5.0;
+  /// Magnetic declination added to the device's compass azimuth (degrees, east positive); 0 when
+  /// the device already applies it (it then sends true azimuths).
+  double declination_deg = 0.0;
 };
 
 /// Whether a range's reported signal strength (negative = not reported) is below `threshold`.

@@ -80,6 +80,7 @@ bool TrackerOutput::PublishObservation(const Observation& observation, std::int6
   Status s = msg::ObservationToIdl(observation, sequence_ + 1, &idl, stamp_ns);
   if (flags.pose_extrapolated) idl.flags |= ldst_OBS_POSE_EXTRAPOLATED;
   if (flags.weak_signal) idl.flags |= ldst_OBS_WEAK_SIGNAL;
+  if (flags.pointing_mismatch) idl.flags |= ldst_OBS_POINTING_MISMATCH;
   if (simulated) idl.flags |= ldst_OBS_SIMULATED;
   if (s.ok()) {
     ++sequence_;

@@ -1,0 +1,196 @@
+#include "rangefinder_sentence.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "io/number_text.hpp"
+#include "lds_line.hpp"  // PrintableExcerpt
+#include "nmea/sentences.hpp"
+
+namespace ldst::ingest {
+namespace {
+
+// Field indexes of an HV sentence (0 = the address).
+constexpr std::size_t kMessage = 1, kHd = 2, kAz = 4, kInc = 6, kSd = 8, kHvFields = 10;
+
+RangefinderOutcome Outcome(RangefinderKind kind, std::string error = {}) {
+  RangefinderOutcome o;
+  o.kind = kind;
+  o.error = std::move(error);
+  return o;
+}
+
+std::string Quoted(std::string_view text) { return "'" + PrintableExcerpt(text, 40) + "'"; }
+
+int HexDigit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  return -1;
+}
+
+std::string FieldName(std::size_t index) {
+  static const char* const kNames[kHvFields] = {"address",
+                                                "message",
+                                                "horizontal_distance",
+                                                "horizontal_distance unit",
+                                                "azimuth",
+                                                "azimuth unit",
+                                                "inclination",
+                                                "inclination unit",
+                                                "slope_distance",
+                                                "slope_distance unit"};
+  return "field " + std::to_string(index) + " (" + kNames[index] + ")";
+}
+
+// A value/unit pair: nullopt when the value is empty (not measured); an error when the value is
+// not a finite number or the unit is not one of the allowed ones.
+struct Measured {
+  std::optional<double> value;
+  std::string error;
+};
+
+Measured Distance(const std::vector<std::string_view>& f, std::size_t i) {
+  Measured m;
+  if (f[i].empty()) return m;  // not measured; an orphan unit is harmless
+  const io::ParsedNumber parsed = io::ParseDecimal(f[i]);
+  if (!parsed.value || !std::isfinite(*parsed.value)) {
+    m.error = FieldName(i) + ": " + Quoted(f[i]) + " is not a finite number";
+    return m;
+  }
+  double factor = 0.0;
+  if (f[i + 1] == "M") {
+    factor = 1.0;
+  } else if (f[i + 1] == "F") {
+    factor = kMetresPerFoot;
+  } else if (f[i + 1] == "Y") {
+    factor = kMetresPerYard;
+  } else {
+    m.error = FieldName(i + 1) + ": " + Quoted(f[i + 1]) + " is not M, F or Y";
+    return m;
+  }
+  if (!(*parsed.value >= 0.0)) {
+    m.error = FieldName(i) + ": " + Quoted(f[i]) + " is negative";
+    return m;
+  }
+  m.value = *parsed.value * factor;
+  return m;
+}
+
+Measured Angle(const std::vector<std::string_view>& f, std::size_t i, double min, double max) {
+  Measured m;
+  if (f[i].empty()) return m;
+  const io::ParsedNumber parsed = io::ParseDecimal(f[i]);
+  if (!parsed.value || !std::isfinite(*parsed.value)) {
+    m.error = FieldName(i) + ": " + Quoted(f[i]) + " is not a finite number";
+    return m;
+  }
+  if (f[i + 1] != "D") {
+    m.error = FieldName(i + 1) + ": " + Quoted(f[i + 1]) + " is not D (degrees)";
+    return m;
+  }
+  if (*parsed.value < min || *parsed.value > max) {
+    m.error = FieldName(i) + ": " + Quoted(f[i]) + " is outside [" + io::FormatShortest(min) +
+              ", " + io::FormatShortest(max) + "] degrees";
+    return m;
+  }
+  m.value = parsed.value;
+  return m;
+}
+
+}  // namespace
+
+std::optional<RangefinderFormat> RangefinderFormatOf(std::string_view name) {
+  if (name == "pltit") return RangefinderFormat::kPltit;
+  if (name == "ptnla") return RangefinderFormat::kPtnla;
+  return std::nullopt;
+}
+
+const char* RangefinderAddress(RangefinderFormat format) {
+  return format == RangefinderFormat::kPltit ? "PLTIT" : "PTNLA";
+}
+
+RangefinderOutcome ParseRangefinderSentence(RangefinderFormat format, std::string_view line) {
+  while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.remove_suffix(1);
+  while (!line.empty() && (line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
+  while (!line.empty() && (line.front() == ' ' || line.front() == '\t')) line.remove_prefix(1);
+  if (line.empty()) return Outcome(RangefinderKind::kIgnored);
+  if (line.size() > kMaxRangefinderSentenceLength) {
+    return Outcome(RangefinderKind::kMalformed, "sentence is " + std::to_string(line.size()) +
+                                                    " bytes, longer than " +
+                                                    std::to_string(kMaxRangefinderSentenceLength));
+  }
+  const std::string address = RangefinderAddress(format);
+  if (line.front() != '$') {
+    return Outcome(RangefinderKind::kMalformed, "does not start with '$" + address + ",'");
+  }
+  std::string_view body = line.substr(1);
+  const std::size_t star = body.find('*');
+  if (star != std::string_view::npos) {
+    const std::string_view sum = body.substr(star + 1);
+    body = body.substr(0, star);
+    const int hi = sum.size() == 2 ? HexDigit(sum[0]) : -1;
+    const int lo = sum.size() == 2 ? HexDigit(sum[1]) : -1;
+    if (hi < 0 || lo < 0) {
+      return Outcome(RangefinderKind::kChecksum,
+                     "checksum " + Quoted(sum) + " is not two hex digits");
+    }
+    const unsigned expected = nmea::NmeaChecksum(body);
+    if (static_cast<unsigned>(hi * 16 + lo) != expected) {
+      char text[3];
+      static constexpr char kHex[] = "0123456789ABCDEF";
+      text[0] = kHex[expected >> 4];
+      text[1] = kHex[expected & 0xF];
+      text[2] = '\0';
+      return Outcome(RangefinderKind::kChecksum,
+                     "checksum " + Quoted(sum) + " does not match the sentence's " + text);
+    }
+  }
+  std::vector<std::string_view> f;
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = body.find(',', start);
+    f.push_back(body.substr(start, comma - start));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  if (f[0] != address) {
+    return Outcome(RangefinderKind::kMalformed,
+                   "address " + Quoted(f[0]) + " is not " + address + " (the range format)");
+  }
+  if (f.size() < 2 || f[kMessage].empty()) {
+    return Outcome(RangefinderKind::kMalformed, FieldName(kMessage) + ": missing");
+  }
+  if (f[kMessage] != "HV") {
+    RangefinderOutcome o = Outcome(RangefinderKind::kOtherMessage);
+    o.message = PrintableExcerpt(f[kMessage], 16);
+    return o;
+  }
+  if (f.size() != kHvFields) {
+    return Outcome(RangefinderKind::kMalformed, "HV sentence has " + std::to_string(f.size()) +
+                                                    " fields, expected " +
+                                                    std::to_string(kHvFields));
+  }
+  RangefinderReading reading;
+  const Measured hd = Distance(f, kHd);
+  if (!hd.error.empty()) return Outcome(RangefinderKind::kMalformed, hd.error);
+  const Measured az = Angle(f, kAz, -360.0, 360.0);
+  if (!az.error.empty()) return Outcome(RangefinderKind::kMalformed, az.error);
+  const Measured inc = Angle(f, kInc, -90.0, 90.0);
+  if (!inc.error.empty()) return Outcome(RangefinderKind::kMalformed, inc.error);
+  const Measured sd = Distance(f, kSd);
+  if (!sd.error.empty()) return Outcome(RangefinderKind::kMalformed, sd.error);
+  if (!sd.value) return Outcome(RangefinderKind::kNoRange, FieldName(kSd) + ": empty");
+  if (!(*sd.value > 0.0)) {
+    return Outcome(RangefinderKind::kMalformed,
+                   FieldName(kSd) + ": " + Quoted(f[kSd]) + " is not > 0");
+  }
+  reading.slope_distance_m = *sd.value;
+  reading.horizontal_distance_m = hd.value;
+  reading.azimuth_deg = az.value;
+  reading.inclination_deg = inc.value;
+  RangefinderOutcome o = Outcome(RangefinderKind::kReading);
+  o.reading = reading;
+  return o;
+}
+
+}  // namespace ldst::ingest
