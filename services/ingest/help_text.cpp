@@ -90,11 +90,18 @@ names its path, e.g. "config.trackers[0].range.transport.baud: unknown member"):
       "sigma_position_m": -1, "geoid": "auto" | "none" | PATH
     },
     "range": {
-      "format": "lds", "transport": TRANSPORT (required),
-      "latency_offset_s": 0,               LDS readings are taken this long before arrival
+      "format": "lds" | "pltit" | "ptnla", LDS lines, TruPulse $PLTIT or LaserAce $PTNLA
+                                           sentences (no auto-detection)
+      "transport": TRANSPORT (required),
+      "latency_offset_s": 0,               readings are taken this long before arrival
       "sigma_range_m": -1,                 RangeSample sigma (negative = unknown)
       "weak_signal_below": absent          signal strength under this flags the sighting
                                            OBS_WEAK_SIGNAL (absent = never)
+      "pointing_check_deg": 5,             pltit/ptnla: the device's azimuth or inclination
+                                           this far off the INS/GPS beam flags the sighting
+                                           OBS_POINTING_MISMATCH (> 0, <= 180)
+      "declination_deg": 0                 pltit/ptnla: added to the device's compass azimuth
+                                           (east positive; 0 if the device applies it)
     },
     "alignment": {
       "attitude": {"max_gap_s": 0.2,       attitude sample needed this close on both sides
@@ -153,6 +160,19 @@ Range finite and > 0; reference ids up to 63 of A-Z a-z 0-9 _ . : -. Empty and '
 ignored; anything else is malformed: counted (lds_malformed) and logged with the text. A range
 is stamped when it arrives (UTC) minus the range latency_offset_s.
 
+Rangefinder sentences (range format "pltit" or "ptnla"), one per line:
+  $PLTIT,HV,<HD>,<unit>,<AZ>,D,<INC>,D,<SD>,<unit>*hh     Laser Technology TruPulse
+  $PTNLA,HV,<HD>,<unit>,<HA>,D,<VA>,D,<SD>,<unit>*hh      Trimble LaserAce
+Units M (metres), F (feet, 0.3048 m), Y (yards, 0.9144 m), D (degrees). The slope distance SD is
+the range; the checksum is checked when present (rangefinder_checksum_errors). No SD: no range
+(rangefinder_no_range); no azimuth or inclination: the range is kept without a pointing check
+(rangefinder_no_pointing); other message types (HT, ML, ...) are ignored
+(rangefinder_other_messages); anything else is malformed (rangefinder_malformed). With both
+angles, the beam of the interpolated INS/GPS attitude (nominal boresight, no calibration) is
+compared with them: azimuth (+ declination_deg, modulo 360) or inclination more than
+pointing_check_deg off flags OBS_POINTING_MISMATCH (pointing_checked, pointing_mismatch); the
+sighting is never corrected.
+
 Time alignment: at each range's stamp the attitude is interpolated on the rotation (wrap-safe)
 between the attitude samples around it and the position by a cubic Hermite in local ENU with
 the fixes' velocities (RMC, else differenced), each needing a sample within its stream's
@@ -169,6 +189,9 @@ Counters on ProcessStatus (process totals; with several trackers also "<tracker_
   nmea_empty_field_skipped nmea_undated_skipped nmea_no_height_rejected nmea_no_geoid_rejected
   nmea_no_attitude_rejected nmea_gst_matched nmea_rmc_velocity_matched lds_malformed
   lds_ignored_lines
+  rangefinder_sentences_ok rangefinder_checksum_errors rangefinder_malformed
+  rangefinder_other_messages rangefinder_ignored_lines rangefinder_no_range
+  rangefinder_no_pointing pointing_checked pointing_mismatch
   bytes_in udp_datagrams_in transport_errors tcp_connects serial_opens
   sim_observations replay_observations replay_rows_skipped recorded_lines record_errors
   recording_lines_replayed
