@@ -260,15 +260,6 @@ PoseCheck CompareWithGpsd(const std::vector<ldst_PoseSample>& poses, const std::
   return check;
 }
 
-std::vector<ldst_PoseSample> Of(const std::vector<ldst_PoseSample>& all,
-                                const std::string& tracker) {
-  std::vector<ldst_PoseSample> out;
-  for (const ldst_PoseSample& p : all) {
-    if (bus::FromFixed(p.tracker_id) == tracker) out.push_back(p);
-  }
-  return out;
-}
-
 TEST(IngestIntegration, NmeaLogFilesGivePosesEqualToGpsdAndCountNoFix) {
   TempDir dir;
   const std::string logs = LogDir();
@@ -306,9 +297,9 @@ TEST(IngestIntegration, NmeaLogFilesGivePosesEqualToGpsdAndCountNoFix) {
               Ms(Clock::now() - t0));
   ASSERT_EQ(code, 0) << ingest.Stderr();
 
-  const auto rst39 = Of(poses.samples(), "rst39");
-  const auto ublox = Of(poses.samples(), "ublox");
-  const auto hemi = Of(poses.samples(), "hemi");
+  const auto rst39 = OfTracker(poses.samples(), "rst39");
+  const auto ublox = OfTracker(poses.samples(), "ublox");
+  const auto hemi = OfTracker(poses.samples(), "hemi");
   if (geoid != nullptr) {
     EXPECT_EQ(rst39.size(), 39u);  // 40 GGA, the last has no PASHR after it
     const PoseCheck c = CompareWithGpsd(rst39, "rst39.log", geoid, false);
@@ -393,15 +384,6 @@ TEST(IngestIntegration, NmeaOverUdpGivesTheSamePosesAndSigtermExitsZero) {
 // ---------------------------------------------------------------------------------------------
 // 3. LDS range lines over TCP and over a serial port (pty).
 
-std::vector<ldst_RangeSample> RangesOf(const std::vector<ldst_RangeSample>& all,
-                                       const std::string& tracker) {
-  std::vector<ldst_RangeSample> out;
-  for (const ldst_RangeSample& r : all) {
-    if (bus::FromFixed(r.tracker_id) == tracker) out.push_back(r);
-  }
-  return out;
-}
-
 TEST(IngestIntegration, LdsLinesOverTcpAndPtySerialAreReceivedAndMalformedCounted) {
   TempDir dir;
   TcpServer server;
@@ -446,8 +428,8 @@ TEST(IngestIntegration, LdsLinesOverTcpAndPtySerialAreReceivedAndMalformedCounte
 
   PollUntil(
       kWait, [&] { return ranges.samples().size() >= 5; }, ranges);
-  const auto tcp = RangesOf(ranges.samples(), "lds-tcp");
-  const auto pty = RangesOf(ranges.samples(), "lds-pty");
+  const auto tcp = OfTracker(ranges.samples(), "lds-tcp");
+  const auto pty = OfTracker(ranges.samples(), "lds-pty");
   ASSERT_EQ(tcp.size(), 3u) << ingest.Stderr();
   ASSERT_EQ(pty.size(), 2u) << ingest.Stderr();
   EXPECT_DOUBLE_EQ(tcp[0].range_m, 101.5);
@@ -481,8 +463,8 @@ TEST(IngestIntegration, LdsLinesOverTcpAndPtySerialAreReceivedAndMalformedCounte
   ASSERT_TRUE(server.Accept(kWait)) << "no reconnect\n" << ingest.Stderr();
   ASSERT_TRUE(server.Send("104.5\n"));
   PollUntil(
-      kWait, [&] { return RangesOf(ranges.samples(), "lds-tcp").size() >= 4; }, ranges);
-  ASSERT_EQ(RangesOf(ranges.samples(), "lds-tcp").size(), 4u) << ingest.Stderr();
+      kWait, [&] { return OfTracker(ranges.samples(), "lds-tcp").size() >= 4; }, ranges);
+  ASSERT_EQ(OfTracker(ranges.samples(), "lds-tcp").size(), 4u) << ingest.Stderr();
   EXPECT_TRUE(status.WaitFor("lds-tcp/tcp_connects", 2, 5s));
 
   const auto stop = Clock::now();

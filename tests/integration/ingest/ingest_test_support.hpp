@@ -266,6 +266,16 @@ bool PollUntil(std::chrono::milliseconds timeout, Done done, Collectors&... coll
   }
 }
 
+/// The samples of one tracker (anything with an Id tracker_id), in the order taken.
+template <typename Sample>
+std::vector<Sample> OfTracker(const std::vector<Sample>& all, const std::string& tracker) {
+  std::vector<Sample> out;
+  for (const Sample& s : all) {
+    if (bus::FromFixed(s.tracker_id) == tracker) out.push_back(s);
+  }
+  return out;
+}
+
 /// "--domain <the test domain>" followed by `extra`.
 inline std::vector<std::string> IngestArgs(std::vector<std::string> extra) {
   std::vector<std::string> args = {"--domain", std::to_string(TestDomain())};

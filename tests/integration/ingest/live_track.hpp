@@ -101,16 +101,19 @@ struct LiveTrack {
   std::vector<std::string> datagrams;
 };
 
-/// 61 epochs at 10 Hz from 1 s before now_ns (rounded to 0.1 s), one datagram each.
-inline LiveTrack MakeLiveTrack(std::int64_t now_ns) {
+/// 61 epochs at 10 Hz from 1 s before now_ns (rounded to 0.1 s), one datagram each; with
+/// `moving` false the tracker stands still at the first epoch's position with heading 40 deg
+/// (then every instant of the track has the same pose).
+inline LiveTrack MakeLiveTrack(std::int64_t now_ns, bool moving = true) {
   // Poses at 10 Hz from 1 s ago to 5 s ahead, stamped in UTC now: a slow straight track.
   const std::int64_t epoch_ns = (now_ns / 100'000'000) * 100'000'000 - 1'000'000'000;
   const std::time_t epoch_s = static_cast<std::time_t>(epoch_ns / 1'000'000'000);
   std::tm day{};
   gmtime_r(&epoch_s, &day);
   LiveTrack out;
-  for (int k = 0; k <= 60; ++k) {
-    const std::int64_t t = epoch_ns + k * 100'000'000LL;
+  for (int step = 0; step <= 60; ++step) {
+    const std::int64_t t = epoch_ns + step * 100'000'000LL;
+    const int k = moving ? step : 0;
     const std::time_t ts = static_cast<std::time_t>(t / 1'000'000'000);
     std::tm tm{};
     gmtime_r(&ts, &tm);
@@ -121,17 +124,18 @@ inline LiveTrack MakeLiveTrack(std::int64_t now_ns) {
     const std::string lat = NmeaLatLon(45.0 + (30.0 + k * 0.0001) / 60.0, true);
     const std::string lon = NmeaLatLon(-(120.0 + (15.0 + k * 0.0002) / 60.0), false);
     const double height = 100.0 + 0.01 * k + 20.0;
-    const double heading = 10.0 + 1.0 * k;
+    const double heading = moving ? 10.0 + 1.0 * k : 40.0;
     out.epochs.push_back({t, 45.0 + (30.0 + k * 0.0001) / 60.0,
                           -(120.0 + (15.0 + k * 0.0002) / 60.0), height, heading});
     std::string datagram;
-    if (k == 0) {
+    if (step == 0) {
       char date[32];
       std::snprintf(date, sizeof date, "%02d%02d%02d", day.tm_mday, day.tm_mon + 1,
                     day.tm_year % 100);
-      datagram += nmea::testing::WithChecksum("GPRMC," + std::string(hms) + ",A," + lat + "," +
-                                              lon + ",0.1,0.0," + date + ",,,A") +
-                  "\r\n";
+      datagram +=
+          nmea::testing::WithChecksum("GPRMC," + std::string(hms) + ",A," + lat + "," + lon +
+                                      (moving ? ",0.1,0.0," : ",0.0,0.0,") + date + ",,,A") +
+          "\r\n";
     }
     char alt[32];
     std::snprintf(alt, sizeof alt, "%.2f", 100.0 + 0.01 * k);

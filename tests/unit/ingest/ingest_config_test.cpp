@@ -403,12 +403,67 @@ TEST(IngestConfig, EveryExampleFileParses) {
   EXPECT_GE(files, 5);
 }
 
+TEST(IngestConfig, RangeFormatsAndThePointingCheck) {
+  const std::string file = R"("transport": {"type": "file", "path": "r.txt"})";
+  auto tracker = [&](const std::string& range) {
+    return R"({"trackers": [{"tracker_id": "a", "range": {)" + file + range + "}}]}";
+  };
+  Result<IngestConfig> lds = FromText(tracker(""));
+  ASSERT_TRUE(lds.ok()) << lds.status().message();
+  EXPECT_EQ(lds->trackers.at(0).range.format, "lds");  // the default
+  EXPECT_EQ(lds->trackers.at(0).range.pointing_check_deg, 5.0);
+  EXPECT_EQ(lds->trackers.at(0).range.declination_deg, 0.0);
+  for (const char* format : {"pltit", "ptnla"}) {
+    Result<IngestConfig> c = FromText(tracker(std::string(R"(, "format": ")") + format +
+                                              R"(", "pointing_check_deg": 3,
+                                              "declination_deg": -11.5)"));
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    EXPECT_EQ(c->trackers.at(0).range.format, format);
+    EXPECT_EQ(c->trackers.at(0).range.pointing_check_deg, 3.0);
+    EXPECT_EQ(c->trackers.at(0).range.declination_deg, -11.5);
+  }
+  EXPECT_NE(ErrorOf(tracker(R"(, "format": "PLTIT")"))
+                .find("config.trackers[0].range.format: 'PLTIT' is not one of lds, pltit, ptnla"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(tracker(R"(, "format": "auto")")).find("config.trackers[0].range.format"),
+            std::string::npos);
+  for (const char* bound : {"0", "-1", "181"}) {
+    EXPECT_NE(ErrorOf(tracker(std::string(R"(, "pointing_check_deg": )") + bound))
+                  .find("config.trackers[0].range.pointing_check_deg: must be > 0 and <= 180"),
+              std::string::npos)
+        << bound;
+  }
+  EXPECT_NE(ErrorOf(tracker(R"(, "declination_deg": 200)"))
+                .find("config.trackers[0].range.declination_deg"),
+            std::string::npos);
+}
+
 TEST(IngestConfig, HelpDocumentsFlagsConfigAndLdsFormat) {
   const std::string help = HelpText();
-  for (const char* text :
-       {"--tracker", "--source", "--scenario", "--seed", "--speed", "--publish-references",
-        "--exit-when-done", "--domain", "--config", "--log-level", "\"trackers\"", "ref=R1",
-        "latency_offset_s", "max_gap_s", "lds_malformed", "nmea_no_fix_skipped", "Example"}) {
+  for (const char* text : {"--tracker",
+                           "--source",
+                           "--scenario",
+                           "--seed",
+                           "--speed",
+                           "--publish-references",
+                           "--exit-when-done",
+                           "--domain",
+                           "--config",
+                           "--log-level",
+                           "\"trackers\"",
+                           "ref=R1",
+                           "latency_offset_s",
+                           "max_gap_s",
+                           "lds_malformed",
+                           "nmea_no_fix_skipped",
+                           "Example",
+                           "$PLTIT,HV",
+                           "$PTNLA,HV",
+                           "pointing_check_deg",
+                           "declination_deg",
+                           "OBS_POINTING_MISMATCH",
+                           "rangefinder_checksum_errors",
+                           "no auto-detection"}) {
     EXPECT_NE(help.find(text), std::string::npos) << text;
   }
 }
