@@ -52,6 +52,7 @@ set(service_config_sources common/service/screen_config.cpp common/service/log.c
 ldst_add_fuzz_target(nmea_sentence SOURCES nmea_sentence_fuzz.cpp DEPS ldst_nmea)
 ldst_add_fuzz_target(nmea_stream SOURCES nmea_stream_fuzz.cpp DEPS ldst_nmea)
 ldst_add_fuzz_target(lds_line SOURCES lds_line_fuzz.cpp DEPS ldst_ingest_core)
+ldst_add_fuzz_target(rangefinder_sentence SOURCES rangefinder_sentence_fuzz.cpp DEPS ldst_ingest_core)
 ldst_add_fuzz_target(observations_csv SOURCES observations_csv_fuzz.cpp DEPS ldst_io)
 ldst_add_fuzz_target(references_csv SOURCES references_csv_fuzz.cpp DEPS ldst_io)
 ldst_add_fuzz_target(json SOURCES json_fuzz.cpp DEPS ldst_io)

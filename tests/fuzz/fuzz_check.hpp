@@ -66,6 +66,17 @@ void FeedInChunks(std::string_view bytes, std::string_view chunk_sizes, Feed fee
   }
 }
 
+/// A line framer (Feed(piece, end_of_message, on_line) and Finish(on_line)) over `bytes` in the
+/// reads `chunk_sizes` gives (FeedInChunks), then finished.
+template <typename Framer, typename OnLine>
+void FrameInChunks(Framer& framer, std::string_view bytes, std::string_view chunk_sizes,
+                   const OnLine& on_line) {
+  FeedInChunks(bytes, chunk_sizes, [&](std::string_view piece) {
+    framer.Feed(piece, /*end_of_message=*/false, on_line);
+  });
+  framer.Finish(on_line);
+}
+
 }  // namespace ldst::fuzz
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);

@@ -44,10 +44,7 @@ std::vector<std::string> Frame(std::string_view bytes, std::string_view chunk_si
     CheckOutcome(line, outcome);
     seen.push_back(std::string(line) + '\0' + std::to_string(static_cast<int>(outcome.kind)));
   };
-  ldst::fuzz::FeedInChunks(bytes, chunk_sizes, [&](std::string_view piece) {
-    framer.Feed(piece, /*end_of_message=*/false, on_line);
-  });
-  framer.Finish(on_line);
+  ldst::fuzz::FrameInChunks(framer, bytes, chunk_sizes, on_line);
   return seen;
 }
 

@@ -4,6 +4,7 @@
 Provenance of each target's seeds:
   nmea_sentence, nmea_stream  tests/data/nmea (gpsd's real receiver logs, see its README/LICENSE)
   lds_line                    the LDS examples of services/ingest/lds_line.hpp and its unit test
+  rangefinder_sentence        tests/data/rangefinder (hand-written TruPulse/LaserAce streams)
   observations_csv,           the column sets of common/io/sightings_csv.hpp, with rows in the
   references_csv              style of tests/unit/io/sightings_csv_test.cpp
   json, *_config, scenario    deploy/config, deploy/package/etc, deploy/compose,
@@ -55,6 +56,16 @@ def lds_seeds():
     for i, line in enumerate(lines):
         write("lds_line", f"line{i:02d}", "\x08\x01\x20\x05" + line)
     write("lds_line", "stream", "\x03\x07\x01\x40" + "10.5,80\r\n20.25\n\nbad\r30,1,ref=R1\n# c\n40")
+
+
+def rangefinder_seeds():
+    folder = ROOT / "tests" / "data" / "rangefinder"
+    for stream in ["trupulse_hv.nmea", "laserace_hv.nmea"]:
+        text = (folder / stream).read_bytes()
+        write("rangefinder_sentence", stream.split("_")[0], b"\x05\x0b\x02\x30" + text)
+        for i, line in enumerate(text.splitlines()):
+            write("rangefinder_sentence", f"{stream.split('_')[0]}-line{i:02d}",
+                  b"\x08\x01\x20\x05" + line + b"\r\n")
 
 
 def csv_seeds():
@@ -152,13 +163,14 @@ def grpc_seeds():
 
 
 if __name__ == "__main__":
-    for t in ["nmea_sentence", "nmea_stream", "lds_line", "observations_csv", "references_csv",
+    for t in ["nmea_sentence", "nmea_stream", "lds_line", "rangefinder_sentence", "observations_csv", "references_csv",
               "json", "gateway_config", "positioning_config", "calibration_config",
               "ingest_config", "scenario", "grpc_requests"]:
         if (CORPUS / t).exists():
             clear_seeds(t)
     nmea_seeds()
     lds_seeds()
+    rangefinder_seeds()
     csv_seeds()
     config_seeds()
     grpc_seeds()
