@@ -100,8 +100,10 @@ names its path, e.g. "config.trackers[0].range.transport.baud: unknown member"):
       "pointing_check_deg": 5,             pltit/ptnla: the device's azimuth or inclination
                                            this far off the INS/GPS beam flags the sighting
                                            OBS_POINTING_MISMATCH (> 0, <= 180)
-      "declination_deg": 0                 pltit/ptnla: added to the device's compass azimuth
+      "declination_deg": 0,                pltit/ptnla: added to the device's compass azimuth
                                            (east positive; 0 if the device applies it)
+      "check_azimuth": true                pltit/ptnla: false for a device without a compass
+                                           (TruPulse 200: azimuth always 0.00): inclination only
     },
     "alignment": {
       "attitude": {"max_gap_s": 0.2,       attitude sample needed this close on both sides
@@ -163,7 +165,8 @@ is stamped when it arrives (UTC) minus the range latency_offset_s.
 Rangefinder sentences (range format "pltit" or "ptnla"), one per line:
   $PLTIT,HV,<HD>,<unit>,<AZ>,D,<INC>,D,<SD>,<unit>*hh     Laser Technology TruPulse
   $PTNLA,HV,<HD>,<unit>,<HA>,D,<VA>,D,<SD>,<unit>*hh      Trimble LaserAce
-Units M (metres), F (feet, 0.3048 m), Y (yards, 0.9144 m), D (degrees). The slope distance SD is
+Units M (metres), F (feet, 0.3048 m), Y (yards, 0.9144 m), D (degrees), G (gons, 0.9 deg);
+space-only fields are empty; a comma before '*' is accepted. The slope distance SD is
 the range; the checksum is checked when present (rangefinder_checksum_errors). No SD: no range
 (rangefinder_no_range); no azimuth or inclination: the range is kept without a pointing check
 (rangefinder_no_pointing); other message types (HT, ML, ...) are ignored

@@ -11,8 +11,10 @@ PointingCheckResult CheckPointing(const geo::Attitude& attitude, double device_a
                                   const PointingCheckOptions& options) {
   const geo::AzimuthElevation beam = geo::AzimuthElevationOf(geo::BeamDirectionEnu(attitude));
   PointingCheckResult r;
-  r.azimuth_difference_deg = geo::RadToDeg(geo::WrapPiRad(
-      geo::DegToRad(device_azimuth_deg + options.declination_deg) - beam.azimuth_rad));
+  if (options.check_azimuth) {
+    r.azimuth_difference_deg = geo::RadToDeg(geo::WrapPiRad(
+        geo::DegToRad(device_azimuth_deg + options.declination_deg) - beam.azimuth_rad));
+  }
   r.elevation_difference_deg = device_inclination_deg - geo::RadToDeg(beam.elevation_rad);
   r.mismatch = std::abs(r.azimuth_difference_deg) > options.bound_deg ||
                std::abs(r.elevation_difference_deg) > options.bound_deg;

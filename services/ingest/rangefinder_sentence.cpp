@@ -22,6 +22,12 @@ RangefinderOutcome Outcome(RangefinderKind kind, std::string error = {}) {
 
 std::string Quoted(std::string_view text) { return "'" + PrintableExcerpt(text, 40) + "'"; }
 
+std::string_view TrimSpaces(std::string_view text) {
+  while (!text.empty() && text.front() == ' ') text.remove_prefix(1);
+  while (!text.empty() && text.back() == ' ') text.remove_suffix(1);
+  return text;
+}
+
 int HexDigit(char c) {
   if (c >= '0' && c <= '9') return c - '0';
   if (c >= 'A' && c <= 'F') return c - 'A' + 10;
@@ -85,16 +91,22 @@ Measured Angle(const std::vector<std::string_view>& f, std::size_t i, double min
     m.error = FieldName(i) + ": " + Quoted(f[i]) + " is not a finite number";
     return m;
   }
-  if (f[i + 1] != "D") {
-    m.error = FieldName(i + 1) + ": " + Quoted(f[i + 1]) + " is not D (degrees)";
+  double factor = 0.0;
+  if (f[i + 1] == "D") {
+    factor = 1.0;
+  } else if (f[i + 1] == "G") {
+    factor = kDegreesPerGon;
+  } else {
+    m.error = FieldName(i + 1) + ": " + Quoted(f[i + 1]) + " is not D (degrees) or G (gons)";
     return m;
   }
-  if (*parsed.value < min || *parsed.value > max) {
+  const double degrees = *parsed.value * factor;
+  if (degrees < min || degrees > max) {
     m.error = FieldName(i) + ": " + Quoted(f[i]) + " is outside [" + io::FormatShortest(min) +
               ", " + io::FormatShortest(max) + "] degrees";
     return m;
   }
-  m.value = parsed.value;
+  m.value = degrees;
   return m;
 }
 
@@ -149,7 +161,7 @@ RangefinderOutcome ParseRangefinderSentence(RangefinderFormat format, std::strin
   std::vector<std::string_view> f;
   for (std::size_t start = 0;;) {
     const std::size_t comma = body.find(',', start);
-    f.push_back(body.substr(start, comma - start));
+    f.push_back(TrimSpaces(body.substr(start, comma - start)));  // " " = an empty field
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -165,6 +177,8 @@ RangefinderOutcome ParseRangefinderSentence(RangefinderFormat format, std::strin
     o.message = PrintableExcerpt(f[kMessage], 16);
     return o;
   }
+  // A comma after the last field ("...,<SD>,M,*hh"): an empty 11th field, dropped.
+  if (f.size() == kHvFields + 1 && f.back().empty()) f.pop_back();
   if (f.size() != kHvFields) {
     return Outcome(RangefinderKind::kMalformed, "HV sentence has " + std::to_string(f.size()) +
                                                     " fields, expected " +

@@ -7,8 +7,10 @@
 //
 // HD horizontal distance, AZ/HA azimuth (the device's compass: magnetic, or true when the device
 // applies a declination), INC/VA inclination (up positive), SD slope distance. Distance units
-// M (metres), F (international feet, 0.3048 m), Y (yards, 0.9144 m); angle unit D (degrees).
-// An empty value = not measured (its unit may then be empty too). The checksum, when present, is
+// M (metres), F (international feet, 0.3048 m), Y (yards, 0.9144 m); angle unit D (degrees) or
+// G (gons, 0.9 deg: some devices can be set to it). An empty or all-space value = not measured
+// (its unit may then be empty too). A comma between the last field and '*' is accepted (some
+// devices' manuals print the layout that way). The checksum, when present, is
 // the XOR of the characters between '$' and '*' as two hex digits (either case) and must match;
 // without '*hh' the sentence is taken as it is. The slope distance is the range; azimuth and
 // inclination are kept for the pointing check (sensor_pipeline.hpp).
@@ -26,9 +28,10 @@ namespace ldst::ingest {
 /// Longest accepted sentence (bytes, without CR/LF): NMEA's 82 with room to spare.
 inline constexpr std::size_t kMaxRangefinderSentenceLength = 128;
 
-/// Exact unit factors (international foot and yard).
+/// Exact unit factors (international foot and yard; 400 gons to the circle).
 inline constexpr double kMetresPerFoot = 0.3048;
 inline constexpr double kMetresPerYard = 0.9144;
+inline constexpr double kDegreesPerGon = 0.9;
 
 enum class RangefinderFormat {
   kPltit,  ///< Laser Technology TruPulse, "$PLTIT"
@@ -43,8 +46,8 @@ const char* RangefinderAddress(RangefinderFormat format);
 struct RangefinderReading {
   double slope_distance_m = 0.0;  ///< the range, metres, finite and > 0
   std::optional<double> horizontal_distance_m;
-  std::optional<double> azimuth_deg;      ///< as the device sent it (compass, not wrapped)
-  std::optional<double> inclination_deg;  ///< [-90, 90], up positive
+  std::optional<double> azimuth_deg;      ///< degrees as sent (compass, not wrapped), [-360, 360]
+  std::optional<double> inclination_deg;  ///< degrees, [-90, 90], up positive
   bool has_pointing() const { return azimuth_deg.has_value() && inclination_deg.has_value(); }
 };
 

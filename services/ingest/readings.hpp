@@ -77,8 +77,8 @@ struct RangeReading {
   std::string reference_id;  ///< set for an operator-marked reference sighting
   std::string target_id;     ///< set for a sighting tagged tgt= (a common target)
   /// The rangefinder's own compass azimuth (degrees clockwise from north, as sent) and
-  /// inclination (degrees, up positive), range formats "pltit"/"ptnla"; both set or neither
-  /// (nullopt: LDS lines, or the device left one out): the pointing check's input.
+  /// inclination (degrees, up positive), range formats "pltit"/"ptnla" (nullopt: LDS lines, or
+  /// the device left it out): the pointing check's input.
   std::optional<double> device_azimuth_deg;
   std::optional<double> device_inclination_deg;
 };

@@ -96,7 +96,8 @@ Status ReadRange(const io::JsonValue& json, const std::string& where, RangeSourc
       .Number("sigma_range_m", &range->sigma_range_m)
       .Number("weak_signal_below", &range->weak_signal_below)
       .Number("pointing_check_deg", &range->pointing_check_deg)
-      .Number("declination_deg", &range->declination_deg);
+      .Number("declination_deg", &range->declination_deg)
+      .Bool("check_azimuth", &range->check_azimuth);
   const io::JsonValue* transport = r.Child("transport");
   LDST_RETURN_IF_ERROR(r.Finish());
   if (range->format != "lds" && !RangefinderFormatOf(range->format)) {

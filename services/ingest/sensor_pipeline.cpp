@@ -48,6 +48,7 @@ SensorPipeline::SensorPipeline(const TrackerConfig& tracker, const nmea::GeoidMo
     rangefinder_format_ = *format;
     pointing_.bound_deg = tracker.range.pointing_check_deg;
     pointing_.declination_deg = tracker.range.declination_deg;
+    pointing_.check_azimuth = tracker.range.check_azimuth;
   } else if (tracker.has_range()) {
     lds_.emplace();
   }
@@ -257,13 +258,15 @@ void SensorPipeline::OnRangefinderLine(std::string_view line, bool too_long) {
   range.stamp_ns = receive_ns_;
   range.range_m = reading.slope_distance_m;
   range.sigma_range_m = tracker_.range.sigma_range_m;
-  if (reading.has_pointing()) {
-    range.device_azimuth_deg = reading.azimuth_deg;
-    range.device_inclination_deg = reading.inclination_deg;
-  } else {
-    sink_->OnCount(counter::kRangefinderNoPointing, 1);
-  }
+  range.device_azimuth_deg = reading.azimuth_deg;
+  range.device_inclination_deg = reading.inclination_deg;
+  if (!CanCheckPointing(range)) sink_->OnCount(counter::kRangefinderNoPointing, 1);
   AddRange(range);
+}
+
+bool SensorPipeline::CanCheckPointing(const RangeReading& range) const {
+  return range.device_inclination_deg.has_value() &&
+         (range.device_azimuth_deg.has_value() || !pointing_.check_azimuth);
 }
 
 void SensorPipeline::AddRange(const RangeReading& range) {
@@ -349,9 +352,10 @@ void SensorPipeline::Publish(const std::vector<AlignedSighting>& sightings) {
     o.sigma.range_m = sigma(s.range.sigma_range_m, d.range_m);
     flags.pose_extrapolated = s.extrapolated;
     flags.weak_signal = IsWeak(s.range.signal_strength, tracker_.range.weak_signal_below);
-    if (s.range.device_azimuth_deg && s.range.device_inclination_deg) {
-      const PointingCheckResult check = CheckPointing(s.pose.attitude, *s.range.device_azimuth_deg,
-                                                      *s.range.device_inclination_deg, pointing_);
+    if (CanCheckPointing(s.range)) {
+      const PointingCheckResult check =
+          CheckPointing(s.pose.attitude, s.range.device_azimuth_deg.value_or(0.0),
+                        *s.range.device_inclination_deg, pointing_);
       sink_->OnCount(counter::kPointingChecked, 1);
       if (check.mismatch) {
         flags.pointing_mismatch = true;
@@ -361,7 +365,7 @@ void SensorPipeline::Publish(const std::vector<AlignedSighting>& sightings) {
             fmt::format("rangefinder azimuth {:.1f} deg (declination {:.1f} deg), inclination "
                         "{:.1f} deg differ from the INS/GPS beam by {:.1f} / {:.1f} deg (bound "
                         "{:.1f} deg): sighting flagged OBS_POINTING_MISMATCH, kept as measured",
-                        *s.range.device_azimuth_deg, pointing_.declination_deg,
+                        s.range.device_azimuth_deg.value_or(0.0), pointing_.declination_deg,
                         *s.range.device_inclination_deg, check.azimuth_difference_deg,
                         check.elevation_difference_deg, pointing_.bound_deg),
             "");

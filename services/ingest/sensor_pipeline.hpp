@@ -101,6 +101,9 @@ class SensorPipeline {
   void OnLdsLine(std::string_view line, const LdsParseOutcome& outcome);
   void OnRangefinderLine(std::string_view line, bool too_long);
   void AddRange(const RangeReading& range);
+  /// A rangefinder range carries what the pointing check needs (the inclination, and the
+  /// azimuth unless check_azimuth is off).
+  bool CanCheckPointing(const RangeReading& range) const;
   void FrameRange(std::string_view bytes, bool end_of_message, bool end_of_stream);
   void SyncNmeaCounters(Nmea* n);
   void Publish(const std::vector<AlignedSighting>& sightings);

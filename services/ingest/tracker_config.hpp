@@ -73,6 +73,9 @@ struct RangeSourceConfig {
   /// Magnetic declination added to the device's compass azimuth (degrees, east positive); 0 when
   /// the device already applies it (it then sends true azimuths).
   double declination_deg = 0.0;
+  /// false for a device without a compass (a TruPulse 200 sends azimuth 0.00 always): the
+  /// pointing check then compares the inclination only.
+  bool check_azimuth = true;
 };
 
 /// Whether a range's reported signal strength (negative = not reported) is below `threshold`.

@@ -66,6 +66,10 @@ def rangefinder_seeds():
         for i, line in enumerate(text.splitlines()):
             write("rangefinder_sentence", f"{stream.split('_')[0]}-line{i:02d}",
                   b"\x08\x01\x20\x05" + line + b"\r\n")
+    # Shapes the streams do not hold: gons, space-only fields, a comma before '*'.
+    for i, line in enumerate([b"$PTNLA,HV,,,100.0,G,10.0,G,50.00,M", b"$PLTIT,HV,27.5,F, , ,0.00,D,27.5,F*3D",
+                              b"$PLTIT,HV,11.80,M,0.00,D,3.70,D,11.80,M,*4F", b"$PLTIT,ID,TP200,1.02,*73"]):
+        write("rangefinder_sentence", f"shape{i:02d}", b"\x08\x01\x20\x05" + line + b"\r\n")
 
 
 def csv_seeds():

@@ -421,6 +421,7 @@ TEST(IngestConfig, RangeFormatsAndThePointingCheck) {
     EXPECT_EQ(c->trackers.at(0).range.format, format);
     EXPECT_EQ(c->trackers.at(0).range.pointing_check_deg, 3.0);
     EXPECT_EQ(c->trackers.at(0).range.declination_deg, -11.5);
+    EXPECT_TRUE(c->trackers.at(0).range.check_azimuth);
   }
   EXPECT_NE(ErrorOf(tracker(R"(, "format": "PLTIT")"))
                 .find("config.trackers[0].range.format: 'PLTIT' is not one of lds, pltit, ptnla"),
@@ -433,6 +434,12 @@ TEST(IngestConfig, RangeFormatsAndThePointingCheck) {
               std::string::npos)
         << bound;
   }
+  Result<IngestConfig> no_compass =
+      FromText(tracker(R"(, "format": "pltit", "check_azimuth": false)"));
+  ASSERT_TRUE(no_compass.ok()) << no_compass.status().message();
+  EXPECT_FALSE(no_compass->trackers.at(0).range.check_azimuth);
+  EXPECT_NE(ErrorOf(tracker(R"(, "check_azimuth": "no")")).find("range.check_azimuth"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(tracker(R"(, "declination_deg": 200)"))
                 .find("config.trackers[0].range.declination_deg"),
             std::string::npos);

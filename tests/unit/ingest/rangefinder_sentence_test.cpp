@@ -145,6 +145,39 @@ TEST(RangefinderSentence, MalformedShapesNameTheField) {
   }
 }
 
+// Example sentences printed in Laser Technology's public user manuals (TruPulse 200, UltraLyte):
+// their checksums agree with this parser's (two other printed examples carry checksums that do
+// not match their text, and are rightly rejected as such).
+TEST(RangefinderSentence, PublishedManualExamplesDecode) {
+  RangefinderReading r = Ok(kTru, "$PLTIT,HV,11.80,M,0.00,D,3.70,D,11.80,M*63");
+  EXPECT_DOUBLE_EQ(r.slope_distance_m, 11.80);
+  EXPECT_DOUBLE_EQ(*r.inclination_deg, 3.70);
+  EXPECT_DOUBLE_EQ(*r.azimuth_deg, 0.0);  // a TruPulse 200's dummy azimuth
+  r = Ok(kTru, "$PLTIT,HV,16.00,F,0.00,D,-1.20,D,16.00,F*49");
+  EXPECT_DOUBLE_EQ(r.slope_distance_m, 16.0 * 0.3048);
+  EXPECT_DOUBLE_EQ(*r.inclination_deg, -1.2);
+  // Inclination only: no slope distance.
+  Not(kTru, "$PLTIT,HV,,,0.00,D,29.10,D,,*5D", RangefinderKind::kNoRange);
+  EXPECT_EQ(Not(kTru, "$PLTIT,HT,5.50,M*36", RangefinderKind::kOtherMessage).message, "HT");
+  EXPECT_EQ(Not(kTru, "$PLTIT,ID,TP200,1.02,*73", RangefinderKind::kOtherMessage).message, "ID");
+  // Space-only fields for the values a device does not measure.
+  r = Ok(kTru, "$PLTIT,HV,27.5,F, , ,0.00,D,27.5,F*3D");
+  EXPECT_DOUBLE_EQ(r.slope_distance_m, 27.5 * 0.3048);
+  EXPECT_FALSE(r.azimuth_deg.has_value());
+}
+
+TEST(RangefinderSentence, TrailingCommaAndGons) {
+  // The layout as some manuals print it: a comma between the last unit and '*'.
+  EXPECT_DOUBLE_EQ(Ok(kTru, "$PLTIT,HV,11.80,M,0.00,D,3.70,D,11.80,M,*4F").slope_distance_m, 11.8);
+  Not(kTru, WithChecksum("PLTIT,HV,11.80,M,0.00,D,3.70,D,11.80,M,,"), RangefinderKind::kMalformed);
+  Not(kTru, WithChecksum("PLTIT,HV,11.80,M,0.00,D,3.70,D,11.80,M,x"), RangefinderKind::kMalformed);
+  // Gons: 400 to the circle.
+  const RangefinderReading g = Ok(kAce, WithChecksum("PTNLA,HV,,,100.0,G,10.0,G,50.00,M"));
+  EXPECT_DOUBLE_EQ(*g.azimuth_deg, 90.0);
+  EXPECT_DOUBLE_EQ(*g.inclination_deg, 9.0);
+  Not(kAce, WithChecksum("PTNLA,HV,,,100.0,G,101.0,G,50.00,M"), RangefinderKind::kMalformed);
+}
+
 TEST(RangefinderSentence, FormatNames) {
   EXPECT_EQ(RangefinderFormatOf("pltit"), kTru);
   EXPECT_EQ(RangefinderFormatOf("ptnla"), kAce);
@@ -216,6 +249,12 @@ TEST(PointingCheck, BoundWrapAndDeclination) {
   EXPECT_FALSE(CheckPointing(a, 48.0, -0.3, o).mismatch);
   o.bound_deg = 0.1;
   EXPECT_TRUE(CheckPointing(a, 48.2, -0.3, o).mismatch);
+  // A device without a compass (dummy azimuth 0.00): the inclination alone is compared.
+  PointingCheckOptions no_compass;
+  no_compass.check_azimuth = false;
+  EXPECT_FALSE(CheckPointing(a, 0.0, -0.3, no_compass).mismatch);
+  EXPECT_EQ(CheckPointing(a, 0.0, -0.3, no_compass).azimuth_difference_deg, 0.0);
+  EXPECT_TRUE(CheckPointing(a, 0.0, 6.0, no_compass).mismatch);
 }
 
 }  // namespace
