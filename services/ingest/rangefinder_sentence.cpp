@@ -1,6 +1,7 @@
 #include "rangefinder_sentence.hpp"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "io/number_text.hpp"
@@ -49,41 +50,42 @@ std::string FieldName(std::size_t index) {
   return "field " + std::to_string(index) + " (" + kNames[index] + ")";
 }
 
-// A value/unit pair: nullopt when the value is empty (not measured); an error when the value is
-// not a finite number or the unit is not one of the allowed ones.
+// A unit letter and its factor to the field's base unit (metres or degrees).
+struct Unit {
+  std::string_view letter;
+  double factor;
+};
+struct Quantity {
+  Unit units[3];           ///< an empty letter ends the list
+  const char* units_text;  ///< for the error: "M, F or Y"
+  double min, max;         ///< bounds in the base unit
+  const char* base_unit;   ///< "m", "degrees"
+};
+const Quantity kDistance = {{{"M", 1.0}, {"F", kMetresPerFoot}, {"Y", kMetresPerYard}},
+                            "M, F or Y",
+                            0.0,
+                            std::numeric_limits<double>::infinity(),
+                            "m"};
+const Quantity kAzimuth = {{{"D", 1.0}, {"G", kDegreesPerGon}, {"", 0.0}},
+                           "D (degrees) or G (gons)",
+                           -360.0,
+                           360.0,
+                           "degrees"};
+const Quantity kInclination = {{{"D", 1.0}, {"G", kDegreesPerGon}, {"", 0.0}},
+                               "D (degrees) or G (gons)",
+                               -90.0,
+                               90.0,
+                               "degrees"};
+
+// A value/unit pair: nullopt when the value is empty (not measured; an orphan unit is harmless);
+// an error when the value is not a finite number, the unit not one of q's or the value (in the
+// base unit) outside q's bounds.
 struct Measured {
   std::optional<double> value;
   std::string error;
 };
 
-Measured Distance(const std::vector<std::string_view>& f, std::size_t i) {
-  Measured m;
-  if (f[i].empty()) return m;  // not measured; an orphan unit is harmless
-  const io::ParsedNumber parsed = io::ParseDecimal(f[i]);
-  if (!parsed.value || !std::isfinite(*parsed.value)) {
-    m.error = FieldName(i) + ": " + Quoted(f[i]) + " is not a finite number";
-    return m;
-  }
-  double factor = 0.0;
-  if (f[i + 1] == "M") {
-    factor = 1.0;
-  } else if (f[i + 1] == "F") {
-    factor = kMetresPerFoot;
-  } else if (f[i + 1] == "Y") {
-    factor = kMetresPerYard;
-  } else {
-    m.error = FieldName(i + 1) + ": " + Quoted(f[i + 1]) + " is not M, F or Y";
-    return m;
-  }
-  if (!(*parsed.value >= 0.0)) {
-    m.error = FieldName(i) + ": " + Quoted(f[i]) + " is negative";
-    return m;
-  }
-  m.value = *parsed.value * factor;
-  return m;
-}
-
-Measured Angle(const std::vector<std::string_view>& f, std::size_t i, double min, double max) {
+Measured Measure(const std::vector<std::string_view>& f, std::size_t i, const Quantity& q) {
   Measured m;
   if (f[i].empty()) return m;
   const io::ParsedNumber parsed = io::ParseDecimal(f[i]);
@@ -91,22 +93,21 @@ Measured Angle(const std::vector<std::string_view>& f, std::size_t i, double min
     m.error = FieldName(i) + ": " + Quoted(f[i]) + " is not a finite number";
     return m;
   }
-  double factor = 0.0;
-  if (f[i + 1] == "D") {
-    factor = 1.0;
-  } else if (f[i + 1] == "G") {
-    factor = kDegreesPerGon;
-  } else {
-    m.error = FieldName(i + 1) + ": " + Quoted(f[i + 1]) + " is not D (degrees) or G (gons)";
+  const Unit* unit = nullptr;
+  for (const Unit& u : q.units) {
+    if (!u.letter.empty() && f[i + 1] == u.letter) unit = &u;
+  }
+  if (unit == nullptr) {
+    m.error = FieldName(i + 1) + ": " + Quoted(f[i + 1]) + " is not " + q.units_text;
     return m;
   }
-  const double degrees = *parsed.value * factor;
-  if (degrees < min || degrees > max) {
-    m.error = FieldName(i) + ": " + Quoted(f[i]) + " is outside [" + io::FormatShortest(min) +
-              ", " + io::FormatShortest(max) + "] degrees";
+  const double value = *parsed.value * unit->factor;
+  if (value < q.min || value > q.max) {
+    m.error = FieldName(i) + ": " + Quoted(f[i]) + (value < q.min ? " is below " : " is above ") +
+              io::FormatShortest(value < q.min ? q.min : q.max) + " " + q.base_unit;
     return m;
   }
-  m.value = degrees;
+  m.value = value;
   return m;
 }
 
@@ -185,13 +186,13 @@ RangefinderOutcome ParseRangefinderSentence(RangefinderFormat format, std::strin
                                                     std::to_string(kHvFields));
   }
   RangefinderReading reading;
-  const Measured hd = Distance(f, kHd);
+  const Measured hd = Measure(f, kHd, kDistance);
   if (!hd.error.empty()) return Outcome(RangefinderKind::kMalformed, hd.error);
-  const Measured az = Angle(f, kAz, -360.0, 360.0);
+  const Measured az = Measure(f, kAz, kAzimuth);
   if (!az.error.empty()) return Outcome(RangefinderKind::kMalformed, az.error);
-  const Measured inc = Angle(f, kInc, -90.0, 90.0);
+  const Measured inc = Measure(f, kInc, kInclination);
   if (!inc.error.empty()) return Outcome(RangefinderKind::kMalformed, inc.error);
-  const Measured sd = Distance(f, kSd);
+  const Measured sd = Measure(f, kSd, kDistance);
   if (!sd.error.empty()) return Outcome(RangefinderKind::kMalformed, sd.error);
   if (!sd.value) return Outcome(RangefinderKind::kNoRange, FieldName(kSd) + ": empty");
   if (!(*sd.value > 0.0)) {

@@ -77,6 +77,17 @@ void FrameInChunks(Framer& framer, std::string_view bytes, std::string_view chun
   framer.Finish(on_line);
 }
 
+/// The input split by SplitChunkedInput; frame(bytes, chunk_sizes) (the lines and outcomes a
+/// framer gives, in reads of chunk_sizes) must be the same whole and chunked. Returns the bytes.
+template <typename Frame>
+std::string_view CheckFramingIgnoresChunks(const std::uint8_t* data, std::size_t size,
+                                           const Frame& frame) {
+  const ChunkedInput input = SplitChunkedInput(data, size);
+  LDST_FUZZ_CHECK(frame(input.bytes, std::string_view{}) == frame(input.bytes, input.chunk_sizes),
+                  "chunking changes no line");
+  return input.bytes;
+}
+
 }  // namespace ldst::fuzz
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);

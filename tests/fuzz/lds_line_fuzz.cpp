@@ -51,9 +51,7 @@ std::vector<std::string> Frame(std::string_view bytes, std::string_view chunk_si
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto [chunk_sizes, bytes] = ldst::fuzz::SplitChunkedInput(data, size);
-  const std::vector<std::string> whole = Frame(bytes, {});
-  LDST_FUZZ_CHECK(whole == Frame(bytes, chunk_sizes), "chunking changes no line");
+  const std::string_view bytes = ldst::fuzz::CheckFramingIgnoresChunks(data, size, Frame);
   CheckOutcome(bytes.substr(0, kMaxLdsLineLength),
                ParseLdsLine(bytes.substr(0, kMaxLdsLineLength)));
   return 0;
