@@ -44,19 +44,14 @@ std::vector<std::string> Frame(std::string_view bytes, std::string_view chunk_si
     CheckOutcome(line, outcome);
     seen.push_back(std::string(line) + '\0' + std::to_string(static_cast<int>(outcome.kind)));
   };
-  ldst::fuzz::FeedInChunks(bytes, chunk_sizes, [&](std::string_view piece) {
-    framer.Feed(piece, /*end_of_message=*/false, on_line);
-  });
-  framer.Finish(on_line);
+  ldst::fuzz::FrameInChunks(framer, bytes, chunk_sizes, on_line);
   return seen;
 }
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto [chunk_sizes, bytes] = ldst::fuzz::SplitChunkedInput(data, size);
-  const std::vector<std::string> whole = Frame(bytes, {});
-  LDST_FUZZ_CHECK(whole == Frame(bytes, chunk_sizes), "chunking changes no line");
+  const std::string_view bytes = ldst::fuzz::CheckFramingIgnoresChunks(data, size, Frame);
   CheckOutcome(bytes.substr(0, kMaxLdsLineLength),
                ParseLdsLine(bytes.substr(0, kMaxLdsLineLength)));
   return 0;
