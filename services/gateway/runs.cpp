@@ -320,6 +320,13 @@ void Core::DrainReplies() {
   for (int i = 0; i < kMaxReplyTakes; ++i) {
     Result<std::vector<bus::Owned<ldst_CalibrationReply>>> samples = reply_reader_->Take(64);
     if (!samples.ok() || samples->empty()) return;
+    // The calibration service publishes a run's CalibrationParameters before its final reply
+    // (and Cyclone delivers one participant's samples in that order), but they are two readers:
+    // parameters that arrived after this loop's DrainCalibrations and before these replies are
+    // taken now, so a run is never SUCCEEDED while GetCalibration("current") still lacks its
+    // result (seen once in CI: GatewayFlow.CollectRun... read "none seen on the bus" 1 ms
+    // before the gateway received the set).
+    DrainCalibrations();
     for (const auto& reply : *samples) {
       const std::string request_id = bus::FromFixed(reply.request_id);
       counters_.Increment("calibration_replies_received");
