@@ -6,9 +6,8 @@
 #   2. installed on this machine with `apt-get install ./ldst_<ver>_amd64.deb`: the system user
 #      ldst, /var/lib/ldst, /etc/ldst; `ldst-gateway --help` run from /usr/bin;
 #   3. the installed systemd units accepted by `systemd-analyze verify`;
-#   4. deploy/compose/docker-compose.yml accepted by `docker-compose config` (no container runs:
-#      this machine has no container engine and pulls no image);
-#   5. the package purged again if it was not installed before (trap: also on failure).
+#   4. the package purged again if it was not installed before (trap: also on failure).
+# (The compose file is not read here: deploy/check-containers.sh, stage `containers`, runs it.)
 # Exit 0 when every check passed, 1 otherwise.
 set -euo pipefail
 
@@ -94,17 +93,4 @@ if ! SYSTEMD_LOG_LEVEL=notice systemd-analyze verify --man=no "${units[@]}" \
 fi
 ldst_log "check-deploy: systemd-analyze verify: ${#units[@]} units + ldst-ingest@tracker-1 clean"
 
-# ---- 4. the compose file --------------------------------------------------------------------
-compose_log="${build_dir}/compose-config.yml"
-docker-compose --project-directory deploy/compose -f deploy/compose/docker-compose.yml config \
-  >"${compose_log}" 2>"${compose_log}.err" || {
-  cat "${compose_log}.err" >&2
-  fail "docker-compose config"
-}
-[[ -s "${compose_log}.err" ]] && { cat "${compose_log}.err" >&2; fail "docker-compose config warned"; }
-services="$(docker-compose --project-directory deploy/compose -f deploy/compose/docker-compose.yml config --services | sort | tr '\n' ' ')"
-for s in central central-calibration tracker-a tracker-a-positioning tracker-b tracker-b-positioning demo; do
-  [[ " ${services}" == *" ${s} "* ]] || fail "the compose file lacks the service ${s} (has: ${services})"
-done
-ldst_log "check-deploy: docker-compose config accepted the compose file; services: ${services}"
 ldst_log "check-deploy: all checks passed"

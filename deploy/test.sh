@@ -5,7 +5,9 @@
 #   2. build/      : RelWithDebInfo, -Werror        -> ctest: unit, integration, e2e
 #                    (e2e_multihost: three hosts in network namespaces, as root), then
 #                    deploy/check-deploy.sh: the .deb from build/ installed with apt, its units
-#                    through systemd-analyze verify, the compose file through docker-compose config
+#                    through systemd-analyze verify
+#      containers  : deploy/check-containers.sh: the image built with podman, the compose network
+#                    up (healthchecks, demo, a killed positioning back, down/up keeps the stores)
 #   3. standalone  : a clone of HEAD alone in a fresh temp folder builds and passes the tests
 #                    that read data files (deploy/check-standalone.sh)
 #   4. build-asan/ : ASan + UBSan (gcc, -O1 -g1), the suites of LDST_SANITIZED_SUITES (default
@@ -132,6 +134,7 @@ if stage build bash deploy/build.sh build; then
   note_tests build
   stage deploy bash deploy/check-deploy.sh build || true
 fi
+stage containers bash deploy/check-containers.sh || true
 
 stage standalone bash deploy/check-standalone.sh || true
 

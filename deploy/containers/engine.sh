@@ -5,8 +5,9 @@
 # second run on the same machine takes seconds).
 #
 #   1. packages: podman (Debian 4.3), runc, the CNI plugins with dnsname (containers on one
-#      network find each other by name), debootstrap, docker-compose (1.29, against podman's
-#      Docker-compatible API; Debian's podman-compose 1.0.3 crashes on `ipv4_address`);
+#      network find each other by name), catatonit (the init of `init: true` containers),
+#      debootstrap, docker-compose (1.29, against podman's Docker-compatible API; Debian's
+#      podman-compose 1.0.3 crashes on `ipv4_address`);
 #   2. /etc/containers/containers.conf when there is none: runtime runc (crun refuses the
 #      v1/hybrid cgroups of such hosts) and default_ulimits nofile 1024, nproc 4096 (a host
 #      that does not permit raising a limit refuses podman's default of raising them);
@@ -32,7 +33,7 @@ fail() {
 
 # ---- 1. packages ----------------------------------------------------------------------------
 packages=(podman runc containernetworking-plugins golang-github-containernetworking-plugin-dnsname
-  debootstrap docker-compose iptables curl)
+  catatonit debootstrap docker-compose iptables curl)
 missing=()
 for pkg in "${packages[@]}"; do
   [[ "$(dpkg-query -W -f='${db:Status-Abbrev}' "${pkg}" 2>/dev/null)" == ii* ]] || missing+=("${pkg}")

@@ -2,30 +2,44 @@
 # One image for every lds-tracker service (ldst-ingest, -positioning, -calibration, -gateway,
 # ldstctl, ldst-probe), built from the repository root:
 #   docker build -f deploy/docker/Dockerfile -t ldst:latest .
-# Stage 1 builds with Debian 12's -dev packages and makes the Debian package (cpack, like
-# deploy/check-deploy.sh); stage 2 installs that package on a bare Debian 12: its Depends (from
-# dpkg-shlibdeps) bring exactly the shared libraries, and its postinst the system user ldst,
-# which the container runs as (never root; the compose file also drops every capability and
-# mounts the root read-only). Not built on the project's CI machines (no container engine
-# there): deploy/README.md says what was and was not run.
+#   podman build -f deploy/docker/Dockerfile -t ldst:latest .
+# Stage 1 builds with Debian 12's -dev packages and makes the Debian package (cpack, as
+# deploy/check-deploy.sh does; prefix /usr); stage 2 installs that package on a bare Debian 12:
+# its Depends (from dpkg-shlibdeps, and libjs-leaflet for the web page) bring exactly the shared
+# libraries, and its postinst the system user ldst, which the container runs as (never root;
+# the compose file also drops every capability and mounts the root read-only).
+# Built on CI by deploy/check-containers.sh (stage `containers`, podman 4.3 with a base image
+# made by deploy/containers/engine.sh); deploy/README.md ("Containers") has its build times.
 
 FROM debian:12 AS build
 ARG DEBIAN_FRONTEND=noninteractive
+# What CMake needs for the targets the package holds (services, tools; no test, no benchmark):
+# GTest is found by the top-level CMakeLists.txt even when no suite is built.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      cmake g++ ninja-build pkg-config dpkg-dev fakeroot file \
+      cmake g++ ninja-build ccache pkg-config dpkg-dev fakeroot file \
       cyclonedds-dev cyclonedds-tools \
       libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc \
       libeigen3-dev libgeographiclib-dev proj-data \
       libgtest-dev libgmock-dev libsqlite3-dev libfmt-dev libcli11-dev libssl-dev \
+      libcpp-httplib-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
-# The binaries fall back to the installed loopback config when CYCLONEDDS_URI is unset.
-RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLDST_BENCHMARKS=OFF \
+# Prefix /usr, as the package installs. No test suite, no fuzz replay, no benchmark: only the
+# services and tools that cpack packs. The compile goes through ccache in a build cache mount
+# (BuildKit and buildah keep it between builds on one machine; it is never in the image): a
+# rebuild after a source change recompiles only what changed (CCACHE_BASEDIR: paths under /src
+# are hashed relative). The binaries fall back to the installed loopback config when
+# CYCLONEDDS_URI is unset.
+RUN --mount=type=cache,target=/root/.cache/ccache \
+    export CCACHE_DIR=/root/.cache/ccache CCACHE_BASEDIR=/src \
+ && cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_INSTALL_PREFIX=/usr \
+      -DLDST_SUITES= -DLDST_SKIP_SUITES=fuzz -DLDST_BENCHMARKS=OFF \
       -DLDST_DEFAULT_CYCLONEDDS_URI=file:///usr/share/ldst/cyclonedds/loopback.xml \
- && cmake --build /build --parallel 2 --target \
-      ldst-ingest ldst-positioning ldst-calibration ldst-gateway ldstctl ldst ldst-probe \
+ && ccache --zero-stats >/dev/null \
+ && cmake --build /build --parallel 2 \
+ && ccache --show-stats \
  && cd /build && cpack -G DEB
 
 FROM debian:12-slim AS runtime
