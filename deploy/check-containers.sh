@@ -11,12 +11,13 @@
 #      no route, on no interface and in no podman network; the gateway's port published on a
 #      free 127.0.0.1 port (LDST_GRPC_PUBLISH=127.0.0.1:). podman runs healthchecks from systemd
 #      timers, which do not run here, so this script runs `podman healthcheck run` for every
-#      container every 2 s itself (else `condition: service_healthy` waits for ever);
+#      container every 3 s itself (else `condition: service_healthy` waits for ever);
 #   4. every healthcheck healthy (bounded), then what `demo` prints: both trackers calibrated
-#      through the API (their current calibration is the run's, every true installation/attitude
-#      error of the scenario brought down to a residual of at most a tenth of it, 0.3 mrad
-#      at most, i.e. about 0.3 m at 1 km), positions before without a calibration and after
-#      carrying it;
+#      through the API (one current `paper` calibration each, positions before without a
+#      calibration and after carrying it); and, as README command 1 computes them, the 3D errors
+#      of every position the gateway stored against the truth of its observation (`ldst
+#      simulate` with the tracker's scenario and seed, run in the image): before >= 4 m per km
+#      of range (the scenario's errors show), after <= 2.5 m per km and <= a third of before;
 #   5. tracker-a's ldst-positioning killed with SIGKILL (a crash): its container comes back
 #      (restart: on-failure) into tracker-a's namespace and new positions of tracker-a are stored;
 #   6. `down` (volumes kept) and `up` again without the demo: the gateway's store still has the
@@ -62,7 +63,11 @@ down() {
 
 cleanup() {
   local rc=$?
-  [[ -n "${pump_pid}" ]] && kill "${pump_pid}" 2>/dev/null && wait "${pump_pid}" 2>/dev/null
+  set +e
+  if [[ -n "${pump_pid}" ]]; then
+    kill "${pump_pid}" 2>/dev/null
+    wait "${pump_pid}" 2>/dev/null
+  fi
   if ((rc != 0)); then
     log "container states and log ends at the failure (project ${project}):"
     podman ps -a --filter "label=com.docker.compose.project=${project}" \
@@ -199,58 +204,85 @@ podman logs "${demo}" >"${work}/demo.log" 2>&1
   cat "${work}/demo.log" >&2
   fail "demo exited ${demo_rc}"
 }
-# The demo's calibrations against the scenarios' true errors; the positions' calibration column.
-"${LDST_PYTHON}" - "${work}/demo.log" deploy/compose/scenarios >"${work}/demo-check.txt" 2>&1 <<'PY' || {
-import csv, io, json, math, re, sys
+# The truth of each simulated tracker (ldst simulate with its scenario and seed, in a container
+# of the image without a network) and every position the gateway stored for it, compared as
+# README command 1 does (deploy/run-network.sh): position k belongs to the truth row of its
+# observation_sequence.
+for t in tracker-a tracker-b; do
+  seed="$("${LDST_PYTHON}" -c 'import json, sys; print(json.load(open(sys.argv[1]))["trackers"][0]["sim"]["seed"])' \
+    "deploy/compose/config/ingest-${t}.json")"
+  mkdir -m 0777 "${work}/truth-${t}"
+  podman run --rm --network none -v "${LDST_REPO_ROOT}/deploy/compose/scenarios:/etc/ldst/compose/scenarios:ro" \
+    -v "${work}/truth-${t}:/out" ldst:latest ldst simulate --scenario "/etc/ldst/compose/scenarios/${t}.json" \
+    --seed "${seed}" --out /out >"${work}/truth-${t}.log" 2>&1 || {
+    cat "${work}/truth-${t}.log" >&2
+    fail "ldst simulate ${t} in the image"
+  }
+  podman exec "$(name_of central-gateway)" ldstctl positions query --tracker "${t}" --start now-1h \
+    --end now+1m --all --format csv --server 127.0.0.1:50051 >"${work}/positions-${t}.csv" ||
+    fail "ldstctl positions query --tracker ${t}"
+done
+"${LDST_PYTHON}" - "${work}" <<'PY' >"${work}/demo-check.txt" 2>&1 || {
+import csv, io, math, re, statistics, sys
 
-log_path, scenarios = sys.argv[1:3]
-sections = {}
-title = None
-for line in open(log_path):
+work = sys.argv[1]
+sections, title = {}, None
+for line in open(f"{work}/demo.log"):
     line = line.rstrip("\n")
-    m = re.match(r"^== (\S+): (.*)$", line)
+    m = re.match(r"^== (\S+): (\S+ \S+)", line)
     if m:
-        title = (m.group(1), m.group(2).split(" ")[0] + " " + m.group(2).split(" ")[1])
+        title = (m.group(1), m.group(2))
         sections[title] = []
     elif title and line:
         sections[title].append(line)
 
 
-def rows(tracker, key):
+def demo_rows(tracker, key):
     lines = sections.get((tracker, key))
     if not lines:
         sys.exit(f"{tracker}: the demo printed no '{key}' section")
-    return list(csv.DictReader(io.StringIO("\n".join(lines))))
+    return [r for r in csv.DictReader(io.StringIO("\n".join(lines))) if r.get("stamp_ns") or r.get("model")]
 
 
-worst = 0.0
 for tracker in ("tracker-a", "tracker-b"):
-    truth = json.load(open(f"{scenarios}/{tracker}.json"))["errors"]
-    current = rows(tracker, "current calibration")
-    if len(current) != 1:
-        sys.exit(f"{tracker}: {len(current)} current calibrations printed, not 1")
-    cal = current[0]
-    before = math.sqrt(sum(v * v for v in truth.values()))
-    residual = {k: float(cal[k]) - v for k, v in truth.items()}
-    after = math.sqrt(sum(v * v for v in residual.values()))
-    print(f"{tracker}: calibration {cal['name']} ({cal['estimated']}); true errors "
-          + ", ".join(f"{k} {v * 1e3:+.3f}" for k, v in truth.items()) + " mrad; residuals "
-          + ", ".join(f"{k} {v * 1e3:+.3f}" for k, v in residual.items()) + " mrad")
-    print(f"{tracker}: angle error before {before * 1e3:.3f} mrad (~{before * 1e3:.2f} m at 1 km), "
-          f"after {after * 1e3:.3f} mrad (~{after * 1e3:.2f} m at 1 km)")
-    for k, v in truth.items():
-        if abs(residual[k]) > max(0.1 * abs(v), 0.0) or abs(residual[k]) > 3e-4:
-            sys.exit(f"{tracker}: {k} residual {residual[k] * 1e3:+.3f} mrad of a true "
-                     f"{v * 1e3:+.3f} mrad: more than a tenth of it or 0.3 mrad")
-    pos_before = rows(tracker, "positions before")
-    pos_after = rows(tracker, "positions after")
-    if not pos_before or any(r["calibration"] for r in pos_before):
-        sys.exit(f"{tracker}: positions before: {len(pos_before)} rows, calibrations "
-                 f"{[r['calibration'] for r in pos_before]} (want rows without one)")
-    if not pos_after or any(r["calibration"] != cal["name"] for r in pos_after):
-        sys.exit(f"{tracker}: positions after: {len(pos_after)} rows, calibrations "
-                 f"{[r['calibration'] for r in pos_after]} (want {cal['name']})")
-    print(f"CAL {tracker} {cal['name']}")
+    current = demo_rows(tracker, "current calibration")
+    if len(current) != 1 or current[0]["model"] != "paper" or not current[0]["estimated"]:
+        sys.exit(f"{tracker}: the demo's current calibration: {current} (want one paper calibration)")
+    cal = current[0]["name"]
+    before = demo_rows(tracker, "positions before")
+    after = demo_rows(tracker, "positions after")
+    if not before or any(r["calibration"] for r in before):
+        sys.exit(f"{tracker}: positions before: {len(before)} rows, calibrations "
+                 f"{[r['calibration'] for r in before]} (want rows without one)")
+    if not after or any(r["calibration"] != cal for r in after):
+        sys.exit(f"{tracker}: positions after: {len(after)} rows, calibrations "
+                 f"{[r['calibration'] for r in after]} (want {cal})")
+    # 3D error of every stored position against the truth of its observation.
+    truth = list(csv.DictReader(open(f"{work}/truth-{tracker}/truth.csv")))
+    errors = {"": [], cal: []}
+    for row in csv.DictReader(open(f"{work}/positions-{tracker}.csv")):
+        k = int(row["observation_sequence"]) - 1
+        if not 0 <= k < len(truth) or truth[k]["target_id"] != row["target_id"]:
+            sys.exit(f"{tracker}: position {row['observation_sequence']} ({row['target_id']}) does "
+                     f"not match the truth row {k + 1}")
+        if row["calibration"] in errors:
+            d = [float(row[f"ecef_{a}_m"]) - float(truth[k][f"true_ecef_{a}_m"]) for a in "xyz"]
+            errors[row["calibration"]].append((float(truth[k]["true_range_m"]), math.hypot(*d)))
+    b, a = errors[""], errors[cal]
+    if len(b) < 10 or len(a) < 10:
+        sys.exit(f"{tracker}: {len(b)} positions without a calibration, {len(a)} with {cal}: too few")
+    # Per km of range too: the angular errors the calibration corrects grow with range, and the
+    # compose scenario's target is at 200-400 m while this runs (README command 1: 1 km).
+    b_mean, a_mean = (statistics.fmean(e for _, e in x) for x in (b, a))
+    b_km, a_km = (statistics.fmean(e / r * 1000 for r, e in x) for x in (b, a))
+    span = lambda x: f"{min(r for r, _ in x):.0f}-{max(r for r, _ in x):.0f} m"
+    print(f"{tracker}: mean 3D error before calibration {b_mean:.3f} m ({len(b)} positions at "
+          f"{span(b)}: {b_km:.2f} m per km of range), after {a_mean:.3f} m ({len(a)} positions "
+          f"at {span(a)}: {a_km:.2f} m per km)")
+    if b_km < 4.0 or a_km > 2.5 or a_km > b_km / 3:
+        sys.exit(f"{tracker}: errors before {b_km:.2f} m per km, after {a_km:.2f} m per km: want "
+                 f"before >= 4 (the scenario's errors show), after <= 2.5 and <= a third of before")
+    print(f"CAL {tracker} {cal}")
 PY
   cat "${work}/demo.log" "${work}/demo-check.txt" >&2
   fail "the demo's output"
@@ -261,16 +293,17 @@ while read -r _ tracker name; do calibration[${tracker}]="${name}"; done < <(gre
 
 # ---- 5. a crash of tracker-a's positioning --------------------------------------------------
 ctl() { podman exec "$(name_of central-gateway)" ldstctl "$@" --server 127.0.0.1:50051; }
-# newest_stamp TRACKER: stamp_ns of the newest position stored for TRACKER in the last 5 s (0: none).
+# newest_stamp TRACKER: stamp_ns of the newest position stored for TRACKER in the last 5 s (0: none;
+# printed as the CSV has it: awk would print the number as 1.79808e+18).
 newest_stamp() {
   ctl positions query --tracker "$1" --start now-5s --end now+1m --format csv 2>/dev/null |
     awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "stamp_ns") c = i; next }
-             $c > max { max = $c } END { print max + 0 }'
+             $c + 0 > max + 0 { max = $c } END { print (max == "" ? 0 : max) }'
 }
 positioning="$(name_of tracker-a-positioning)"
 restarts_before="$(podman inspect -f '{{.RestartCount}}' "${positioning}")"
 init_pid="$(podman inspect -f '{{.State.Pid}}' "${positioning}")"
-victim="$(pgrep -P "${init_pid}" -x ldst-positioning || true)"
+victim="$(pgrep -P "${init_pid}" -f '^ldst-positioning ' || true)"
 [[ -n "${victim}" ]] || fail "no ldst-positioning under ${positioning}'s init (pid ${init_pid})"
 kill_ns="$(date +%s%N)"
 kill -KILL "${victim}"
@@ -280,7 +313,7 @@ back_s="" positions_s=""
 while ((SECONDS - t0 < 120)); do
   if [[ -z "${back_s}" && "$(podman inspect -f '{{.RestartCount}} {{.State.Running}}' "${positioning}")" == "$((restarts_before + 1)) true" ]]; then
     back_s=$((SECONDS - t0))
-    started_ns="$(date -d "$(podman inspect -f '{{.State.StartedAt}}' "${positioning}" | sed 's/ +0000 UTC//')" +%s%N)"
+    started_ns="$(date -d "$(podman inspect -f '{{.State.StartedAt}}' "${positioning}" | sed 's/ +0000 UTC/ UTC/')" +%s%N)"
   fi
   if [[ -n "${back_s}" ]] && (($(newest_stamp tracker-a) > started_ns)); then
     positions_s=$((SECONDS - t0))
