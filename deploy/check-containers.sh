@@ -330,13 +330,13 @@ log "tracker-a's positioning back ${back_s} s after the kill, new positions stor
 # ---- 6. down and up: the stores are kept ----------------------------------------------------
 stored() { ctl trackers list --format csv | awk -F, -v t="$1" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "target_positions_stored") c = i; next } $1 == t { print $c }'; }
 first_stamp() {
-  ctl positions query --tracker "$1" --start now-1h --end now+1m --page-size 1 --format csv |
+  ctl positions query --tracker "$1" --start now-1h --end now+1m --page-size 1 --format csv 2>/dev/null |
     awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "stamp_ns") c = i; next } { print $c; exit }'
 }
 declare -A stored_before first_before
 for t in tracker-a tracker-b; do
-  stored_before[${t}]="$(stored "${t}")"
-  first_before[${t}]="$(first_stamp "${t}")"
+  stored_before[${t}]="$(stored "${t}")" || fail "ldstctl trackers list"
+  first_before[${t}]="$(first_stamp "${t}")" || fail "${t}: ldstctl positions query"
   [[ "${stored_before[${t}]:-0}" -gt 0 && -n "${first_before[${t}]}" ]] || fail "${t}: no positions stored before down"
 done
 down || {
@@ -347,9 +347,10 @@ down || {
 healthy2_s="$(up --scale demo=0)"
 log "up again (volumes kept, no demo): all healthy ${healthy2_s} s after up"
 for t in tracker-a tracker-b; do
-  now_stored="$(stored "${t}")"
-  now_first="$(first_stamp "${t}")"
-  current="$(ctl calibrations get current --tracker "${t}" --format csv | awk -F, 'NR == 2 { print $1 }')"
+  now_stored="$(stored "${t}")" || fail "ldstctl trackers list after down/up"
+  now_first="$(first_stamp "${t}")" || fail "${t}: ldstctl positions query after down/up"
+  current="$(ctl calibrations get current --tracker "${t}" --format csv | awk -F, 'NR == 2 { print $1 }')" ||
+    fail "${t}: no current calibration after down/up (the demo's was ${calibration[${t}]})"
   ((now_stored >= stored_before[${t}])) || fail "${t}: ${now_stored} positions stored after down/up, ${stored_before[${t}]} before"
   [[ "${now_first}" == "${first_before[${t}]}" ]] || fail "${t}: the oldest stored position is ${now_first}, was ${first_before[${t}]}"
   [[ "${current}" == "${calibration[${t}]}" ]] || fail "${t}: current calibration after down/up '${current}', the demo's was '${calibration[${t}]}'"
