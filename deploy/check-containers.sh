@@ -25,7 +25,8 @@
 # Figures: image build time, time to all healthy, demo errors before/after, restart to new
 # positions, time to healthy after the second up. Everything this test made (containers,
 # network, volumes) is removed at the end, also on failure; the image and the compile cache are
-# kept. Exit 0 when every check passed, 1 otherwise.
+# kept, and on failure its logs (a temp folder it names). Exit 0 when every check passed, 1
+# otherwise.
 #   usage: deploy/check-containers.sh            (as root)
 set -euo pipefail
 
@@ -90,7 +91,11 @@ cleanup() {
     ldst_log "check-containers: FAILED: project ${project} not fully removed (log ${work}/down.log)"
     rc=1
   fi
-  ((rc == 0)) && rm -rf "${work}"
+  if ((rc == 0)); then
+    rm -rf "${work}"
+  else
+    ldst_log "check-containers: logs kept in ${work}"
+  fi
   exit "${rc}"
 }
 trap cleanup EXIT
@@ -104,8 +109,8 @@ podman build -f deploy/docker/Dockerfile -t ldst:latest . >"${work}/build.log" 2
   fail "podman build (log ${work}/build.log)"
 }
 build_s=$((SECONDS - t0))
-ccache_line="$(grep -m1 -E '^ *Hits:' "${work}/build.log" | tr -s ' ' || true)"
-log "image ldst:latest built in ${build_s} s ($(podman image inspect -f '{{.Size}}' ldst:latest | numfmt --to=iec) ; ccache ${ccache_line:-not run: layers cached})"
+ccache_line="$(grep -m1 -E '^ *Hits:' "${work}/build.log" | tr -s ' ' | sed 's/^ //' || true)"
+log "image ldst:latest built in ${build_s} s ($(podman image inspect -f '{{.Size}}' ldst:latest | numfmt --to=iec); ccache ${ccache_line:-not run: layers cached})"
 
 # ---- 3. a network nobody uses, and up -------------------------------------------------------
 # A /24 under 10.231.0.0/16 that overlaps no route (any table), no interface address and no
