@@ -36,8 +36,9 @@ packages=(
   # the fuzz stage of deploy/test.sh (deploy/fuzz.sh): clang with libFuzzer and its sanitizers
   clang libclang-rt-14-dev
   # deploy/check-deploy.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot), the units
-  # (systemd-analyze verify), the compose file (docker-compose config; no engine runs)
-  dpkg-dev fakeroot file systemd docker-compose
+  # (systemd-analyze verify); the container engine and docker-compose of deploy/check-containers.sh
+  # come from deploy/containers/engine.sh
+  dpkg-dev fakeroot file systemd
 )
 
 is_installed() {
