@@ -109,6 +109,10 @@ podman build -f deploy/docker/Dockerfile -t ldst:latest . >"${work}/build.log" 2
   fail "podman build (log ${work}/build.log)"
 }
 build_s=$((SECONDS - t0))
+# The per-source layers (~3 GB a run in the build stage) left untagged by this build or earlier
+# ones; the build stage's packages' layer is kept.
+podman image prune -f --filter label=org.lds-tracker.per-source=true >/dev/null ||
+  fail "podman image prune of the build stage's layers"
 ccache_line="$(grep -m1 -E '^ *Hits:' "${work}/build.log" | tr -s ' ' | sed 's/^ //' || true)"
 log "image ldst:latest built in ${build_s} s ($(podman image inspect -f '{{.Size}}' ldst:latest | numfmt --to=iec); ccache ${ccache_line:-not run: layers cached})"
 

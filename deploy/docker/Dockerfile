@@ -26,6 +26,9 @@ RUN apt-get update \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
+# The layers from here on change with every source change: the label lets a CI machine remove
+# them when they are left untagged (deploy/check-containers.sh), keeping the packages' layer.
+LABEL org.lds-tracker.per-source=true
 # Prefix /usr, as the package installs. No test suite, no fuzz replay, no benchmark: only the
 # services and tools that cpack packs. The compile goes through ccache in a build cache mount
 # (BuildKit and buildah keep it between builds on one machine; it is never in the image): a
@@ -44,6 +47,7 @@ RUN --mount=type=cache,target=/root/.cache/ccache \
 
 FROM debian:12-slim AS runtime
 ARG DEBIAN_FRONTEND=noninteractive
+LABEL org.lds-tracker.per-source=true
 COPY --from=build /build/ldst_*_amd64.deb /tmp/
 RUN apt-get update \
  && apt-get install -y --no-install-recommends /tmp/ldst_*_amd64.deb \
