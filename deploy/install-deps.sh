@@ -38,9 +38,10 @@ packages=(
   clang-format
   # the fuzz stage of deploy/test.sh (deploy/fuzz.sh): clang with libFuzzer and its sanitizers
   clang libclang-rt-14-dev
-  # deploy/check-deploy.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot), the units
-  # (systemd-analyze verify), the compose file (docker-compose config; no engine runs)
-  dpkg-dev fakeroot file systemd docker-compose
+  # deploy/check-package.sh: the Debian package (cpack: dpkg-shlibdeps, fakeroot; systemd for the
+  # units' checks); the container engine and docker-compose of check-package.sh and
+  # check-containers.sh come from deploy/containers/engine.sh
+  dpkg-dev fakeroot file systemd
 )
 
 is_installed() {

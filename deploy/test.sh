@@ -4,11 +4,13 @@
 #   1. deploy/install-deps.sh, then deploy/check-format.sh (.clang-format is followed)
 #   2. build/      : RelWithDebInfo, -Werror        -> ctest: unit, integration, e2e
 #                    (e2e_multihost: three hosts in network namespaces, as root), then
-#                    deploy/check-deploy.sh: the compose file through docker-compose config;
-#                    package: deploy/check-package.sh: build/'s .deb (cpack) installed with apt
+#      package     : deploy/check-package.sh: build/'s .deb (cpack) installed with apt
 #                    into a fresh debian:12 container (podman, deploy/containers/engine.sh) and
 #                    run there from installed paths with --network none: the quick network, the
 #                    page, a calibration through ldstctl, ldst-probe, the units verified, a purge
+#      containers  : deploy/check-containers.sh: the image built with podman exactly as a user
+#                    does, the compose network up (healthchecks, demo errors before/after, a
+#                    killed positioning back, down/up keeps the stores)
 #   3. standalone  : a clone of HEAD alone in a fresh temp folder builds and passes the tests
 #                    that read data files (deploy/check-standalone.sh)
 #   4. build-asan/ : ASan + UBSan (gcc, -O1 -g1), the suites of LDST_SANITIZED_SUITES (default
@@ -133,9 +135,9 @@ stage format bash deploy/check-format.sh || true
 if stage build bash deploy/build.sh build; then
   stage ctest run_ctest build --output-on-failure --no-tests=error -j2 --timeout 600 || true
   note_tests build
-  stage deploy bash deploy/check-deploy.sh build || true
   stage package bash deploy/check-package.sh build || true
 fi
+stage containers bash deploy/check-containers.sh || true
 
 stage standalone bash deploy/check-standalone.sh || true
 
