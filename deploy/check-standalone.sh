@@ -33,11 +33,13 @@ ldst_log "standalone: clone of $(git rev-parse --short HEAD) alone in ${parent}"
 
 # The clone's own scripts, with its own root: no variable of this checkout leaks in. The test
 # binaries that read tests/data/ (a new one goes here), and the programs they run.
-tests=(nmea_test ingest_unit_test ingest_integration_test)
-# tests/fuzz: each target's corpus replay (fuzz_replay_<target>) reads tests/fuzz/corpus/.
-for target in nmea_sentence nmea_stream lds_line observations_csv references_csv json scenario \
-  ingest_config positioning_config calibration_config gateway_config grpc_requests; do
-  tests+=("${target}_fuzz_replay")
+# (ingest_integration_test: the NMEA logs and the rangefinder streams; ldst_cot_unit_tests: the
+# CoT event schema of tests/data/cot.)
+tests=(nmea_test ingest_unit_test ingest_integration_test ldst_cot_unit_tests)
+# tests/fuzz: each target's corpus replay (fuzz_replay_<target>) reads tests/fuzz/corpus/<target>/:
+# every corpus folder of the clone, so a new target is covered without a change here.
+for dir in "${clone}"/tests/fuzz/corpus/*/; do
+  tests+=("$(basename "${dir}")_fuzz_replay")
 done
 env -u LDST_REPO_ROOT -u LDST_SOURCE_DIR -u CYCLONEDDS_URI \
   LDST_BUILD_TARGETS="${tests[*]} ldst-ingest ldst" \

@@ -1,5 +1,4 @@
 // The CoT service's config file: reading, checking and its --help text.
-#include <regex>
 #include <string>
 
 #include <fmt/format.h>
@@ -40,8 +39,15 @@ Status CheckPort(std::int64_t port, const std::string& where) {
 
 // CoT type and how: hierarchical tokens of letters, digits and '_' joined by '-'.
 Status CheckTokens(const std::string& value, const std::string& where) {
-  static const std::regex tokens("[A-Za-z0-9_]+(-[A-Za-z0-9_]+)*");
-  if (!std::regex_match(value, tokens))
+  // Non-empty tokens: no leading, trailing or doubled '-', every other character a token one.
+  // (A plain scan: std::regex trips GCC 12's -Wmaybe-uninitialized in the sanitized builds.)
+  const auto token_char = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+  };
+  bool valid = !value.empty() && value.front() != '-' && value.back() != '-' &&
+               value.find("--") == std::string::npos;
+  for (char c : value) valid = valid && (token_char(c) || c == '-');
+  if (!valid)
     return InvalidArgument(where + ": \"" + value +
                            "\" is not a CoT type (tokens of letters, digits, _ joined by -)");
   return Status::Ok();
