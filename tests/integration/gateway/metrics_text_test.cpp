@@ -1,3 +1,9 @@
+// GCC 12 reports std::regex's std::function members as -Wmaybe-uninitialized at -O1 with the
+// sanitizers (a false positive inside libstdc++, -Werror in deploy/test.sh's build-asan): off for
+// this file, whose grammar check is a regex.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // GET /metrics' text (gateway/web/prometheus_text.hpp, gateway/web/metrics.hpp): the
 // exposition format 0.0.4 byte for byte on small cases (HELP/TYPE lines, escaping, histogram
 // buckets), the writer's refusals (a counter not named _total, a gauge named _total, bad
