@@ -130,7 +130,9 @@ void AddGateway(const GatewayMetricsSnapshot& s, Families* out) {
   // The counters alerts use are on the page from the start: one not counted yet is 0 (a
   // service::Counters entry appears at its first increment).
   std::vector<std::pair<std::string, std::uint64_t>> counters = s.gateway_counters;
-  for (const auto& [name, help] : GatewayCounterHelp()) {
+  for (const auto& entry : GatewayCounterHelp()) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+    const std::string& name = entry.first;
     const bool present = std::any_of(counters.begin(), counters.end(),
                                      [&name](const auto& c) { return c.first == name; });
     if (!present) counters.emplace_back(name, 0);
