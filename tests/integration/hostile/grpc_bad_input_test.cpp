@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "gateway_test_support.hpp"
+#include "sanitizer_slowdown.hpp"
 #include "test_paths.hpp"
 
 namespace ldst::gateway_test {
@@ -87,7 +88,9 @@ class GrpcBadInput : public ::testing::Test {
   }
   v1::TrackerApi::Stub& api() { return *gateway_.stub; }
 
-  grpc::Status CreatePoint(const std::string& id) {
+  /// `timeout`: the call's deadline (10 s; the 1 us test's retries scale it for the sanitizers,
+  /// where the gateway may still be working off the abandoned calls when they arrive).
+  grpc::Status CreatePoint(const std::string& id, std::chrono::milliseconds timeout = 10s) {
     v1::CreateReferencePointRequest request;
     request.set_reference_point_id(id);
     request.mutable_reference_point()->set_lat_deg(31.0);
@@ -95,7 +98,7 @@ class GrpcBadInput : public ::testing::Test {
     request.mutable_reference_point()->set_height_m(5.0);
     request.mutable_reference_point()->set_sigma_m(0.01);
     v1::ReferencePoint response;
-    return api().CreateReferencePoint(Ctx().get(), request, &response);
+    return api().CreateReferencePoint(Ctx(timeout).get(), request, &response);
   }
 
   /// Publishes positions of tracker-1 from this process's DDS writer; the gateway stores them.
@@ -410,7 +413,10 @@ TEST_F(GrpcBadInput, OneMicrosecondDeadlinesAreDeadlineExceededAndLeaveNothingBe
   int applied_first = 0;
   for (int i = 2; i < kCalls; i += 4) {
     const std::string id = "D" + std::to_string(i);
-    const grpc::Status retry = CreatePoint(id);
+    // CI under TSan once saw the first three retries end DEADLINE_EXCEEDED after 10 s.
+    const grpc::Status retry = CreatePoint(
+        id,
+        std::chrono::milliseconds(static_cast<long>(10'000 * ldst::testing::kSanitizerSlowdown)));
     if (created.contains(id)) {
       EXPECT_EQ(retry.error_code(), grpc::StatusCode::ALREADY_EXISTS)
           << id << " was created OK, yet its retry says: " << retry.error_message();
