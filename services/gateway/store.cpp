@@ -41,11 +41,9 @@ PositionRow PositionFrom(const sqlite::Statement& s) {
 using PerTracker = std::map<std::string, std::uint64_t>;
 
 // Rows per tracker of a table, as a SELECT tracker_id, count(*) ... GROUP BY tracker_id gives.
-Result<PerTracker> CountPerTracker(sqlite::Database& db,
-                                                            const std::string& table) {
-  LDST_ASSIGN_OR_RETURN(
-      sqlite::Statement s,
-      db.Prepare("SELECT tracker_id, count(*) FROM " + table + " GROUP BY tracker_id"));
+Result<PerTracker> CountPerTracker(sqlite::Database& db, const std::string& table) {
+  LDST_ASSIGN_OR_RETURN(sqlite::Statement s, db.Prepare("SELECT tracker_id, count(*) FROM " +
+                                                        table + " GROUP BY tracker_id"));
   PerTracker counts;
   LDST_RETURN_IF_ERROR(s.ForEachRow([&](const sqlite::Statement& r) {
     counts[r.ColumnText(0)] = static_cast<std::uint64_t>(r.ColumnInt(1));

@@ -313,8 +313,8 @@ class Store {
   StoreOptions options_;
   service::Counters* counters_;
   std::unique_ptr<StoreDb> db_;
-  TrackerCounts position_counts_;  // committed positions per tracker
-  TrackerCounts gap_counts_;       // gap records per tracker
+  TrackerCounts position_counts_;              // committed positions per tracker
+  TrackerCounts gap_counts_;                   // gap records per tracker
   std::unique_ptr<PositionWriter> positions_;  // last: stopped before the rest goes
 };
 

@@ -27,8 +27,9 @@ Status Store::AppendAuditRecord(AuditRecordRow* row) {
   LDST_RETURN_IF_ERROR(db_->Write([&](sqlite::Database& w) -> Status {
     LDST_ASSIGN_OR_RETURN(
         sqlite::Statement s,
-        w.Prepare("INSERT INTO audit_records (time_ns, identity, identity_source, role, method, "
-                  "resource, status_code, status_message) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"));
+        w.Prepare(
+            "INSERT INTO audit_records (time_ns, identity, identity_source, role, method, "
+            "resource, status_code, status_message) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"));
     s.Bind(1, row->time_ns).Bind(2, row->identity).Bind(3, row->identity_source);
     s.Bind(4, row->role).Bind(5, row->method).Bind(6, row->resource);
     s.Bind(7, static_cast<std::int64_t>(row->status_code)).Bind(8, row->status_message);

@@ -17,9 +17,10 @@ Result<std::int64_t> DeleteChunk(sqlite::Database& w, const std::string& select_
                                  const std::function<void(sqlite::Statement&)>& bind,
                                  std::map<std::string, std::uint64_t>* removed) {
   LDST_ASSIGN_OR_RETURN(sqlite::Transaction tx, sqlite::Transaction::Begin(w));
-  LDST_ASSIGN_OR_RETURN(sqlite::Statement counts,
-                        w.Prepare("SELECT tracker_id, count(*) FROM target_positions WHERE id IN (" +
-                                  select_ids + ") GROUP BY tracker_id"));
+  LDST_ASSIGN_OR_RETURN(
+      sqlite::Statement counts,
+      w.Prepare("SELECT tracker_id, count(*) FROM target_positions WHERE id IN (" + select_ids +
+                ") GROUP BY tracker_id"));
   bind(counts);
   std::map<std::string, std::uint64_t> chunk;
   LDST_RETURN_IF_ERROR(counts.ForEachRow([&](const sqlite::Statement& r) {
@@ -75,10 +76,10 @@ Result<std::int64_t> PositionWriter::Prune() {
             static_cast<std::int64_t>(counts_->total()) - retention.max_rows;
         if (excess <= 0) break;
         const std::int64_t chunk = std::min(excess, kPruneChunk);
-        LDST_ASSIGN_OR_RETURN(
-            const std::int64_t n,
-            DeleteChunk(w, "SELECT id FROM target_positions ORDER BY id LIMIT ?1",
-                        [&](sqlite::Statement& s) { s.Bind(1, chunk); }, &removed));
+        LDST_ASSIGN_OR_RETURN(const std::int64_t n,
+                              DeleteChunk(
+                                  w, "SELECT id FROM target_positions ORDER BY id LIMIT ?1",
+                                  [&](sqlite::Statement& s) { s.Bind(1, chunk); }, &removed));
         deleted += n;
         commit_counts();
         if (n == 0) break;

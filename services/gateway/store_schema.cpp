@@ -163,8 +163,9 @@ Result<std::int64_t> UserVersion(sqlite::Database& db) {
 }
 
 Result<bool> HasTable(sqlite::Database& db, std::string_view table) {
-  LDST_ASSIGN_OR_RETURN(sqlite::Statement s,
-                        db.Prepare("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1"));
+  LDST_ASSIGN_OR_RETURN(
+      sqlite::Statement s,
+      db.Prepare("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1"));
   s.Bind(1, table);
   return s.Step();
 }
@@ -173,11 +174,10 @@ Result<bool> HasTable(sqlite::Database& db, std::string_view table) {
 // their order: `from_columns` (of `from`) go into `into_columns`, then the columns kept.
 Status CopyRuns(sqlite::Database& db, const std::string& from, std::string_view kind,
                 const std::string& into_columns, const std::string& from_columns) {
-  LDST_ASSIGN_OR_RETURN(
-      sqlite::Statement copy,
-      db.Prepare("INSERT INTO calibration_runs (" + into_columns + ", kind, " + kRunColumnsKept +
-                 ") SELECT " + from_columns + ", ?1, " + kRunColumnsKept + " FROM " + from +
-                 " ORDER BY seq"));
+  LDST_ASSIGN_OR_RETURN(sqlite::Statement copy,
+                        db.Prepare("INSERT INTO calibration_runs (" + into_columns + ", kind, " +
+                                   kRunColumnsKept + ") SELECT " + from_columns + ", ?1, " +
+                                   kRunColumnsKept + " FROM " + from + " ORDER BY seq"));
   copy.Bind(1, kind);
   return copy.Run();
 }
