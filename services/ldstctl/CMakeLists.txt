@@ -4,11 +4,9 @@ find_package(Threads REQUIRED)
 ldst_add_library(ldstctl_lib
   SOURCES options.cpp connection.cpp exit_codes.cpp output.cpp progress.cpp interrupt.cpp
           command.cpp trackers.cpp reference_points.cpp runs.cpp calibrations.cpp positions.cpp
-          health.cpp audit.cpp ldstctl.cpp run_flags.cpp network_runs.cpp
+          health.cpp audit.cpp gaps.cpp ldstctl.cpp run_flags.cpp network_runs.cpp
   DEPS ldst_proto ldst_io ldst_flags fmt::fmt Threads::Threads)
 target_include_directories(ldstctl_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(ldstctl main.cpp)
 target_link_libraries(ldstctl PRIVATE ldstctl_lib)
 ldst_target_warnings(ldstctl)
-
-ldst_add_test(ldstctl_test LABEL unit SOURCES ldstctl_test.cpp DEPS ldstctl_lib TIMEOUT 60)

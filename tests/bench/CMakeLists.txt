@@ -14,11 +14,9 @@ set_tests_properties(core_bench_smoke PROPERTIES LABELS integration TIMEOUT 120)
 # bus_bench: observations/s and latency through the real ldst-positioning process on loopback
 # DDS, printed beside ddsperf's raw figures. Run by hand: ./bus_bench [--duration-s 30] ...
 if(TARGET ldst-positioning)
-  include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+  include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
   add_executable(bus_bench bus_bench.cpp)
-  target_link_libraries(bus_bench PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags)
-  target_include_directories(bus_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus
-                                               ${PROJECT_SOURCE_DIR}/tests/integration/positioning)
+  target_link_libraries(bus_bench PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags GTest::gtest)
   ldst_test_paths(bus_bench
     kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}"
     kPositioning "$<TARGET_FILE:ldst-positioning>")
@@ -36,11 +34,9 @@ endif()
 # child): store inserts, paginated query throughput over 1 M positions, a sustained DDS stream
 # into the store, and the calibration run round trip. Run by hand: ./grpc_bench [--positions N]
 if(TARGET ldst_gateway AND TARGET ldst-calibration)
-  include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+  include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
   add_executable(grpc_bench grpc_bench.cpp)
-  target_link_libraries(grpc_bench PRIVATE ldst_gateway_internals ldst_sim ldst_flags)
-  target_include_directories(grpc_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus
-                                                ${PROJECT_SOURCE_DIR}/tests/integration/gateway)
+  target_link_libraries(grpc_bench PRIVATE ldst_gateway_internals ldst_sim ldst_flags GTest::gtest)
   ldst_test_paths(grpc_bench
     kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}"
     kCalibration "$<TARGET_FILE:ldst-calibration>")
@@ -74,11 +70,9 @@ endif()
 #   ./load_bench burst            (1 kHz, 10 kHz for 10 s, 1 kHz)
 #   ./load_bench soak --minutes 30
 if(TARGET ldst-positioning AND TARGET ldst-gateway)
-  include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+  include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
   add_executable(load_bench load_bench.cpp)
-  target_link_libraries(load_bench PRIVATE ldst_messages ldst_bus ldst_flags ldst_proto fmt::fmt)
-  target_include_directories(load_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus
-                                                ${PROJECT_SOURCE_DIR}/tests/integration/positioning)
+  target_link_libraries(load_bench PRIVATE ldst_messages ldst_bus ldst_flags ldst_proto fmt::fmt GTest::gtest)
   ldst_test_paths(load_bench
     kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}"
     kPositioning "$<TARGET_FILE:ldst-positioning>"

@@ -373,9 +373,9 @@ DdsperfFigures RunDdsperf(const std::string& ddsperf, int domain, int seconds,
     ChildProcess sub(ddsperf, {"-D", d, "-i", dom, "sub"}, dir.File("ddsperf-sub.log"));
     ChildProcess pub(ddsperf, {"-D", d, "-i", dom, "pub", "size", "200"},
                      dir.File("ddsperf-pub.log"));
-    sub.ExitCode(std::chrono::milliseconds(seconds * 1000 + 10000));
-    pub.ExitCode(5s);
-    std::vector<double> rates_ks = Numbers(sub.Log(), "size 200 total", " rate ");
+    sub.Wait(std::chrono::milliseconds(seconds * 1000 + 10000));
+    pub.Wait(5s);
+    std::vector<double> rates_ks = Numbers(sub.Stderr(), "size 200 total", " rate ");
     if (rates_ks.size() > 1) rates_ks.erase(rates_ks.begin());
     f.throughput_ks = Median(rates_ks);
     f.ran = !rates_ks.empty();
@@ -387,9 +387,9 @@ DdsperfFigures RunDdsperf(const std::string& ddsperf, int domain, int seconds,
                       {"-D", d, "-i", dom, "ping", std::to_string(static_cast<long>(rate)) + "Hz",
                        "size", "200", "waitset"},
                       dir.File("ddsperf-ping.log"));
-    ping.ExitCode(std::chrono::milliseconds(seconds * 1000 + 10000));
-    pong.ExitCode(5s);
-    const std::string log = ping.Log();
+    ping.Wait(std::chrono::milliseconds(seconds * 1000 + 10000));
+    pong.Wait(5s);
+    const std::string log = ping.Stderr();
     const double p50 = Median(Numbers(log, " 50% ", " 50% ")),
                  p99 = Median(Numbers(log, " 99% ", " 99% "));
     char line[256];
@@ -513,7 +513,7 @@ int Main(int argc, char** argv) {
   }
   if (Status s = harness.WaitForService(); !s.ok()) {
     std::cerr << "bus_bench: ldst-positioning did not match: " << s.ToString() << "\n"
-              << positioning.Log();
+              << positioning.Stderr();
     return kExitFailed;
   }
   std::this_thread::sleep_for(300ms);
@@ -536,9 +536,9 @@ int Main(int argc, char** argv) {
                                   f.latency_s, 1, 4, positioning.pid()));
     Print(results.back());
   }
-  const int code = positioning.Terminate();
+  const int code = positioning.Stop();
   if (code != 0)
-    std::cerr << "bus_bench: ldst-positioning exited " << code << "\n" << positioning.Log();
+    std::cerr << "bus_bench: ldst-positioning exited " << code << "\n" << positioning.Stderr();
 
   DdsperfFigures raw;
   const std::string ddsperf = FindOnPath("ddsperf");

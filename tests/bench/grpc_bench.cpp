@@ -256,9 +256,9 @@ void BenchStream(gateway::Gateway& gw, v1::TrackerApi::Stub& api,
 
 void BenchCalibration(v1::TrackerApi::Stub& api, bus::Participant& participant, int domain,
                       const fs::path& dir, int sightings, int runs) {
-  gateway_test::ChildProcess* calibration = nullptr;
+  ldst::testing::ChildProcess* calibration = nullptr;
   auto process =
-      gateway_test::ChildProcess::Start(test_paths::kCalibration,
+      ldst::testing::ChildProcess::Start(test_paths::kCalibration,
                                         {"--domain", std::to_string(domain), "--db",
                                          (dir / "calibration.db").string(), "--log-level", "warn"},
                                         dir / "calibration", false);

@@ -268,16 +268,16 @@ struct Services {
     if (!gateway->started() || !positioning->started())
       return {StatusCode::kUnavailable, "cannot start the services"};
     if (!gateway->WaitForLog("listening on 127.0.0.1:"))
-      return {StatusCode::kUnavailable, "gateway did not listen:\n" + gateway->Log()};
-    const std::string log = gateway->Log();
+      return {StatusCode::kUnavailable, "gateway did not listen:\n" + gateway->Stderr()};
+    const std::string log = gateway->Stderr();
     const std::size_t at = log.find("listening on 127.0.0.1:") + 23;
     channel = grpc::CreateChannel("127.0.0.1:" + std::to_string(std::stoi(log.substr(at))),
                                   grpc::InsecureChannelCredentials());
     return Status::Ok();
   }
   void Stop() {
-    if (positioning) (void)positioning->Terminate();
-    if (gateway) (void)gateway->Terminate(10000ms);
+    if (positioning) (void)positioning->Stop();
+    if (gateway) (void)gateway->Stop(SIGTERM, 10000ms);
   }
 };
 
@@ -373,15 +373,15 @@ struct Accounts {
       if (!holds) ++silent;
     };
     std::printf("queues (published %" PRIu64 " observations):\n", published);
-    line("bench Observation writer (the ingest writer)", "keep last 1000, 100 ms", write_errors,
+    line("bench Observation writer (the ingest writer)", "replay window/tracker, 100 ms", write_errors,
          "write errors (and positioning's sequence_gaps)", true);
     line("positioning Observation reader history", "keep last 1000/tracker", obs_gaps,
          "positioning sequence_gaps", published == obs_in + obs_gaps);
-    line("bench TargetPosition reader history", "keep last 10000/target",
+    line("bench TargetPosition reader history", "keep last 1000/tracker",
          positions_out - std::min(positions_out, bench_received), "bench (sequence per sample)",
          bench_received <= positions_out);
     const std::uint64_t gw_missing = positions_out - std::min(positions_out, gw_received);
-    line("gateway TargetPosition reader history", "keep last 10000/target", gw_missing,
+    line("gateway TargetPosition reader history", "replay window/tracker", gw_missing,
          "gateway position_gaps records", gw_missing == 0 || gw_gap_records > 0);
     line(
         "gateway store queue", "store.queue_max_rows", gw_store_dropped, "positions_store_dropped",

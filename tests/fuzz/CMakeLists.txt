@@ -1,4 +1,4 @@
-# The libFuzzer targets of issue 11 (README "### Bad input", tests/fuzz/README.md).
+# The libFuzzer targets of issue 11 (docs/reliability.md "Bad input", tests/fuzz/README.md).
 #   LDST_FUZZ=ON (clang): each target is an executable <name>_fuzz linked with -fsanitize=fuzzer;
 #                         the target ldst_fuzz_targets builds them all (deploy/fuzz.sh runs them).
 #   otherwise:            each target's entry point is linked with replay_main.cpp as

@@ -71,9 +71,9 @@ class BusE2eTest : public ::testing::Test {
   }
   void TearDown() override {
     for (auto& [name, process] : services_) {
-      if (process->Running()) {
-        EXPECT_EQ(process->Terminate(), 0) << name << " did not exit 0 on SIGTERM\n"
-                                           << process->Log();
+      if (process->running()) {
+        EXPECT_EQ(process->Stop(), 0) << name << " did not exit 0 on SIGTERM\n"
+                                           << process->Stderr();
       }
     }
     services_.clear();
@@ -90,13 +90,13 @@ class BusE2eTest : public ::testing::Test {
   }
   ChildProcess& StartPositioning(const std::string& name) {
     ChildProcess& p = Start(name, test_paths::kPositioning, {});
-    EXPECT_TRUE(p.WaitForLog("\"event\":\"started\"")) << p.Log();
+    EXPECT_TRUE(p.WaitForLog("\"event\":\"started\"")) << p.Stderr();
     return p;
   }
   ChildProcess& StartCalibration() {
     ChildProcess& c =
         Start("calibration", test_paths::kCalibration, {"--db", dir_.File("calibration.db")});
-    EXPECT_TRUE(c.WaitForLog("\"event\":\"started\"")) << c.Log();
+    EXPECT_TRUE(c.WaitForLog("\"event\":\"started\"")) << c.Stderr();
     EXPECT_TRUE(requests_->writer.WaitForReaders(1, kMaxWait).ok());
     EXPECT_TRUE(reply_log_->reader().WaitForWriters(1, kMaxWait).ok());
     return c;
@@ -106,7 +106,7 @@ class BusE2eTest : public ::testing::Test {
   std::string ObservationReaders() const {
     const auto n = std::count_if(services_.begin(), services_.end(), [](const auto& s) {
       return (s.first.starts_with("positioning") || s.first == "calibration") &&
-             s.second->Running();
+             s.second->running();
     });
     return std::to_string(std::max<std::ptrdiff_t>(n, 1));
   }
@@ -124,12 +124,12 @@ class BusE2eTest : public ::testing::Test {
         [&] {
           position_log_->Poll();
           reply_log_->Poll();
-          return !ingest.Running();
+          return !ingest.running();
         },
         kMaxWait, 1ms))
         << "ldst-ingest still running\n"
-        << ingest.Log();
-    ASSERT_EQ(ingest.ExitCode(), 0) << ingest.Log();
+        << ingest.Stderr();
+    ASSERT_EQ(ingest.Wait(), 0) << ingest.Stderr();
   }
   /// Runs several ingest processes at once: {name, tracker, scenario, seed} each.
   void RunIngests(const std::vector<std::array<std::string, 4>>& sessions) {
@@ -146,10 +146,10 @@ class BusE2eTest : public ::testing::Test {
           position_log_->Poll();
           reply_log_->Poll();
           return std::none_of(running.begin(), running.end(),
-                              [](ChildProcess* p) { return p->Running(); });
+                              [](ChildProcess* p) { return p->running(); });
         },
         kMaxWait, 1ms));
-    for (ChildProcess* p : running) ASSERT_EQ(p->ExitCode(), 0) << p->Log();
+    for (ChildProcess* p : running) ASSERT_EQ(p->Wait(), 0) << p->Stderr();
   }
 
   static Truth Simulated(const std::string& tracker, const std::string& scenario_spec,
@@ -288,7 +288,7 @@ TEST_F(BusE2eTest, SimulatedTrackerIsCalibratedOverTheBusAndLatePositioningRecei
   Request(prefix_ + "-e2e-run-1", tracker, "paper", 100);
   RunIngest("ingest-2", tracker, "paper:12", 12);
   const FinalReply reply = Final(prefix_ + "-e2e-run-1");
-  ASSERT_EQ(reply.status_code, 0) << reply.message << "\n" << calibration.Log();
+  ASSERT_EQ(reply.status_code, 0) << reply.message << "\n" << calibration.Stderr();
   ASSERT_FALSE(reply.calibration_id.empty());
   EXPECT_EQ(Number(reply.result, "version"), 1);
   EXPECT_EQ(Number(reply.result.Find("report"), "sightings_used"), 100);
@@ -296,7 +296,7 @@ TEST_F(BusE2eTest, SimulatedTrackerIsCalibratedOverTheBusAndLatePositioningRecei
   EXPECT_EQ(LatestCalibration(tracker)->calibration.calibration_id, reply.calibration_id);
 
   // 3. Calibrated: below 2 m at ~1 km, and the positions say which calibration.
-  ASSERT_TRUE(positioning.WaitForLog("\"calibration_applied\"")) << positioning.Log();
+  ASSERT_TRUE(positioning.WaitForLog("\"calibration_applied\"")) << positioning.Stderr();
   from = position_log_->samples().size();
   RunIngest("ingest-3", tracker, "paper:12", 12);
   WaitForLastPosition(truth, from);
@@ -313,9 +313,9 @@ TEST_F(BusE2eTest, SimulatedTrackerIsCalibratedOverTheBusAndLatePositioningRecei
       before.median(), before.min(), before.max(), after.median(), after.min(), after.max());
 
   // 4. A positioning service started after the calibration was published receives it.
-  ASSERT_EQ(positioning.Terminate(), 0) << positioning.Log();
+  ASSERT_EQ(positioning.Stop(), 0) << positioning.Stderr();
   ChildProcess& late = StartPositioning("positioning-late");
-  ASSERT_TRUE(late.WaitForLog("\"calibration_applied\"")) << late.Log();
+  ASSERT_TRUE(late.WaitForLog("\"calibration_applied\"")) << late.Stderr();
   ASSERT_TRUE(position_log_->reader().WaitForWriters(1, kMaxWait).ok());
   from = position_log_->samples().size();
   RunIngest("ingest-4", tracker, "paper:12", 12);
@@ -357,8 +357,8 @@ TEST_F(BusE2eTest, TwoTrackersInOneDomainNeverMixDataOrCalibrations) {
   ASSERT_GE(first_b.errors_m.size(), 10u);
 
   const FinalReply reply_a = Final(prefix_ + "-e2e-a"), reply_b = Final(prefix_ + "-e2e-b");
-  ASSERT_EQ(reply_a.status_code, 0) << reply_a.message << "\n" << calibration.Log();
-  ASSERT_EQ(reply_b.status_code, 0) << reply_b.message << "\n" << calibration.Log();
+  ASSERT_EQ(reply_a.status_code, 0) << reply_a.message << "\n" << calibration.Stderr();
+  ASSERT_EQ(reply_b.status_code, 0) << reply_b.message << "\n" << calibration.Stderr();
   EXPECT_NE(reply_a.calibration_id, reply_b.calibration_id);
   EXPECT_EQ(reply_a.result.GetStringOr("tracker_id", "").value(), tracker_a);
   EXPECT_EQ(reply_b.result.GetStringOr("tracker_id", "").value(), tracker_b);

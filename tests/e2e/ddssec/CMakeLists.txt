@@ -5,7 +5,7 @@ if(NOT TARGET ldst-ingest OR NOT TARGET ldst-positioning OR NOT TARGET ldst-cali
   message(STATUS "tests/e2e/ddssec: ldst-ingest, ldst-positioning or ldst-calibration missing; not built")
   return()
 endif()
-include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
 
 add_executable(ddssec_intruder ddssec_intruder.cpp)
 target_link_libraries(ddssec_intruder PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags)
@@ -15,8 +15,6 @@ ldst_add_test(ldst_ddssec_e2e_tests LABEL e2e TIMEOUT 150
   SOURCES ddssec_e2e_test.cpp
   DEPS ldst_messages ldst_sim ldst_bus)
 ldst_bus_test_env(ldst_ddssec_e2e_tests)
-target_include_directories(ldst_ddssec_e2e_tests PRIVATE
-  ${PROJECT_SOURCE_DIR}/tests/integration/positioning)  # service_harness.hpp
 ldst_test_paths(ldst_ddssec_e2e_tests
   kSourceDir "${PROJECT_SOURCE_DIR}"
   kPositioning "$<TARGET_FILE:ldst-positioning>"

@@ -89,8 +89,8 @@ class DdsSecurityTest : public ::testing::Test {
   }
   void TearDown() override {
     for (auto& process : services_) {
-      if (process->Running()) {
-        EXPECT_EQ(process->Terminate(), 0) << process->Log();
+      if (process->running()) {
+        EXPECT_EQ(process->Stop(), 0) << process->Stderr();
       }
     }
     services_.clear();
@@ -112,7 +112,7 @@ class DdsSecurityTest : public ::testing::Test {
   }
   ChildProcess& StartPositioning() {
     ChildProcess& p = Start("positioning.log", "positioning", test_paths::kPositioning, {});
-    EXPECT_TRUE(p.WaitForLog("\"event\":\"started\"")) << p.Log();
+    EXPECT_TRUE(p.WaitForLog("\"event\":\"started\"")) << p.Stderr();
     return p;
   }
 
@@ -134,10 +134,10 @@ class DdsSecurityTest : public ::testing::Test {
     WaitUntil(
         [&] {
           positions_->Poll();
-          return !intruder.Running();
+          return !intruder.running();
         },
         kMaxWait, 5ms);
-    return {intruder.ExitCode(), intruder.Log()};
+    return {intruder.Wait(), intruder.Stderr()};
   }
 
   /// Positions received of target `target_id`.
@@ -215,10 +215,10 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
   ChildProcess& positioning = StartPositioning();
   ChildProcess& calibration = Start("calibration.log", "calibration", test_paths::kCalibration,
                                     {"--db", dir_.File("calibration.db")});
-  ASSERT_TRUE(calibration.WaitForLog("\"event\":\"started\"")) << calibration.Log();
-  ASSERT_TRUE(requests.writer.WaitForReaders(1, kMaxWait).ok()) << calibration.Log();
-  ASSERT_TRUE(replies.reader().WaitForWriters(1, kMaxWait).ok()) << calibration.Log();
-  ASSERT_TRUE(positions_->reader().WaitForWriters(1, kMaxWait).ok()) << positioning.Log();
+  ASSERT_TRUE(calibration.WaitForLog("\"event\":\"started\"")) << calibration.Stderr();
+  ASSERT_TRUE(requests.writer.WaitForReaders(1, kMaxWait).ok()) << calibration.Stderr();
+  ASSERT_TRUE(replies.reader().WaitForWriters(1, kMaxWait).ok()) << calibration.Stderr();
+  ASSERT_TRUE(positions_->reader().WaitForWriters(1, kMaxWait).ok()) << positioning.Stderr();
 
   // A calibration run over the secured bus: the next 40 reference sightings.
   ldst_CalibrationRequest request{};
@@ -232,7 +232,7 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
   request.timeout_ms = 20000;
   request.created_ns = msg::NowNs();
   ASSERT_TRUE(requests.writer.Write(request).ok());
-  ASSERT_TRUE(replies.WaitForCount(1)) << "no progress reply\n" << calibration.Log();
+  ASSERT_TRUE(replies.WaitForCount(1)) << "no progress reply\n" << calibration.Stderr();
 
   const auto run_ingest = [&](const std::string& name) {
     ChildProcess& ingest =
@@ -247,10 +247,10 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
         [&] {
           positions_->Poll();
           replies.Poll();
-          return !ingest.Running();
+          return !ingest.running();
         },
         kMaxWait * 2, 2ms));
-    EXPECT_EQ(ingest.ExitCode(), 0) << ingest.Log();
+    EXPECT_EQ(ingest.Wait(), 0) << ingest.Stderr();
   };
   run_ingest("ingest-1.log");
   std::string calibration_id;
@@ -263,15 +263,15 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
       }
     return false;
   })) << "no final reply\n"
-      << calibration.Log();
-  ASSERT_FALSE(calibration_id.empty()) << calibration.Log();
+      << calibration.Stderr();
+  ASSERT_FALSE(calibration_id.empty()) << calibration.Stderr();
   ASSERT_TRUE(calibrations_->WaitFor([&](const auto& all) {
     for (const auto& c : all)
       if (bus::ViewFixed(c.calibration_id) == calibration_id) return true;
     return false;
   })) << "the gateway identity did not receive the calibration";
-  ASSERT_TRUE(positioning.WaitForLog(calibration_id)) << positioning.Log();
-  EXPECT_NE(positioning.Log().find("\"calibration_applied\""), std::string::npos);
+  ASSERT_TRUE(positioning.WaitForLog(calibration_id)) << positioning.Stderr();
+  EXPECT_NE(positioning.Stderr().find("\"calibration_applied\""), std::string::npos);
 
   // The next session: every target sighting positioned, each with that calibration.
   const std::vector<std::uint64_t> targets = TargetSequences(12);
@@ -284,7 +284,7 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
       if (all[i].observation_sequence == targets.back()) return true;
     return false;
   })) << "no position for the last target sighting\n"
-      << positioning.Log();
+      << positioning.Stderr();
   std::size_t positioned = 0;
   for (std::size_t i = from; i < positions_->samples().size(); ++i) {
     const ldst_TargetPosition& p = positions_->samples()[i];
@@ -293,7 +293,7 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
     EXPECT_EQ(p.calibration_version, 1);
     ++positioned;
   }
-  EXPECT_EQ(positioned, targets.size()) << positioning.Log();
+  EXPECT_EQ(positioned, targets.size()) << positioning.Stderr();
   std::printf("secured network: calibration %s applied, %zu of %zu target sightings positioned\n",
               calibration_id.c_str(), positioned, targets.size());
 }
@@ -304,7 +304,7 @@ TEST_F(DdsSecurityTest, IntrudersChangeNoCalibrationAndInjectNoObservation) {
   const IntruderReport legit = Intrude("calibration", "legit-1", true);
   EXPECT_TRUE(legit.Has("calibration writer created")) << legit.out;
   EXPECT_TRUE(legit.Has("observation writer refused")) << legit.out;
-  ASSERT_TRUE(positioning.WaitForLog("\"calibration_id\":\"legit-1\"")) << positioning.Log();
+  ASSERT_TRUE(positioning.WaitForLog("\"calibration_id\":\"legit-1\"")) << positioning.Stderr();
 
   // No certificate: its writers exist, but no secured reader ever matches them.
   const IntruderReport anonymous = Intrude("", "rogue-nocert", false);
@@ -332,7 +332,7 @@ TEST_F(DdsSecurityTest, IntrudersChangeNoCalibrationAndInjectNoObservation) {
   EXPECT_TRUE(ingest.Has("calibration writer refused")) << ingest.out;
   ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("legit-obs").empty(); }))
       << "the ingest identity's observation was not positioned\n"
-      << positioning.Log();
+      << positioning.Stderr();
   for (const ldst_TargetPosition* p : PositionsOf("legit-obs")) {
     EXPECT_EQ(bus::FromFixed(p->calibration_id), "legit-1");
     EXPECT_EQ(p->calibration_version, 1);
@@ -342,7 +342,7 @@ TEST_F(DdsSecurityTest, IntrudersChangeNoCalibrationAndInjectNoObservation) {
   EXPECT_TRUE(PositionsOf("rogue-nocert").empty());
   EXPECT_TRUE(PositionsOf("rogue-probe").empty());
   EXPECT_TRUE(PositionsOf("rogue-forged").empty());
-  const std::string log = positioning.Log();
+  const std::string log = positioning.Stderr();
   EXPECT_EQ(log.find("rogue-"), std::string::npos) << log;
   EXPECT_EQ(log.find("\"calibration_applied\""), log.rfind("\"calibration_applied\""))
       << "more than one calibration applied\n"
@@ -375,11 +375,11 @@ TEST_F(DdsSecurityTest, AnIngestIdentityPublishesOnlyForItsTracker) {
   EXPECT_TRUE(legit.Has("observation writer created")) << legit.out;
   ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("legit-t2").empty(); }))
       << "T2's own observation was not positioned\n"
-      << positioning.Log();
+      << positioning.Stderr();
 
   EXPECT_TRUE(PositionsOf("rogue-t2-own").empty());
   EXPECT_TRUE(PositionsOf("rogue-t2-theirs").empty());
-  const std::string log = positioning.Log();
+  const std::string log = positioning.Stderr();
   EXPECT_NE(log.find("its writer publishes in tracker \\\"" + kTracker + "\\\"'s partition"),
             std::string::npos)
       << log;
@@ -433,22 +433,22 @@ TEST_F(DdsSecurityTest, ATrackerJoinsWithOneNewIdentityRenewsAndIsWithdrawn) {
   // An older host's positioning (its files from before) positions tracker 3's observation.
   ChildProcess& positioning_a =
       Start("positioning-a.log", "positioning", test_paths::kPositioning, {}, host_a);
-  ASSERT_TRUE(positioning_a.WaitForLog("\"event\":\"started\"")) << positioning_a.Log();
+  ASSERT_TRUE(positioning_a.WaitForLog("\"event\":\"started\"")) << positioning_a.Stderr();
   const IntruderReport grow1 = Intrude(ingest3, "grow-1", true, host_c, kTracker3);
   EXPECT_TRUE(grow1.Has("observation writer created")) << grow1.out;
   ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("grow-1").empty(); }))
       << "host-a's positioning did not position tracker 3\n"
-      << grow1.out << positioning_a.Log();
-  EXPECT_EQ(positioning_a.Terminate(), 0) << positioning_a.Log();
+      << grow1.out << positioning_a.Stderr();
+  EXPECT_EQ(positioning_a.Stop(), 0) << positioning_a.Stderr();
 
   // Tracker 3's own positioning reaches this test's gateway identity (the suite's files).
   ChildProcess* positioning_c =
       &Start("positioning-c.log", positioning3, test_paths::kPositioning, {}, host_c);
-  ASSERT_TRUE(positioning_c->WaitForLog("\"event\":\"started\"")) << positioning_c->Log();
+  ASSERT_TRUE(positioning_c->WaitForLog("\"event\":\"started\"")) << positioning_c->Stderr();
   const IntruderReport grow2 = Intrude(ingest3, "grow-2", true, host_c, kTracker3);
   ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("grow-2").empty(); }))
       << "tracker 3's positioning did not reach the gateway\n"
-      << grow2.out << positioning_c->Log();
+      << grow2.out << positioning_c->Stderr();
 
   // Renewal: the same key and subject, a later expiry, and it still matches.
   const std::string cert3 = host_c + "/" + ingest3 + "/cert.pem";
@@ -469,7 +469,7 @@ TEST_F(DdsSecurityTest, ATrackerJoinsWithOneNewIdentityRenewsAndIsWithdrawn) {
   const IntruderReport renewed = Intrude(ingest3, "renewed", true, host_c, kTracker3);
   ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("renewed").empty(); }))
       << "the renewed identity's observation was not positioned\n"
-      << renewed.out << positioning_c->Log();
+      << renewed.out << positioning_c->Stderr();
 
   // Withdrawal: a stolen copy of tracker 3's ingest files; the CRL on tracker 3's host, its
   // positioning restarted (Cyclone reads the CRL when the participant is created).
@@ -478,20 +478,20 @@ TEST_F(DdsSecurityTest, ATrackerJoinsWithOneNewIdentityRenewsAndIsWithdrawn) {
   ASSERT_TRUE(Script("withdraw-identity.sh", admin + " " + ingest3))
       << ReadFile(dir_.File("script.log"));
   ASSERT_TRUE(Script("install-pki.sh", admin + " " + host_c + " --crl-only" + group));
-  EXPECT_EQ(positioning_c->Terminate(), 0) << positioning_c->Log();
+  EXPECT_EQ(positioning_c->Stop(), 0) << positioning_c->Stderr();
   positioning_c = &Start("positioning-c2.log", positioning3, test_paths::kPositioning, {}, host_c);
-  ASSERT_TRUE(positioning_c->WaitForLog("\"event\":\"started\"")) << positioning_c->Log();
+  ASSERT_TRUE(positioning_c->WaitForLog("\"event\":\"started\"")) << positioning_c->Stderr();
   const IntruderReport withdrawn = Intrude(ingest3, "withdrawn", false, stolen, kTracker3);
   EXPECT_TRUE(withdrawn.Has("observation writer created")) << withdrawn.out;
   EXPECT_TRUE(withdrawn.Has("observation 0\n")) << "a reader matched it\n" << withdrawn.out;
   EXPECT_TRUE(PositionsOf("withdrawn").empty());
-  EXPECT_NE(positioning_c->Log().find("certificate revoked"), std::string::npos)
-      << positioning_c->Log();
+  EXPECT_NE(positioning_c->Stderr().find("certificate revoked"), std::string::npos)
+      << positioning_c->Stderr();
   // Positive control: an identity not withdrawn (host-a's tracker 1 files) is still positioned.
   const IntruderReport kept = Intrude("ingest-" + kTracker, "kept", true, host_a);
   ASSERT_TRUE(WaitUntil([&] { return !PositionsOf("kept").empty(); }))
       << "after the withdrawal, tracker 1 was not positioned\n"
-      << kept.out << positioning_c->Log();
+      << kept.out << positioning_c->Stderr();
   EXPECT_TRUE(PositionsOf("withdrawn").empty());
   std::printf(
       "grown: tracker 3 added (%zu files of other hosts / the PKI changed): host-a -> %zu "

@@ -1,4 +1,4 @@
-include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
 
 # The publisher the integration tests start as a separate process.
 add_executable(ldst_bus_probe bus_probe.cpp)

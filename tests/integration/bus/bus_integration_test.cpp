@@ -3,8 +3,6 @@
 // bounded (<= 20 s), and every probe is killed and reaped on the way out.
 
 #include <fcntl.h>
-#include <poll.h>
-#include <spawn.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -23,10 +21,9 @@
 
 #include "bus/bus.hpp"
 #include "bus_test_env.hpp"
+#include "child_process.hpp"
 #include "sanitizer_slowdown.hpp"
 #include "test_paths.hpp"
-
-extern char** environ;
 
 namespace ldst::bus {
 namespace {
@@ -37,90 +34,13 @@ using testing::UniqueTopic;
 
 double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
-/// A bus_probe child process with its stdout on a pipe. Killed (SIGKILL) and reaped by the
-/// destructor if still running, so no test leaves a process behind.
-class Probe {
- public:
-  explicit Probe(std::vector<std::string> args) {
-    args.insert(args.begin(), test_paths::kBusProbe);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    int fds[2];
-    if (::pipe2(fds, O_CLOEXEC) != 0) return;
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);  // dup2 clears CLOEXEC
-    const int rc = ::posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(fds[1]);
-    out_fd_ = fds[0];
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "posix_spawn " << argv[0] << ": " << std::strerror(rc);
-    }
-  }
-  Probe(const Probe&) = delete;
-  Probe& operator=(const Probe&) = delete;
-  ~Probe() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-    }
-    if (out_fd_ >= 0) ::close(out_fd_);
-  }
+using ldst::testing::ChildProcess;
 
-  bool started() const { return pid_ > 0; }
-
-  /// The next stdout line starting with `prefix`, or nullopt after `timeout` / EOF.
-  std::optional<std::string> WaitForLine(const std::string& prefix,
-                                         std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    for (;;) {
-      for (auto nl = buffer_.find('\n'); nl != std::string::npos; nl = buffer_.find('\n')) {
-        std::string line = buffer_.substr(0, nl);
-        buffer_.erase(0, nl + 1);
-        if (line.rfind(prefix, 0) == 0) return line;
-      }
-      const auto left =
-          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-      if (left <= 0ms) return std::nullopt;
-      pollfd p{out_fd_, POLLIN, 0};
-      const int n = ::poll(&p, 1, static_cast<int>(left.count()));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) return std::nullopt;
-      char chunk[256];
-      const ssize_t got = ::read(out_fd_, chunk, sizeof chunk);
-      if (got <= 0) return std::nullopt;  // EOF: the probe exited
-      buffer_.append(chunk, static_cast<std::size_t>(got));
-    }
-  }
-
-  bool Signal(int signo) { return pid_ > 0 && ::kill(pid_, signo) == 0; }
-
-  /// The wait status once the probe exited, or nullopt if it is still running after `timeout`.
-  std::optional<int> WaitExit(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (pid_ > 0) {
-      int status = 0;
-      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        pid_ = -1;
-        return status;
-      }
-      if (r < 0 && errno != EINTR) return std::nullopt;
-      if (Clock::now() >= deadline) return std::nullopt;
-      std::this_thread::sleep_for(2ms);
-    }
-    return std::nullopt;
-  }
-
- private:
-  pid_t pid_ = -1;
-  int out_fd_ = -1;
-  std::string buffer_;
-};
+/// A bus_probe child process with its stdout on a pipe, its stderr in a file of `dir`.
+std::unique_ptr<ChildProcess> StartProbe(const ldst::testing::TempDir& dir,
+                                         std::vector<std::string> args) {
+  return ChildProcess::Start(test_paths::kBusProbe, std::move(args), dir / "bus_probe", true);
+}
 
 /// A process on the bus exits within 2 s of SIGTERM or SIGINT (scaled in the sanitized builds:
 /// Cyclone's shutdown under TSan once took 2.0 s).
@@ -140,17 +60,14 @@ constexpr const char* kTsanStopSkip =
     "slice did not change it)";
 
 /// SIGTERM, then the probe must exit with status 0 within kStopBound; returns how long it took.
-Clock::duration TerminateWithinTwoSeconds(Probe& probe, int signo = SIGTERM) {
+Clock::duration TerminateWithinTwoSeconds(ChildProcess& probe, int signo = SIGTERM) {
   const auto t0 = Clock::now();
   EXPECT_TRUE(probe.Signal(signo));
-  const std::optional<int> status = probe.WaitExit(kStopBound);
+  const std::optional<int> code = probe.WaitExit(kStopBound);
   const auto took = Clock::now() - t0;
-  EXPECT_TRUE(status.has_value()) << "probe still running " << kStopBound.count()
-                                  << " ms after signal " << signo;
-  if (status) {
-    EXPECT_TRUE(WIFEXITED(*status)) << "wait status " << *status;
-    EXPECT_EQ(WEXITSTATUS(*status), 0);
-  }
+  EXPECT_TRUE(code.has_value()) << "probe still running " << kStopBound.count()
+                                << " ms after signal " << signo;
+  if (code) EXPECT_EQ(*code, 0) << "exit code (128 + signal if killed by one)";
   return took;
 }
 
@@ -176,8 +93,10 @@ TEST(BusTwoProcess, ObservationsForTwoTrackersAllArriveUnmixed) {
   ASSERT_TRUE(ws->Attach(*cond, 1).ok());
 
   const auto t0 = Clock::now();
-  Probe probe({"observations", name, std::to_string(kPerTracker), trackers[0], trackers[1]});
-  ASSERT_TRUE(probe.started());
+  const ldst::testing::TempDir dir;
+  const auto probe_process = StartProbe(dir, {"observations", name, std::to_string(kPerTracker), trackers[0], trackers[1]});
+  ASSERT_TRUE(probe_process);
+  ChildProcess& probe = *probe_process;
 
   std::map<std::string, std::vector<uint64_t>> seqs;
   std::size_t total = 0;
@@ -219,18 +138,20 @@ TEST(BusTwoProcess, ObservationsForTwoTrackersAllArriveUnmixed) {
     }
   }
   // The probe saw every sample acknowledged before reporting.
-  auto done = probe.WaitForLine("DONE", 10s);
-  ASSERT_TRUE(done.has_value());
-  EXPECT_EQ(*done, "DONE " + std::to_string(kPerTracker * trackers.size()));
+  const std::string done = probe.WaitForLine("DONE", 10s);
+  ASSERT_FALSE(done.empty());
+  EXPECT_EQ(done, "DONE " + std::to_string(kPerTracker * trackers.size()));
   const auto took = TerminateWithinTwoSeconds(probe);
   std::cout << "[timing] SIGTERM -> probe exit " << Ms(took) << " ms\n";
 }
 
 TEST(BusTwoProcess, LateJoinerReceivesTransientLocalCalibration) {
   const std::string name = UniqueTopic("CalibrationParameters");
-  Probe probe({"calibration", name, "trk-east", "42"});
-  ASSERT_TRUE(probe.started());
-  ASSERT_TRUE(probe.WaitForLine("READY", 15s).has_value()) << "probe did not publish";
+  const ldst::testing::TempDir dir;
+  const auto probe_process = StartProbe(dir, {"calibration", name, "trk-east", "42"});
+  ASSERT_TRUE(probe_process);
+  ChildProcess& probe = *probe_process;
+  ASSERT_TRUE(!probe.WaitForLine("READY", 15s).empty()) << "probe did not publish";
 
   // Only now does this process join the domain at all: a late joiner in another process.
   const auto t0 = Clock::now();
@@ -272,9 +193,11 @@ TEST(BusTwoProcess, LateJoinerReceivesTransientLocalCalibration) {
 
 TEST(BusTwoProcess, SigtermStopsProbeWithinTwoSeconds) {
   if (kUnderTsan) GTEST_SKIP() << kTsanStopSkip;
-  Probe probe({"idle"});
-  ASSERT_TRUE(probe.started());
-  ASSERT_TRUE(probe.WaitForLine("READY", 15s).has_value());
+  const ldst::testing::TempDir dir;
+  const auto probe_process = StartProbe(dir, {"idle"});
+  ASSERT_TRUE(probe_process);
+  ChildProcess& probe = *probe_process;
+  ASSERT_TRUE(!probe.WaitForLine("READY", 15s).empty());
   const auto took = TerminateWithinTwoSeconds(probe, SIGTERM);
   std::cout << "[timing] SIGTERM -> exit 0 in " << Ms(took) << " ms\n";
   EXPECT_LT(took, kStopBound);
@@ -282,9 +205,11 @@ TEST(BusTwoProcess, SigtermStopsProbeWithinTwoSeconds) {
 
 TEST(BusTwoProcess, SigintStopsProbeWithinTwoSeconds) {
   if (kUnderTsan) GTEST_SKIP() << kTsanStopSkip;
-  Probe probe({"idle"});
-  ASSERT_TRUE(probe.started());
-  ASSERT_TRUE(probe.WaitForLine("READY", 15s).has_value());
+  const ldst::testing::TempDir dir;
+  const auto probe_process = StartProbe(dir, {"idle"});
+  ASSERT_TRUE(probe_process);
+  ChildProcess& probe = *probe_process;
+  ASSERT_TRUE(!probe.WaitForLine("READY", 15s).empty());
   const auto took = TerminateWithinTwoSeconds(probe, SIGINT);
   std::cout << "[timing] SIGINT -> exit 0 in " << Ms(took) << " ms\n";
   EXPECT_LT(took, kStopBound);

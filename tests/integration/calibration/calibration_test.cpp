@@ -63,8 +63,8 @@ class CalibrationTest : public ::testing::Test {
   }
   void TearDown() override {
     if (service_) {
-      EXPECT_EQ(service_->Terminate(), 0) << "ldst-calibration did not exit 0 on SIGTERM\n"
-                                          << service_->Log();
+      EXPECT_EQ(service_->Stop(), 0) << "ldst-calibration did not exit 0 on SIGTERM\n"
+                                          << service_->Stderr();
       service_.reset();
     }
   }
@@ -77,13 +77,13 @@ class CalibrationTest : public ::testing::Test {
     service_.emplace(test_paths::kCalibration, args,
                      dir_.File("calibration-" + std::to_string(++starts_) + ".log"));
     ASSERT_TRUE(service_->started()) << service_->spawn_error();
-    ASSERT_TRUE(requests_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
-    ASSERT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
-    ASSERT_TRUE(reply_log_->reader().WaitForWriters(1, kMaxWait).ok()) << service_->Log();
-    ASSERT_TRUE(calibration_log_->reader().WaitForWriters(1, kMaxWait).ok()) << service_->Log();
+    ASSERT_TRUE(requests_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Stderr();
+    ASSERT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Stderr();
+    ASSERT_TRUE(reply_log_->reader().WaitForWriters(1, kMaxWait).ok()) << service_->Stderr();
+    ASSERT_TRUE(calibration_log_->reader().WaitForWriters(1, kMaxWait).ok()) << service_->Stderr();
     // The service's readers know our writers too (each side matches at its own time).
     ASSERT_TRUE(service_->WaitForWritersMatched({"observation_writers", "request_writers"}))
-        << service_->Log();
+        << service_->Stderr();
   }
 
   void PublishCatalog() {
@@ -182,7 +182,7 @@ class CalibrationTest : public ::testing::Test {
         },
         timeout);
     EXPECT_TRUE(found.has_value()) << "no final reply to " << request_id << "\n"
-                                   << (service_ ? service_->Log() : "");
+                                   << (service_ ? service_->Stderr() : "");
     return found.value_or(Reply{-100, "no reply", "", ""});
   }
 
@@ -251,7 +251,7 @@ TEST_F(CalibrationTest, CollectRunRepliesWithProgressAndReportAndPublishesThePap
   PublishCatalog();
   PublishReferences(0, 5);  // before the request: stored, but not part of the run
   Request("req-collect", "paper", "", 0, 0, 40, 15000);
-  ASSERT_TRUE(WaitUntil([&] { return !RepliesTo("req-collect").empty(); })) << service_->Log();
+  ASSERT_TRUE(WaitUntil([&] { return !RepliesTo("req-collect").empty(); })) << service_->Stderr();
   const Reply first = RepliesTo("req-collect").front();
   EXPECT_TRUE(first.progress);
   EXPECT_EQ(first.status_code, 0);
@@ -467,7 +467,7 @@ TEST_F(CalibrationTest, RestartKeepsSightingsCatalogAndRepublishesTheCurrentCali
   ASSERT_EQ(before.status_code, 0) << before.message;
   auto v1 = Published(1);
   ASSERT_TRUE(v1.has_value());
-  ASSERT_EQ(service_->Terminate(), 0) << service_->Log();
+  ASSERT_EQ(service_->Stop(), 0) << service_->Stderr();
   service_.reset();
 
   // The SQLite file holds every sighting and catalog entry, and the current version.
@@ -488,7 +488,7 @@ TEST_F(CalibrationTest, RestartKeepsSightingsCatalogAndRepublishesTheCurrentCali
   calibration_log_->Clear();
   StartService();
   auto republished = Published(1);
-  ASSERT_TRUE(republished.has_value()) << service_->Log();
+  ASSERT_TRUE(republished.has_value()) << service_->Stderr();
   EXPECT_EQ(republished->calibration.calibration_id, v1->calibration.calibration_id);
   ExpectSameParameters(republished->calibration.values, v1->calibration.values, 0.0);
   EXPECT_NEAR((republished->calibration.covariance - v1->calibration.covariance).norm(), 0.0, 0.0);
@@ -509,11 +509,11 @@ TEST_F(CalibrationTest, ARepeatedRequestIsTheSameRunAndAnOutagesSightingsAreColl
   StartService();
   PublishCatalog();
   Request("repeat", "paper", "", 0, 0, 30, 20000);
-  ASSERT_TRUE(WaitUntil([&] { return !RepliesTo("repeat").empty(); })) << service_->Log();
+  ASSERT_TRUE(WaitUntil([&] { return !RepliesTo("repeat").empty(); })) << service_->Stderr();
   // The same request again while it collects (a gateway re-sending it): its progress again,
   // neither ABORTED nor a second run.
   Request("repeat", "paper", "", 0, 0, 30, 20000);
-  ASSERT_TRUE(WaitUntil([&] { return RepliesTo("repeat").size() >= 2; })) << service_->Log();
+  ASSERT_TRUE(WaitUntil([&] { return RepliesTo("repeat").size() >= 2; })) << service_->Stderr();
   for (const Reply& r : RepliesTo("repeat")) {
     EXPECT_TRUE(r.progress) << r.message;
     EXPECT_EQ(r.message, "collecting 0/30");
@@ -538,14 +538,14 @@ TEST_F(CalibrationTest, ARepeatedRequestIsTheSameRunAndAnOutagesSightingsAreColl
   // The service is down while 20 more reference sightings are published: they are replayed
   // (Observation is transient-local) and stored once it is back; the 30 stored before are not
   // stored twice.
-  ASSERT_EQ(service_->Terminate(), 0) << service_->Log();
+  ASSERT_EQ(service_->Stop(), 0) << service_->Stderr();
   service_.reset();
   PublishReferences(30, 20);
   StartService();
   ASSERT_TRUE(WaitUntil([&] { return Counter("sightings_stored") == 20u; }, 10000ms))
       << Counter("sightings_stored").value_or(0) << " stored, "
       << Counter("observations_seen").value_or(0) << " observations seen\n"
-      << service_->Log();
+      << service_->Stderr();
   Request("outage-window", "tilt", "", StampOf(30), StampOf(49) + 1);
   const Reply window = Final("outage-window");
   ASSERT_EQ(window.status_code, 0) << window.message;
@@ -565,7 +565,7 @@ TEST_F(CalibrationTest, ContinuousModePublishesEveryNUpdates) {
   for (std::int64_t version = 1; version <= 3; ++version) {
     PublishReferences(static_cast<std::size_t>(version - 1) * 20, 20);
     const auto published = Published(version);
-    ASSERT_TRUE(published.has_value()) << service_->Log();
+    ASSERT_TRUE(published.has_value()) << service_->Stderr();
     used.push_back(published->sightings_used);
   }
   PublishReferences(60, 5);
@@ -598,10 +598,10 @@ TEST_F(CalibrationTest, CommonTargetSightingsOfEveryTrackerAreStoredApartFromRef
   ASSERT_TRUE(observations_->writer.WaitForAcks(kMaxWait).ok());
   ASSERT_TRUE(
       WaitUntil([&] { return Counter("common_target_sightings_stored") == flagged; }, 5000ms))
-      << service_->Log();
+      << service_->Stderr();
   EXPECT_EQ(Counter("common_target_sightings_received"), flagged);
   EXPECT_EQ(Counter("sightings_received"), 0u);
-  ASSERT_EQ(service_->Terminate(), 0) << service_->Log();
+  ASSERT_EQ(service_->Stop(), 0) << service_->Stderr();
   service_.reset();
 
   const auto count = [&](const std::string& sql) { return StoreInteger(sql); };
@@ -637,7 +637,7 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
   ASSERT_TRUE(WaitUntil(
       [&] { return Counter("common_target_sightings_stored") == run->observations.size(); },
       5000ms))
-      << service_->Log();
+      << service_->Stderr();
 
   const auto network_request = [&](const std::string& id, std::vector<std::string> trackers,
                                    ldst_CalibrationRequestKind kind) {
@@ -659,7 +659,7 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
   const std::vector<std::string> trackers = {"trk-a", "trk-b", "trk-c"};
   network_request("net-ok", trackers, ldst_CALIBRATION_REQUEST_NETWORK);
   const Reply ok = Final("net-ok", 20000ms);
-  ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Log();
+  ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Stderr();
   Result<io::JsonValue> result = io::ParseJson(ok.result);
   ASSERT_TRUE(result.ok()) << ok.result;
   ASSERT_NE(result->Find("report"), nullptr);
@@ -711,40 +711,40 @@ TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {
   TempDir dir;
   {
     ChildProcess help(test_paths::kCalibration, {"--help"}, dir.File("help.log"));
-    EXPECT_EQ(help.ExitCode(), 0);
+    EXPECT_EQ(help.Wait(), 0);
     for (const char* word : {"--config", "--domain", "--log-level", "--db", "min_sightings",
                              "continuous", "publish_every", "random_walk_psd", "calibration_id"})
-      EXPECT_NE(help.Log().find(word), std::string::npos) << word;
+      EXPECT_NE(help.Stderr().find(word), std::string::npos) << word;
   }
   WriteFile(dir.File("typo.json"), R"({"continuous": {"enabeld": true}})");
   {
     ChildProcess bad(test_paths::kCalibration, {"--config", dir.File("typo.json")},
                      dir.File("typo.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
-    EXPECT_NE(bad.Log().find("calibration.continuous.enabeld: unknown member"), std::string::npos)
-        << bad.Log();
+    EXPECT_EQ(bad.Wait(), 2);
+    EXPECT_NE(bad.Stderr().find("calibration.continuous.enabeld: unknown member"), std::string::npos)
+        << bad.Stderr();
   }
   WriteFile(dir.File("model.json"), R"({"continuous": {"enabled": true, "model": "wobble"}})");
   {
     ChildProcess bad(test_paths::kCalibration, {"--config", dir.File("model.json")},
                      dir.File("model.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
-    EXPECT_NE(bad.Log().find("calibration.continuous.model"), std::string::npos) << bad.Log();
+    EXPECT_EQ(bad.Wait(), 2);
+    EXPECT_NE(bad.Stderr().find("calibration.continuous.model"), std::string::npos) << bad.Stderr();
   }
   WriteFile(dir.File("min.json"), R"({"min_sightings": 0})");
   {
     ChildProcess bad(test_paths::kCalibration, {"--config", dir.File("min.json")},
                      dir.File("min.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
-    EXPECT_NE(bad.Log().find("calibration.min_sightings"), std::string::npos) << bad.Log();
+    EXPECT_EQ(bad.Wait(), 2);
+    EXPECT_NE(bad.Stderr().find("calibration.min_sightings"), std::string::npos) << bad.Stderr();
   }
   {
     ChildProcess bad(
         test_paths::kCalibration,
         {"--db", dir.File("no/such/dir/cal.db"), "--domain", std::to_string(RandomDomain())},
         dir.File("db.log"));
-    EXPECT_EQ(bad.ExitCode(), 1);
-    EXPECT_NE(bad.Log().find("startup_failed"), std::string::npos) << bad.Log();
+    EXPECT_EQ(bad.Wait(), 1);
+    EXPECT_NE(bad.Stderr().find("startup_failed"), std::string::npos) << bad.Stderr();
   }
 }
 

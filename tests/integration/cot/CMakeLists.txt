@@ -2,13 +2,11 @@
 # ldst-gateway, and ldst-cot sending to a UDP and a TCP receiver of the test on 127.0.0.1. Every
 # event is validated against tests/data/cot/event.xsd with libxml2; its numbers are checked
 # against the gateway's QueryTargetPositions and the test's own Observation reader.
-include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
 find_package(LibXml2 REQUIRED)
 if(TARGET ldst-positioning AND TARGET ldst-ingest AND TARGET ldst-gateway AND TARGET ldst-cot)
   ldst_add_test(cot_flow_test LABEL integration SOURCES cot_flow_test.cpp
     DEPS ldst_proto ldst_bus ldst_messages ldst_sim LibXml2::LibXml2 Eigen3::Eigen TIMEOUT 180)
-  target_include_directories(cot_flow_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration/gateway
-                                                   ${PROJECT_SOURCE_DIR}/tests/support)
   ldst_test_paths(cot_flow_test
     kGateway "$<TARGET_FILE:ldst-gateway>"
     kCalibration "$<TARGET_FILE:ldst-calibration>"

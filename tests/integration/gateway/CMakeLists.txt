@@ -1,6 +1,6 @@
 # ldst-gateway integration tests: the real gateway process, gRPC clients on 127.0.0.1, a real
 # SQLite file in a temp dir, loopback DDS on a random domain per test.
-include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
 
 # Client stubs for grpc.health.v1 and grpc.reflection.v1alpha (Debian ships no .proto for them).
 find_package(Protobuf REQUIRED)

@@ -1,6 +1,6 @@
 # Hostile input against the real services (issue 11, "Bad input"): the hostile-peer test on a
 # random loopback DDS domain, and the gRPC bad-input test against a real gateway on 127.0.0.1.
-include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
 find_package(CycloneDDS 0.10 REQUIRED)
 
 # The raw writer of over-bound ids: its own copy of the Observation type with wider strings, in
@@ -18,8 +18,6 @@ if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-gateway)
     SOURCES hostile_peer_test.cpp
     DEPS ldst_messages ldst_bus ldst_proto)
   ldst_bus_test_env(hostile_peer_test)
-  target_include_directories(hostile_peer_test PRIVATE
-    ${PROJECT_SOURCE_DIR}/tests/integration/positioning)
   ldst_test_paths(hostile_peer_test
     kGateway "$<TARGET_FILE:ldst-gateway>"
     kCalibration "$<TARGET_FILE:ldst-calibration>"
@@ -34,8 +32,6 @@ if(TARGET ldst-gateway AND TARGET ldstctl)
     SOURCES grpc_bad_input_test.cpp
     DEPS ldst_proto ldst_bus ldst_messages fmt::fmt)
   ldst_bus_test_env(grpc_bad_input_test)
-  target_include_directories(grpc_bad_input_test PRIVATE
-    ${PROJECT_SOURCE_DIR}/tests/integration/gateway)
   ldst_test_paths(grpc_bad_input_test
     kGateway "$<TARGET_FILE:ldst-gateway>"
     kLdstctl "$<TARGET_FILE:ldstctl>")

@@ -72,7 +72,7 @@ class HostilePeerTest : public ::testing::Test {
   void TearDown() override {
     for (auto* p : {&positioning_, &calibration_, &gateway_}) {
       if (*p) {
-        EXPECT_EQ((*p)->Terminate(10s), 0) << (*p)->Log();
+        EXPECT_EQ((*p)->Stop(SIGTERM, 10s), 0) << (*p)->Stderr();
       }
     }
   }
@@ -103,8 +103,8 @@ class HostilePeerTest : public ::testing::Test {
         test_paths::kCalibration,
         args({"--config", dir_.File("calibration.json"), "--db", dir_.File("calibration.db")}),
         dir_.File("calibration.log"));
-    ASSERT_TRUE(gateway_->WaitForLog("listening on 127.0.0.1:")) << gateway_->Log();
-    const std::string log = gateway_->Log();
+    ASSERT_TRUE(gateway_->WaitForLog("listening on 127.0.0.1:")) << gateway_->Stderr();
+    const std::string log = gateway_->Stderr();
     const auto at = log.find("listening on 127.0.0.1:") + std::strlen("listening on 127.0.0.1:");
     channel_ = grpc::CreateChannel("127.0.0.1:" + std::to_string(std::stoi(log.substr(at))),
                                    grpc::InsecureChannelCredentials());
@@ -112,9 +112,9 @@ class HostilePeerTest : public ::testing::Test {
     // Our writer is transient-local: a reader matching late still gets every sample in order.
     ASSERT_TRUE(observations_->writer.WaitForReaders(3, kMaxWait).ok());
     ASSERT_TRUE(positioning_->WaitForWritersMatched({"observation_writers"}))
-        << positioning_->Log();
+        << positioning_->Stderr();
     ASSERT_TRUE(calibration_->WaitForWritersMatched({"observation_writers"}))
-        << calibration_->Log();
+        << calibration_->Stderr();
   }
 
   void Publish(const ldst_Observation& o) { ASSERT_TRUE(observations_->writer.Write(o).ok()); }
@@ -184,8 +184,8 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
   const ldst_Observation good2 = Good(2, t0 + 10 * kMs, "R1");
   Publish(good1);
   Publish(good2);
-  ASSERT_TRUE(positions_->WaitForCount(2)) << positioning_->Log();
-  ASSERT_TRUE(WaitCounter("calibration", "sightings_stored", 1)) << calibration_->Log();
+  ASSERT_TRUE(positions_->WaitForCount(2)) << positioning_->Stderr();
+  ASSERT_TRUE(WaitCounter("calibration", "sightings_stored", 1)) << calibration_->Stderr();
 
   const std::string at_bound_id(63, 'b');
   const std::vector<HostileCase> cases = {
@@ -243,7 +243,7 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
                          {std::to_string(domain_), "3", kTracker, std::to_string(overbound_first),
                           std::to_string(stamp)},
                          dir_.File("overbound.log"));
-  ASSERT_EQ(overbound.ExitCode(), 0) << overbound.Log();
+  ASSERT_EQ(overbound.Wait(), 0) << overbound.Stderr();
   stamp += 10 * kMs;
 
   // Good samples after them, with ids at the bound: the pipeline is alive and nothing got stuck.
@@ -252,11 +252,11 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
   const ldst_Observation good4 = Good(sequence++, stamp += 10 * kMs, "R1");
   Publish(good3);
   Publish(good4);
-  ASSERT_TRUE(positions_->WaitForCount(4)) << positioning_->Log();
-  ASSERT_TRUE(WaitCounter("calibration", "sightings_stored", 2)) << calibration_->Log();
-  ASSERT_TRUE(WaitCounter("positioning", "observations_in", 4 + hostile)) << positioning_->Log();
-  ASSERT_TRUE(WaitCounter("calibration", "observations_seen", 4 + hostile)) << calibration_->Log();
-  ASSERT_TRUE(WaitCounter("gateway", "observations_seen", 4 + hostile)) << gateway_->Log();
+  ASSERT_TRUE(positions_->WaitForCount(4)) << positioning_->Stderr();
+  ASSERT_TRUE(WaitCounter("calibration", "sightings_stored", 2)) << calibration_->Stderr();
+  ASSERT_TRUE(WaitCounter("positioning", "observations_in", 4 + hostile)) << positioning_->Stderr();
+  ASSERT_TRUE(WaitCounter("calibration", "observations_seen", 4 + hostile)) << calibration_->Stderr();
+  ASSERT_TRUE(WaitCounter("gateway", "observations_seen", 4 + hostile)) << gateway_->Stderr();
   std::this_thread::sleep_for(500ms);  // anything wrongly accepted would show by now
   statuses_->Poll();
   positions_->Poll();
@@ -278,7 +278,7 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
     EXPECT_EQ(Counter("positioning", "rejected." + field), n) << field;
     EXPECT_EQ(Counter("calibration", "rejected." + field), n) << field;
     EXPECT_EQ(Counter("gateway", "observations_rejected." + field), n) << field;
-    EXPECT_EQ(RejectionLines(positioning_->Log(), field), static_cast<int>(n)) << field;
+    EXPECT_EQ(RejectionLines(positioning_->Stderr(), field), static_cast<int>(n)) << field;
   }
   // The sequence numbers the rejected and dropped samples took are a gap to positioning.
   EXPECT_EQ(Counter("positioning", "sequence_gaps"), hostile + 4);
@@ -286,7 +286,7 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
   // Calibration: only the two good reference sightings stored.
   EXPECT_EQ(Counter("calibration", "sightings_stored"), 2u);
   EXPECT_EQ(Counter("calibration", "rejected_invalid"), hostile);
-  EXPECT_NE(calibration_->Log().find("\"event\":\"sighting_rejected\""), std::string::npos);
+  EXPECT_NE(calibration_->Stderr().find("\"event\":\"sighting_rejected\""), std::string::npos);
 
   // Gateway: the four positions stored, tracker-1 the only tracker it knows.
   EXPECT_EQ(Counter("gateway", "observations_rejected"), hostile);
@@ -316,10 +316,10 @@ TEST_F(HostilePeerTest, AWriterInATrackersPartitionSendsOnlyThatTrackersId) {
   ASSERT_TRUE(other->Write(Good(2, t0 + 10 * kMs, "R1")).ok());  // a reference sighting
   ASSERT_TRUE(other->Write(Good(3, t0 + 20 * kMs, "")).ok());    // a target sighting
   ASSERT_TRUE(own->Write(Good(4, t0 + 30 * kMs, "")).ok());
-  ASSERT_TRUE(positions_->WaitForCount(2)) << positioning_->Log();
-  ASSERT_TRUE(WaitCounter("positioning", "observations_in", 4)) << positioning_->Log();
-  ASSERT_TRUE(WaitCounter("calibration", "observations_seen", 4)) << calibration_->Log();
-  ASSERT_TRUE(WaitCounter("gateway", "observations_seen", 4)) << gateway_->Log();
+  ASSERT_TRUE(positions_->WaitForCount(2)) << positioning_->Stderr();
+  ASSERT_TRUE(WaitCounter("positioning", "observations_in", 4)) << positioning_->Stderr();
+  ASSERT_TRUE(WaitCounter("calibration", "observations_seen", 4)) << calibration_->Stderr();
+  ASSERT_TRUE(WaitCounter("gateway", "observations_seen", 4)) << gateway_->Stderr();
   std::this_thread::sleep_for(500ms);  // anything wrongly accepted would show by now
   positions_->Poll();
 
@@ -329,12 +329,12 @@ TEST_F(HostilePeerTest, AWriterInATrackersPartitionSendsOnlyThatTrackersId) {
   EXPECT_EQ(Counter("positioning", "rejected.tracker_id"), 2u);
   EXPECT_EQ(Counter("calibration", "rejected.tracker_id"), 2u);
   EXPECT_EQ(Counter("gateway", "observations_rejected.tracker_id"), 2u);
-  EXPECT_EQ(RejectionLines(positioning_->Log(), "tracker_id"), 2) << positioning_->Log();
+  EXPECT_EQ(RejectionLines(positioning_->Stderr(), "tracker_id"), 2) << positioning_->Stderr();
   EXPECT_NE(
-      positioning_->Log().find(R"(its writer publishes in tracker \"tracker-2\"'s partition)"),
+      positioning_->Stderr().find(R"(its writer publishes in tracker \"tracker-2\"'s partition)"),
       std::string::npos)
-      << positioning_->Log();
-  ASSERT_TRUE(WaitCounter("calibration", "sightings_stored", 1)) << calibration_->Log();
+      << positioning_->Stderr();
+  ASSERT_TRUE(WaitCounter("calibration", "sightings_stored", 1)) << calibration_->Stderr();
   EXPECT_EQ(Counter("calibration", "sightings_stored"), 1u);
   ASSERT_TRUE(WaitUntil([&] { return StoredPositions().size() >= 2; }, kMaxWait, 50ms));
   EXPECT_EQ(StoredPositions().size(), 2u);
@@ -364,9 +364,9 @@ TEST(HostilePeerConfig, BadObservationsMembersExitTwoNamingTheMember) {
       std::vector<std::string> args = {"--config", config, "--domain", "0"};
       if (service.has_db) args.insert(args.end(), {"--db", dir.File("x.db")});
       ChildProcess p(service.binary, args, dir.File("bad-" + std::to_string(n) + ".log"));
-      EXPECT_EQ(p.ExitCode(), 2) << service.kind << " " << b.json << "\n" << p.Log();
-      EXPECT_NE(p.Log().find(b.member), std::string::npos) << service.kind << " " << b.json << "\n"
-                                                           << p.Log();
+      EXPECT_EQ(p.Wait(), 2) << service.kind << " " << b.json << "\n" << p.Stderr();
+      EXPECT_NE(p.Stderr().find(b.member), std::string::npos) << service.kind << " " << b.json << "\n"
+                                                           << p.Stderr();
     }
   }
 }

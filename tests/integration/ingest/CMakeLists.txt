@@ -3,13 +3,11 @@
 # rangefinder sentences (TruPulse, LaserAce) -> ldst-positioning positions equal to LDS lines'.
 # Loopback-only Cyclone configuration; a DDS domain per test process.
 if(TARGET ldst-ingest AND TARGET ldst AND TARGET ldst-positioning)
-  include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
+  include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
   ldst_add_test(ingest_integration_test LABEL integration TIMEOUT 120
     SOURCES ingest_integration_test.cpp record_replay_test.cpp rangefinder_test.cpp
     DEPS ldst_ingest)
   ldst_bus_test_env(ingest_integration_test)
-  target_include_directories(ingest_integration_test PRIVATE
-    ${PROJECT_SOURCE_DIR}/tests/unit/ingest ${PROJECT_SOURCE_DIR}/tests/unit/nmea)
   ldst_test_paths(ingest_integration_test
     kIngest "$<TARGET_FILE:ldst-ingest>"
     kLdst "$<TARGET_FILE:ldst>"

@@ -55,7 +55,7 @@ TEST(IngestIntegration, SimAtMaxSpeedPublishesTheWholePaperSessionInOrder) {
   const int seed = 5;
   const std::int64_t start_ns = 1'765'000'000'000'000'000;
   {
-    Child simulate(test_paths::kLdst,
+    ChildProcess simulate(test_paths::kLdst,
                    {"simulate", "--scenario", "paper:12", "--seed", std::to_string(seed), "--out",
                     dir.File("sim")},
                    dir, "simulate");
@@ -80,7 +80,7 @@ TEST(IngestIntegration, SimAtMaxSpeedPublishesTheWholePaperSessionInOrder) {
   StatusWatch status(*participant, ProcessId("sim"));
 
   const auto t0 = Clock::now();
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--source", "sim", "--speed", "max", "--exit-when-done", "--seed",
                            std::to_string(seed), "--tracker", "it-sim", "--publish-references",
                            "--session-start-ns", std::to_string(start_ns), "--process-id",
@@ -184,7 +184,7 @@ TEST(IngestIntegration, SimAtMaxSpeedPublishesTheWholePaperSessionInOrder) {
 TEST(IngestIntegration, ReplayOfARecordedSessionCsvPublishesItsRows) {
   TempDir dir;
   {
-    Child simulate(test_paths::kLdst,
+    ChildProcess simulate(test_paths::kLdst,
                    {"simulate", "--scenario", "paper:1", "--seed", "2", "--out", dir.File("rec")},
                    dir, "simulate");
     ASSERT_EQ(simulate.WaitExit(20s), 0) << simulate.Stderr();
@@ -196,7 +196,7 @@ TEST(IngestIntegration, ReplayOfARecordedSessionCsvPublishesItsRows) {
   ASSERT_TRUE(participant.ok());
   Collector<ldst_Observation> observations(*participant);
   const std::int64_t start_ns = 1'700'000'000'000'000'000;
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--source", "replay", "--replay", dir.File("rec/observations.csv"),
                            "--speed", "max", "--exit-when-done", "--tracker", "replayed",
                            "--session-start-ns", std::to_string(start_ns)}),
@@ -283,7 +283,7 @@ TEST(IngestIntegration, NmeaLogFilesGivePosesEqualToGpsdAndCountNoFix) {
   Collector<ldst_PoseSample> poses(*participant);
   StatusWatch status(*participant, ProcessId("nmea"));
   const auto t0 = Clock::now();
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--config", config, "--process-id", ProcessId("nmea")}), dir, "ingest");
   const std::optional<int> code = [&] {
     std::optional<int> c;
@@ -344,7 +344,7 @@ TEST(IngestIntegration, NmeaOverUdpGivesTheSamePosesAndSigtermExitsZero) {
   ASSERT_TRUE(participant.ok());
   Collector<ldst_PoseSample> poses(*participant);
   StatusWatch status(*participant, ProcessId("udp"));
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--config", config, "--process-id", ProcessId("udp")}), dir, "ingest");
   const auto listening = ingest.WaitForLog("\"udp_listening\"", kWait);
   ASSERT_TRUE(listening.has_value()) << ingest.Stderr();
@@ -410,7 +410,7 @@ TEST(IngestIntegration, LdsLinesOverTcpAndPtySerialAreReceivedAndMalformedCounte
   ASSERT_TRUE(participant.ok());
   Collector<ldst_RangeSample> ranges(*participant);
   StatusWatch status(*participant, ProcessId("lds"));
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--config", config, "--process-id", ProcessId("lds")}), dir, "ingest");
   ASSERT_TRUE(server.Accept(kWait)) << "no TCP connection from the ingest\n" << ingest.Stderr();
   ASSERT_TRUE(ingest.WaitForLog("\"serial_opened\"", kWait).has_value()) << ingest.Stderr();
@@ -492,7 +492,7 @@ TEST(IngestIntegration, LiveNmeaAndLdsGiveObservationsWithInterpolatedPoses) {
   Collector<ldst_Observation> observations(*participant);
   Collector<ldst_PoseSample> poses(*participant);
   StatusWatch status(*participant, ProcessId("live"));
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--config", config, "--process-id", ProcessId("live")}), dir, "ingest");
   const auto listening = ingest.WaitForLog("\"udp_listening\"", kWait);
   ASSERT_TRUE(listening.has_value()) << ingest.Stderr();
@@ -571,21 +571,21 @@ TEST(IngestIntegration, BadConfigExitsTwoNamingTheMember) {
   TempDir dir;
   const std::string config = dir.Write("bad.json", R"({"trackers": [{"tracker_id": "a",
       "range": {"transport": {"type": "udp", "port": 0, "baud": 9600}}}]})");
-  Child bad_member(test_paths::kIngest, IngestArgs({"--config", config}), dir, "bad_member");
+  ChildProcess bad_member(test_paths::kIngest, IngestArgs({"--config", config}), dir, "bad_member");
   EXPECT_EQ(bad_member.WaitExit(kWait), 2);
   EXPECT_NE(bad_member.Stderr().find("config.trackers[0].range.transport.baud: unknown member"),
             std::string::npos)
       << bad_member.Stderr();
 
-  Child bad_flag(test_paths::kIngest, IngestArgs({"--speed", "fast"}), dir, "bad_flag");
+  ChildProcess bad_flag(test_paths::kIngest, IngestArgs({"--speed", "fast"}), dir, "bad_flag");
   EXPECT_EQ(bad_flag.WaitExit(kWait), 2);
   EXPECT_NE(bad_flag.Stderr().find("--speed"), std::string::npos) << bad_flag.Stderr();
 
-  Child unknown_flag(test_paths::kIngest, IngestArgs({"--trackr", "x"}), dir, "unknown_flag");
+  ChildProcess unknown_flag(test_paths::kIngest, IngestArgs({"--trackr", "x"}), dir, "unknown_flag");
   EXPECT_EQ(unknown_flag.WaitExit(kWait), 2);
   EXPECT_NE(unknown_flag.Stderr().find("--trackr"), std::string::npos) << unknown_flag.Stderr();
 
-  Child help(test_paths::kIngest, {"--help"}, dir, "help");
+  ChildProcess help(test_paths::kIngest, {"--help"}, dir, "help");
   EXPECT_EQ(help.WaitExit(kWait), 0);
   EXPECT_NE(help.Stdout().find("--publish-references"), std::string::npos);
   EXPECT_NE(help.Stdout().find("\"trackers\""), std::string::npos);
@@ -597,7 +597,7 @@ TEST(IngestIntegration, SigtermDuringARealtimeSessionExitsZeroWithinTwoSeconds) 
   ASSERT_TRUE(participant.ok());
   Collector<ldst_Observation> observations(*participant);
   StatusWatch status(*participant, ProcessId("sigterm"));
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--tracker", "rt", "--source", "sim", "--scenario", "paper:12",
                            "--process-id", ProcessId("sigterm")}),
                dir, "ingest");

@@ -1,10 +1,9 @@
 #pragma once
-// Support for the ingest integration tests: a child process with its output in files, a
-// per-test DDS domain, readers that collect samples, and the latest ProcessStatus counters.
+// Support for the ingest integration tests: a per-test DDS domain, readers that collect samples,
+// and the latest ProcessStatus counters (the child process and the temp dir: tests/support).
 // Every wait is bounded; every child is killed and reaped on the way out.
 
 #include <fcntl.h>
-#include <spawn.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -25,9 +24,9 @@
 
 #include "bus/bus.hpp"
 #include "bus_test_env.hpp"
+#include "child_process.hpp"
+#include "temp_dir.hpp"
 #include "test_domain.hpp"
-
-extern char** environ;
 
 namespace ldst::ingest::testing {
 
@@ -41,28 +40,8 @@ inline int TestDomain() {
   return domain;
 }
 
-/// A fresh temporary folder, removed by the destructor.
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    path_ = std::filesystem::temp_directory_path() /
-            ("ldst-ingest-it-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    std::ofstream(File(name)) << text;
-    return File(name);
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using ldst::testing::ChildProcess;
+using ldst::testing::TempDir;
 
 inline std::string ReadText(const std::string& path) {
   std::ifstream in(path);
@@ -70,83 +49,6 @@ inline std::string ReadText(const std::string& path) {
   ss << in.rdbuf();
   return ss.str();
 }
-
-/// A child process with stdout and stderr in files.
-class Child {
- public:
-  Child(const std::string& binary, std::vector<std::string> args, const TempDir& dir,
-        const std::string& name)
-      : out_path_(dir.File(name + ".stdout")), err_path_(dir.File(name + ".stderr")) {
-    args.insert(args.begin(), binary);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_path_.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path_.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int rc = ::posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "posix_spawn " << binary << ": " << std::strerror(rc);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-    }
-  }
-
-  bool running() const { return pid_ > 0; }
-  bool Signal(int signo) const { return pid_ > 0 && ::kill(pid_, signo) == 0; }
-
-  /// The exit code once the child exited normally (128 + signal if killed by one), or
-  /// nullopt if it is still running after `timeout`.
-  std::optional<int> WaitExit(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (pid_ > 0) {
-      int status = 0;
-      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      if (Clock::now() >= deadline) return std::nullopt;
-      std::this_thread::sleep_for(5ms);
-    }
-    return std::nullopt;
-  }
-
-  std::string Stderr() const { return ReadText(err_path_); }
-  std::string Stdout() const { return ReadText(out_path_); }
-
-  /// The first stderr line containing `text`, waiting up to `timeout`.
-  std::optional<std::string> WaitForLog(const std::string& text,
-                                        std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    for (;;) {
-      std::istringstream lines(Stderr());
-      for (std::string line; std::getline(lines, line);) {
-        if (line.find(text) != std::string::npos) return line;
-      }
-      if (Clock::now() >= deadline) return std::nullopt;
-      std::this_thread::sleep_for(10ms);
-    }
-  }
-
- private:
-  pid_t pid_ = -1;
-  std::string out_path_;
-  std::string err_path_;
-};
 
 /// The number after `"key":` in a JSON log line.
 inline std::optional<long> JsonInt(const std::string& line, const std::string& key) {
@@ -159,7 +61,7 @@ inline std::optional<long> JsonInt(const std::string& line, const std::string& k
 /// Waits until the ingest logged "readers_matched" with at least one reader for each of `keys`
 /// ("pose_readers", "range_readers", "observation_readers"): from then on its writers know the
 /// test's readers, so nothing sent to the ingest is published before they would get it.
-inline bool WaitForIngestReaders(Child& ingest, const std::vector<std::string>& keys,
+inline bool WaitForIngestReaders(ChildProcess& ingest, const std::vector<std::string>& keys,
                                  std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   for (;;) {

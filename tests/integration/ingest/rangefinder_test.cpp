@@ -63,9 +63,9 @@ TEST(IngestRangefinder, TruPulseAndLaserAceStreamsGiveThePositionsOfTheSameLdsRa
   Collector<ldst_Observation> observations(*participant);
   Collector<ldst_TargetPosition> positions(*participant);
   StatusWatch status(*participant, ProcessId("rf"));
-  Child positioning(test_paths::kPositioning, {"--domain", std::to_string(TestDomain())}, dir,
+  ChildProcess positioning(test_paths::kPositioning, {"--domain", std::to_string(TestDomain())}, dir,
                     "positioning");
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--config", config, "--process-id", ProcessId("rf")}), dir, "ingest");
   ASSERT_TRUE(WaitForIngestReaders(ingest, {"observation_readers"}, kWait)) << ingest.Stderr();
   ASSERT_TRUE(positions.WaitForWriter(kWait)) << positioning.Stderr();
@@ -150,7 +150,7 @@ TEST(IngestRangefinder, UnknownRangeFormatExitsTwoNamingTheField) {
   TempDir dir;
   const std::string config = dir.Write("bad.json", R"({"trackers": [{"tracker_id": "a",
       "range": {"format": "trupulse", "transport": {"type": "file", "path": "x"}}}]})");
-  Child ingest(test_paths::kIngest, IngestArgs({"--config", config}), dir, "ingest");
+  ChildProcess ingest(test_paths::kIngest, IngestArgs({"--config", config}), dir, "ingest");
   EXPECT_EQ(ingest.WaitExit(kWait), 2);
   const std::string err = ingest.Stderr();
   EXPECT_NE(err.find("trackers[0].range.format"), std::string::npos) << err;

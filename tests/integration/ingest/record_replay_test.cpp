@@ -47,7 +47,7 @@ void Record(LiveSession* s) {
   ASSERT_TRUE(participant.ok());
   Collector<ldst_Observation> observations(*participant);
   Collector<ldst_PoseSample> poses(*participant);
-  Child ingest(test_paths::kIngest,
+  ChildProcess ingest(test_paths::kIngest,
                IngestArgs({"--config", config, "--record", s->recording, "--process-id",
                            ProcessId("record")}),
                s->dir, "ingest");
@@ -128,7 +128,7 @@ TEST(IngestRecording, ALiveSessionReplayedFromItsRecordingGivesByteIdenticalObse
   ASSERT_TRUE(participant.ok());
   Collector<ldst_Observation> replayed(*participant);
   StatusWatch status(*participant, ProcessId("replay"));
-  Child replay(test_paths::kIngest,
+  ChildProcess replay(test_paths::kIngest,
                IngestArgs({"--source", "recorded", "--recording", live.recording, "--speed", "max",
                            "--exit-when-done", "--process-id", ProcessId("replay")}),
                live.dir, "replay");
@@ -149,7 +149,7 @@ TEST(IngestRecording, LdstObservationsTurnsTheRecordingIntoTheLiveSightings) {
   const LiveSession& live = Session();
   ASSERT_TRUE(live.failure.empty()) << live.failure;
   const std::string csv = live.dir.File("observations.csv");
-  Child ldst(test_paths::kLdst, {"observations", "--recording", live.recording, "--out", csv},
+  ChildProcess ldst(test_paths::kLdst, {"observations", "--recording", live.recording, "--out", csv},
              live.dir, "ldst");
   ASSERT_EQ(ldst.WaitExit(kWait), 0) << ldst.Stderr();
   Result<std::vector<Observation>> rows = io::ReadObservationsCsv(csv, {}, nullptr);
@@ -172,10 +172,10 @@ TEST(IngestRecording, LdstObservationsTurnsTheRecordingIntoTheLiveSightings) {
     EXPECT_DOUBLE_EQ(row.sigma.position_m, o.sigma_position_m);
   }
   // Bad usage names the flag; a directory without a recording is named.
-  Child usage(test_paths::kLdst, {"observations", "--out", csv}, live.dir, "usage");
+  ChildProcess usage(test_paths::kLdst, {"observations", "--out", csv}, live.dir, "usage");
   EXPECT_EQ(usage.WaitExit(kWait), 2);
   EXPECT_NE(usage.Stderr().find("--recording"), std::string::npos) << usage.Stderr();
-  Child missing(test_paths::kLdst,
+  ChildProcess missing(test_paths::kLdst,
                 {"observations", "--recording", live.dir.File("nothing"), "--out", csv}, live.dir,
                 "missing");
   EXPECT_EQ(missing.WaitExit(kWait), 1);

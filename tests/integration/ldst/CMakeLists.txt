@@ -5,5 +5,5 @@ add_dependencies(ldst_cli_test ldst)
 
 # ldst network-reproduce reduced, in process: checks pass, SVGs well-formed, the NEES fix.
 ldst_add_test(network_reproduce_test LABEL integration
-              SOURCES network_reproduce_test.cpp ../../unit/plot/xml_check.cpp
+              SOURCES network_reproduce_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/xml_check.cpp
               DEPS ldst_cli TIMEOUT 120)

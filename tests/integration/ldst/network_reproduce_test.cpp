@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../unit/plot/xml_check.hpp"
+#include "xml_check.hpp"
 #include "io/file_io.hpp"
 #include "io/json.hpp"
 #include "network_reproduce_runs.hpp"

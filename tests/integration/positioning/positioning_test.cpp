@@ -33,8 +33,8 @@ class PositioningTest : public ::testing::Test {
   }
   void TearDown() override {
     if (service_) {
-      EXPECT_EQ(service_->Terminate(), 0) << "ldst-positioning did not exit 0 on SIGTERM\n"
-                                          << service_->Log();
+      EXPECT_EQ(service_->Stop(), 0) << "ldst-positioning did not exit 0 on SIGTERM\n"
+                                          << service_->Stderr();
       service_.reset();
     }
   }
@@ -44,11 +44,11 @@ class PositioningTest : public ::testing::Test {
     args.insert(args.end(), extra.begin(), extra.end());
     service_.emplace(test_paths::kPositioning, args, dir_.File("positioning.log"));
     ASSERT_TRUE(service_->started()) << service_->spawn_error();
-    ASSERT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
-    ASSERT_TRUE(position_log_->reader().WaitForWriters(1, kMaxWait).ok()) << service_->Log();
+    ASSERT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Stderr();
+    ASSERT_TRUE(position_log_->reader().WaitForWriters(1, kMaxWait).ok()) << service_->Stderr();
     // Matching is seen from each side at its own time: until the service's reader knows our
     // writer, what we write is not delivered to it (volatile). The service logs that moment.
-    ASSERT_TRUE(service_->WaitForWritersMatched({"observation_writers"})) << service_->Log();
+    ASSERT_TRUE(service_->WaitForWritersMatched({"observation_writers"})) << service_->Stderr();
   }
 
   /// Simulated observations of paper condition `condition` for `tracker`, as topic samples with
@@ -87,7 +87,7 @@ class PositioningTest : public ::testing::Test {
       if (i % 50 == 49 || i + 1 == samples.size()) {
         ASSERT_TRUE(WaitForOwnPositions(expected))
             << OwnPositions() << " of " << expected << " positions\n"
-            << service_->Log();
+            << service_->Stderr();
       }
     }
   }
@@ -215,7 +215,7 @@ class PositioningTest : public ::testing::Test {
       return Received(tracker, first, last).size() >= expected;
     })) << "got "
         << Received(tracker, first, last).size() << " of " << expected << " positions\n"
-        << service_->Log();
+        << service_->Stderr();
     const auto got = Received(tracker, first, last);
     EXPECT_EQ(got.size(), expected);
     for (const ldst_Observation& s : sent) {
@@ -266,7 +266,7 @@ TEST_F(PositioningTest, CalibrationPublishedBeforeStartIsReceivedAndApplied) {
   StartService();
   ASSERT_TRUE(calibrations_->writer.WaitForReaders(1, kMaxWait).ok());
   ASSERT_TRUE(calibrations_->writer.WaitForAcks(kMaxWait).ok());
-  ASSERT_TRUE(service_->WaitForLog("\"calibration_applied\"", 5000ms)) << service_->Log();
+  ASSERT_TRUE(service_->WaitForLog("\"calibration_applied\"", 5000ms)) << service_->Stderr();
   const auto sent = Simulated(tracker_, 12, 3, 300);
   Publish(sent);
   ExpectAllPositioned(sent, &calibration);
@@ -300,7 +300,7 @@ TEST_F(PositioningTest, NewCalibrationAppliesFromTheNextObservationAndStaleOnesA
       part4b(part4.begin() + 100, part4.end());
   Publish(part4a);
   ExpectAllPositioned(part4a, &v2);
-  ASSERT_TRUE(service_->WaitForLog("\"calibration_ignored\"", 5000ms)) << service_->Log();
+  ASSERT_TRUE(service_->WaitForLog("\"calibration_ignored\"", 5000ms)) << service_->Stderr();
 
   // A lower version created later with a new id: the calibration store was reset and numbers
   // from 1 again. It replaces v2 (with a warning) instead of being ignored for good.
@@ -310,7 +310,7 @@ TEST_F(PositioningTest, NewCalibrationAppliesFromTheNextObservationAndStaleOnesA
   Publish(part4b);
   ExpectAllPositioned(part4b, &after_reset);
   ASSERT_TRUE(service_->WaitForLog("\"calibration_applied_after_reset\"", 5000ms))
-      << service_->Log();
+      << service_->Stderr();
   EXPECT_TRUE(WaitUntil(
       [&] {
         return Counter("calibrations_applied") == 3u && Counter("calibrations_ignored") == 1u;
@@ -336,7 +336,7 @@ TEST_F(PositioningTest, ManyTrackersAtOnceKeepTheirOwnCalibrations) {
       if (bus::ViewFixed(sent[t][i].reference_id).empty()) ++expected;
     }
     if (i % 30 == 29) {
-      ASSERT_TRUE(WaitForOwnPositions(expected)) << service_->Log();
+      ASSERT_TRUE(WaitForOwnPositions(expected)) << service_->Stderr();
     }
   }
   ExpectAllPositioned(sent[0], &calibrations[0]);
@@ -367,16 +367,16 @@ TEST_F(PositioningTest, InvalidObservationsAreCountedAndLoggedWithTheFieldNeverP
   std::memset(targets[5].tracker_id, 0, sizeof targets[5].tracker_id);
   // targets[6] is valid: it is published, so the service went on after the bad ones.
   for (const auto& t : targets) ASSERT_TRUE(observations_->writer.Write(t).ok());
-  ASSERT_TRUE(WaitForOwnPositions(1)) << service_->Log();
+  ASSERT_TRUE(WaitForOwnPositions(1)) << service_->Stderr();
   std::this_thread::sleep_for(200ms);
   const auto positioned = Received(tracker_, 1, 7);
   ASSERT_EQ(positioned.size(), 1u);
   EXPECT_EQ(positioned.begin()->first, 7u);
   ASSERT_TRUE(WaitUntil([&] { return Counter("rejected_invalid") == 6u; }, 5000ms))
-      << service_->Log();
+      << service_->Stderr();
   EXPECT_EQ(Counter(tracker_ + "/rejected_invalid"), 5u);  // one had no tracker id
   EXPECT_EQ(Counter("positions_out"), 1u);
-  const std::string log = service_->Log();
+  const std::string log = service_->Stderr();
   for (const char* field :
        {"range_m", "lat_deg", "sigma_range_m", "pitch_rad", "stamp_ns", "tracker_id"}) {
     EXPECT_NE(log.find("\"event\":\"observation_rejected\""), std::string::npos);
@@ -405,51 +405,51 @@ TEST(PositioningProcess, HelpBadFlagsBadConfigAndSigterm) {
   TempDir dir;
   {
     ChildProcess help(test_paths::kPositioning, {"--help"}, dir.File("help.log"));
-    EXPECT_EQ(help.ExitCode(), 0);
-    const std::string text = help.Log();
+    EXPECT_EQ(help.Wait(), 0);
+    const std::string text = help.Stderr();
     for (const char* word : {"--config", "--domain", "--log-level", "--include-references",
                              "take_batch", "include_references", "status_period_ms"})
       EXPECT_NE(text.find(word), std::string::npos) << word << "\n" << text;
   }
   {
     ChildProcess bad(test_paths::kPositioning, {"--domain", "x"}, dir.File("flag.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
-    EXPECT_NE(bad.Log().find("--domain"), std::string::npos) << bad.Log();
+    EXPECT_EQ(bad.Wait(), 2);
+    EXPECT_NE(bad.Stderr().find("--domain"), std::string::npos) << bad.Stderr();
   }
   WriteFile(dir.File("unknown.json"), R"({"take_batch": 10, "tkae_batch": 3})");
   {
     ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("unknown.json")},
                      dir.File("unknown.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
-    EXPECT_NE(bad.Log().find("positioning.tkae_batch: unknown member"), std::string::npos)
-        << bad.Log();
+    EXPECT_EQ(bad.Wait(), 2);
+    EXPECT_NE(bad.Stderr().find("positioning.tkae_batch: unknown member"), std::string::npos)
+        << bad.Stderr();
   }
   WriteFile(dir.File("type.json"), R"({"include_references": "yes"})");
   {
     ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("type.json")},
                      dir.File("type.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
-    EXPECT_NE(bad.Log().find("positioning.include_references"), std::string::npos) << bad.Log();
+    EXPECT_EQ(bad.Wait(), 2);
+    EXPECT_NE(bad.Stderr().find("positioning.include_references"), std::string::npos) << bad.Stderr();
   }
   WriteFile(dir.File("range.json"), R"({"take_batch": 0})");
   {
     ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("range.json")},
                      dir.File("range.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
-    EXPECT_NE(bad.Log().find("positioning.take_batch"), std::string::npos) << bad.Log();
+    EXPECT_EQ(bad.Wait(), 2);
+    EXPECT_NE(bad.Stderr().find("positioning.take_batch"), std::string::npos) << bad.Stderr();
   }
   WriteFile(dir.File("prior.json"), R"({"uncalibrated_attitude_sigma_deg": -0.5})");
   {
     ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("prior.json")},
                      dir.File("prior.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
-    EXPECT_NE(bad.Log().find("positioning.uncalibrated_attitude_sigma_deg"), std::string::npos)
-        << bad.Log();
+    EXPECT_EQ(bad.Wait(), 2);
+    EXPECT_NE(bad.Stderr().find("positioning.uncalibrated_attitude_sigma_deg"), std::string::npos)
+        << bad.Stderr();
   }
   {
     ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("missing.json")},
                      dir.File("missing.log"));
-    EXPECT_EQ(bad.ExitCode(), 2);
+    EXPECT_EQ(bad.Wait(), 2);
   }
   WriteFile(dir.File("good.json"),
             R"({"log_level": "warn", "take_batch": 64, "status_period_ms": 200})");
@@ -458,10 +458,10 @@ TEST(PositioningProcess, HelpBadFlagsBadConfigAndSigterm) {
                         std::to_string(RandomDomain()), "--log-level", "info"},
                        dir.File("run.log"));
   ASSERT_TRUE(service.WaitForLog("\"event\":\"started\"", 10000ms))
-      << service.Log();  // --log-level wins
-  EXPECT_NE(service.Log().find("\"take_batch\":64"), std::string::npos) << service.Log();
-  EXPECT_EQ(service.Terminate(), 0) << service.Log();
-  EXPECT_NE(service.Log().find("\"event\":\"stopping\""), std::string::npos);
+      << service.Stderr();  // --log-level wins
+  EXPECT_NE(service.Stderr().find("\"take_batch\":64"), std::string::npos) << service.Stderr();
+  EXPECT_EQ(service.Stop(), 0) << service.Stderr();
+  EXPECT_NE(service.Stderr().find("\"event\":\"stopping\""), std::string::npos);
 }
 
 }  // namespace

@@ -5,7 +5,6 @@ if(TARGET ldst_ingest)
     SOURCES lds_line_test.cpp aligner_test.cpp nmea_pose_test.cpp ingest_config_test.cpp
             fusion_test.cpp recording_test.cpp rangefinder_sentence_test.cpp
     DEPS ldst_ingest)
-  target_include_directories(ingest_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/nmea)
   # Fallback for tests/data/nmea when LDST_SOURCE_DIR is not set (as tests/unit/nmea does).
   ldst_test_paths(ingest_unit_test kSourceDir "${PROJECT_SOURCE_DIR}")
 endif()

@@ -12,21 +12,14 @@
 #include "observation_collector.hpp"
 #include "recording_observations.hpp"
 #include "sensor_pipeline.hpp"
+#include "temp_dir.hpp"
 
 namespace ldst::ingest {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("ldst-recording-test-" + std::to_string(::getpid()) +
-                                               "-" + std::to_string(counter++));
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  static inline int counter = 0;
-};
+using ldst::testing::TempDir;
 
 TEST(Recording, EscapingRoundTripsEveryByte) {
   std::string all;
@@ -44,7 +37,7 @@ TEST(Recording, RotatesBySizeAndReadsBackInOrderWithTheManifest) {
   TempDir dir;
   io::JsonValue config = io::JsonValue::Object{};
   config.Set("domain", 3);
-  auto writer = RecordingWriter::Open(dir.path.string(), 4096, config, 1000);
+  auto writer = RecordingWriter::Open(dir.path().string(), 4096, config, 1000);
   ASSERT_TRUE(writer.ok()) << writer.status().message();
   for (int i = 0; i < 300; ++i) {
     ASSERT_TRUE((*writer)
@@ -55,10 +48,10 @@ TEST(Recording, RotatesBySizeAndReadsBackInOrderWithTheManifest) {
   ASSERT_TRUE((*writer)->WriteEndOfStream(9000, "t1", Channel::kRange).ok());
   ASSERT_TRUE((*writer)->Close({{"ranges_in", 150}}, 9999).ok());
   // A second recording into the same directory is refused (no overwrite).
-  EXPECT_EQ(RecordingWriter::Open(dir.path.string(), 4096, config, 1).status().code(),
+  EXPECT_EQ(RecordingWriter::Open(dir.path().string(), 4096, config, 1).status().code(),
             StatusCode::kInvalidArgument);
 
-  Result<RecordingReader> reader = RecordingReader::Open(dir.path.string());
+  Result<RecordingReader> reader = RecordingReader::Open(dir.path().string());
   ASSERT_TRUE(reader.ok()) << reader.status().message();
   const RecordingManifest& m = reader->manifest();
   EXPECT_GT(m.files.size(), 2u);  // ~9 kB in 4 kB files
@@ -81,8 +74,8 @@ TEST(Recording, RotatesBySizeAndReadsBackInOrderWithTheManifest) {
   EXPECT_FALSE(reader->Next()->has_value());
 
   // A damaged record is an error naming file:line.
-  std::ofstream(dir.path / m.files.front(), std::ios::app) << "12x t1 pose text\n";
-  Result<RecordingReader> again = RecordingReader::Open(dir.path.string());
+  std::ofstream(dir.path() / m.files.front(), std::ios::app) << "12x t1 pose text\n";
+  Result<RecordingReader> again = RecordingReader::Open(dir.path().string());
   ASSERT_TRUE(again.ok());
   Status error = Status::Ok();
   for (int i = 0; i < 400 && error.ok(); ++i) {
@@ -94,11 +87,11 @@ TEST(Recording, RotatesBySizeAndReadsBackInOrderWithTheManifest) {
 
 TEST(Recording, MissingOrForeignManifestIsNamed) {
   TempDir dir;
-  fs::create_directories(dir.path);
-  EXPECT_NE(ReadRecordingManifest(dir.path.string()).status().message().find("manifest.json"),
+  fs::create_directories(dir.path());
+  EXPECT_NE(ReadRecordingManifest(dir.path().string()).status().message().find("manifest.json"),
             std::string::npos);
-  std::ofstream(dir.path / "manifest.json") << R"({"format": "other"})";
-  EXPECT_NE(ReadRecordingManifest(dir.path.string()).status().message().find("format"),
+  std::ofstream(dir.path() / "manifest.json") << R"({"format": "other"})";
+  EXPECT_NE(ReadRecordingManifest(dir.path().string()).status().message().find("format"),
             std::string::npos);
 }
 
@@ -113,7 +106,7 @@ TEST(Recording, OfflineObservationsEqualThePipelineThatRecorded) {
   ASSERT_TRUE(config.ok());
   TrackerConfig tracker;
   ASSERT_TRUE(ReadTrackerJson((*config->Find("trackers"))[0], "t", &tracker).ok());
-  auto writer = RecordingWriter::Open(dir.path.string(), 1 << 20, *config, 0);
+  auto writer = RecordingWriter::Open(dir.path().string(), 1 << 20, *config, 0);
   ASSERT_TRUE(writer.ok());
 
   // A recording sink: the collector plus the writer, as the service's TrackerOutput does.
@@ -156,7 +149,7 @@ TEST(Recording, OfflineObservationsEqualThePipelineThatRecorded) {
   pipeline.Flush();
   ASSERT_TRUE((*writer)->Close({}, day + 5'000'000'000).ok());
 
-  Result<RecordingObservations> offline = ObservationsFromRecording(dir.path.string());
+  Result<RecordingObservations> offline = ObservationsFromRecording(dir.path().string());
   ASSERT_TRUE(offline.ok()) << offline.status().message();
   const auto& live = sink.collected.observations;
   ASSERT_EQ(offline->observations.size(), live.size());

@@ -15,6 +15,7 @@
 
 #include "nmea/geoid.hpp"
 #include "nmea_test_util.hpp"
+#include "temp_dir.hpp"
 
 namespace ldst::nmea {
 namespace {
@@ -43,25 +44,7 @@ GgaFix Fix(std::optional<double> msl, std::optional<double> sep) {
   return fix;
 }
 
-/// A fresh temporary directory, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("ldst_nmea_test_" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  std::string dir() const { return path_.string(); }
-
- private:
-  std::filesystem::path path_;
-};
+using ldst::testing::TempDir;
 
 void PutBigEndian(std::string* out, std::uint64_t v, int bytes) {
   for (int i = bytes - 1; i >= 0; --i) out->push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
@@ -135,7 +118,7 @@ TEST(NmeaHeight, TwoDimensionalFixHasNoHeight) {
 
 TEST(NmeaGtx, NodesInterpolationAndWrap) {
   TempDir tmp;
-  const std::string path = tmp.file("coarse.gtx");
+  const std::string path = tmp.File("coarse.gtx");
   WriteGtx(path, -90.0, -180.0, 45.0, 45.0, 5, 8, CoarseValues());
   const auto grid = GtxGeoidGrid::Load(path);
   ASSERT_TRUE(grid.ok()) << grid.status().ToString();
@@ -162,7 +145,7 @@ TEST(NmeaGtx, NodesInterpolationAndWrap) {
 TEST(NmeaGtx, RegionalGridNoDataAndBadFiles) {
   TempDir tmp;
   // A 2 x 3 regional grid with one no-data node.
-  const std::string regional = tmp.file("regional.gtx");
+  const std::string regional = tmp.File("regional.gtx");
   WriteGtx(regional, 40.0, -90.0, 1.0, 1.0, 2, 3, {1.0F, 2.0F, 3.0F, 4.0F, 5.0F, -88.8888F});
   const auto grid = GtxGeoidGrid::Load(regional);
   ASSERT_TRUE(grid.ok());
@@ -172,23 +155,23 @@ TEST(NmeaGtx, RegionalGridNoDataAndBadFiles) {
   EXPECT_FALSE((*grid)->GeoidSeparationM(39.0, -89.5).ok());  // south of the grid
   EXPECT_FALSE((*grid)->GeoidSeparationM(40.5, -80.0).ok());  // east of the grid
 
-  EXPECT_EQ(GtxGeoidGrid::Load(tmp.file("missing.gtx")).status().code(), StatusCode::kNotFound);
-  const std::string truncated = tmp.file("truncated.gtx");
+  EXPECT_EQ(GtxGeoidGrid::Load(tmp.File("missing.gtx")).status().code(), StatusCode::kNotFound);
+  const std::string truncated = tmp.File("truncated.gtx");
   WriteGtx(truncated, -90.0, -180.0, 45.0, 45.0, 5, 8, std::vector<float>(39, 0.0F));
   EXPECT_EQ(GtxGeoidGrid::Load(truncated).status().code(), StatusCode::kInvalidArgument);
-  const std::string bad_header = tmp.file("bad.gtx");
+  const std::string bad_header = tmp.File("bad.gtx");
   WriteGtx(bad_header, -90.0, -180.0, -45.0, 45.0, 5, 8, CoarseValues());
   EXPECT_EQ(GtxGeoidGrid::Load(bad_header).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(NmeaGtx, ConvertedPgmReadByGeographicLibAgrees) {
   TempDir tmp;
-  const std::string gtx = tmp.file("coarse.gtx");
+  const std::string gtx = tmp.File("coarse.gtx");
   WriteGtx(gtx, -90.0, -180.0, 45.0, 45.0, 5, 8, CoarseValues());
   const auto grid = GtxGeoidGrid::Load(gtx);
   ASSERT_TRUE(grid.ok());
-  ASSERT_TRUE(WriteGeographicLibPgm(**grid, tmp.file("coarse.pgm"), "synthetic").ok());
-  const auto geo = GeographicLibGeoid::Load("coarse", tmp.dir(), /*cubic=*/false);
+  ASSERT_TRUE(WriteGeographicLibPgm(**grid, tmp.File("coarse.pgm"), "synthetic").ok());
+  const auto geo = GeographicLibGeoid::Load("coarse", tmp.path().string(), /*cubic=*/false);
   ASSERT_TRUE(geo.ok()) << geo.status().ToString();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> lat(-89.9, 89.9);
@@ -200,10 +183,10 @@ TEST(NmeaGtx, ConvertedPgmReadByGeographicLibAgrees) {
         << la << " " << lo;
   }
   // A regional grid cannot become a GeographicLib geoid.
-  const std::string regional = tmp.file("regional.gtx");
+  const std::string regional = tmp.File("regional.gtx");
   WriteGtx(regional, 40.0, -90.0, 1.0, 1.0, 2, 3, {1, 2, 3, 4, 5, 6});
-  EXPECT_FALSE(WriteGeographicLibPgm(**GtxGeoidGrid::Load(regional), tmp.file("r.pgm"), "r").ok());
-  EXPECT_EQ(GeographicLibGeoid::Load("nonexistent", tmp.dir()).status().code(),
+  EXPECT_FALSE(WriteGeographicLibPgm(**GtxGeoidGrid::Load(regional), tmp.File("r.pgm"), "r").ok());
+  EXPECT_EQ(GeographicLibGeoid::Load("nonexistent", tmp.path().string()).status().code(),
             StatusCode::kNotFound);
 }
 
@@ -242,11 +225,11 @@ TEST(NmeaEgm96, GeographicLibOnTheConvertedGrid) {
   const auto grid = GtxGeoidGrid::Load(kDebianEgm96Gtx);
   ASSERT_TRUE(grid.ok());
   TempDir tmp;
-  ASSERT_TRUE(WriteGeographicLibPgm(**grid, tmp.file("egm96-15.pgm"),
+  ASSERT_TRUE(WriteGeographicLibPgm(**grid, tmp.File("egm96-15.pgm"),
                                     "WGS84 EGM96, 15-minute grid (from PROJ egm96_15.gtx)")
                   .ok());
-  const auto bilinear = GeographicLibGeoid::Load("egm96-15", tmp.dir(), /*cubic=*/false);
-  const auto cubic = GeographicLibGeoid::Load("egm96-15", tmp.dir(), /*cubic=*/true);
+  const auto bilinear = GeographicLibGeoid::Load("egm96-15", tmp.path().string(), /*cubic=*/false);
+  const auto cubic = GeographicLibGeoid::Load("egm96-15", tmp.path().string(), /*cubic=*/true);
   ASSERT_TRUE(bilinear.ok()) << bilinear.status().ToString();
   ASSERT_TRUE(cubic.ok()) << cubic.status().ToString();
   // Same nodes, same interpolation: equal up to the .pgm's 3 mm quantisation.

@@ -2,10 +2,8 @@
 // Test support shared by the positioning, calibration and bus end-to-end tests: real service
 // processes on loopback DDS, each test on its own random domain id.
 //
-//   ChildProcess   fork/exec with stdout+stderr to a log file; SIGKILL + reap on destruction,
-//                  and SIGKILL when this process dies (PR_SET_PDEATHSIG), so no test leaves a
-//                  process behind, whatever fails
-//   TempDir        a fresh folder under /tmp, removed with its files
+//   ChildProcess   child_process.hpp (the services' stdout and stderr in one log file)
+//   TempDir        temp_dir.hpp
 //   Collector<T>   a reader that keeps everything it took; WaitFor(pred, timeout) polls
 //   Endpoint<T>    a topic and writer (MakeWriter)
 //   WaitUntil      bounded polling (every wait in these tests is <= 20 s)
@@ -37,6 +35,8 @@
 
 #include "bus/bus.hpp"
 #include "bus_test_env.hpp"
+#include "child_process.hpp"
+#include "temp_dir.hpp"
 #include "test_domain.hpp"
 
 namespace ldst::testing {
@@ -62,25 +62,6 @@ inline bool WaitUntil(const std::function<bool()>& done,
   }
 }
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "ldst-test-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
-
 inline std::string ReadFile(const std::string& path) {
   std::ifstream in(path);
   std::stringstream text;
@@ -92,134 +73,6 @@ inline void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
 }
-
-/// A child process whose stdout and stderr go to `log_path`. Create it from the thread that
-/// outlives it (PR_SET_PDEATHSIG fires when the creating thread ends): the test's main thread.
-class ChildProcess {
- public:
-  ChildProcess(std::string binary, std::vector<std::string> args, std::string log_path)
-      : log_path_(std::move(log_path)) {
-    args.insert(args.begin(), binary);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const int log_fd =
-        ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
-    const int null_fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
-    if (log_fd < 0 || null_fd < 0) {
-      spawn_error_ = "cannot open " + log_path_ + " or /dev/null";
-    } else {
-      const pid_t parent = ::getpid();
-      pid_ = ::fork();
-      if (pid_ == 0) {
-        // Only async-signal-safe calls until execv. The child dies with this process even if it
-        // crashes (SIGKILL on parent death), so no test leaves a service behind.
-        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (::getppid() != parent) ::_exit(127);
-        ::dup2(log_fd, STDOUT_FILENO);
-        ::dup2(log_fd, STDERR_FILENO);
-        ::dup2(null_fd, STDIN_FILENO);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-      }
-      if (pid_ < 0) spawn_error_ = std::string("fork: ") + std::strerror(errno);
-    }
-    if (log_fd >= 0) ::close(log_fd);
-    if (null_fd >= 0) ::close(null_fd);
-    if (::access(binary.c_str(), X_OK) != 0) spawn_error_ = binary + ": not executable";
-    if (!spawn_error_.empty()) Kill();
-  }
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-  ~ChildProcess() { Kill(); }
-
-  bool started() const { return spawn_error_.empty() && (pid_ > 0 || exit_status_.has_value()); }
-  const std::string& spawn_error() const { return spawn_error_; }
-  pid_t pid() const { return pid_; }
-  std::string Log() const { return ReadFile(log_path_); }
-  const std::string& log_path() const { return log_path_; }
-
-  /// True while the process has not exited (reaps it when it has).
-  bool Running() {
-    if (pid_ <= 0) return false;
-    int status = 0;
-    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
-    if (r == pid_) {
-      exit_status_ = status;
-      pid_ = -1;
-      return false;
-    }
-    return true;
-  }
-
-  /// The wait status once it exited, or nullopt if it still runs after `timeout`.
-  std::optional<int> WaitExit(std::chrono::milliseconds timeout = kMaxWait) {
-    WaitUntil([this] { return !Running(); }, timeout, 5ms);
-    return exit_status_;
-  }
-
-  /// The exit code after the process exited by itself within `timeout`; -1 if it still runs,
-  /// -(100 + signal) if a signal killed it.
-  int ExitCode(std::chrono::milliseconds timeout = kMaxWait) {
-    const std::optional<int> status = WaitExit(timeout);
-    if (!status) return -1;
-    if (WIFEXITED(*status)) return WEXITSTATUS(*status);
-    if (WIFSIGNALED(*status)) return -(100 + WTERMSIG(*status));
-    return -1;
-  }
-
-  /// SIGTERM, then its exit code (see ExitCode); SIGKILL if it has not exited within `timeout`.
-  int Terminate(std::chrono::milliseconds timeout = 5000ms) {
-    if (pid_ > 0) ::kill(pid_, SIGTERM);
-    const int code = ExitCode(timeout);
-    if (code == -1) Kill();
-    return code;
-  }
-
-  void Kill() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-      exit_status_ = status;
-      pid_ = -1;
-    }
-  }
-
-  /// Waits until the log contains `needle`.
-  bool WaitForLog(const std::string& needle, std::chrono::milliseconds timeout = kMaxWait) {
-    return WaitUntil([&] { return Log().find(needle) != std::string::npos; }, timeout, 10ms);
-  }
-
-  /// Waits until a "writers_matched" line (service/matched_writers.hpp) counts at least one
-  /// writer for each of `fields`: from then on, what those writers publish reaches the service.
-  bool WaitForWritersMatched(std::initializer_list<const char*> fields,
-                             std::chrono::milliseconds timeout = kMaxWait) {
-    return WaitUntil(
-        [&] {
-          std::istringstream lines(Log());
-          for (std::string line; std::getline(lines, line);) {
-            if (line.find("\"event\":\"writers_matched\"") == std::string::npos) continue;
-            bool all = true;
-            for (const char* field : fields) {
-              const std::string key = std::string("\"") + field + "\":";
-              const auto at = line.find(key);
-              all = all && at != std::string::npos &&
-                    std::strtol(line.c_str() + at + key.size(), nullptr, 10) >= 1;
-            }
-            if (all) return true;
-          }
-          return false;
-        },
-        timeout, 10ms);
-  }
-
- private:
-  pid_t pid_ = -1;
-  std::string log_path_;
-  std::string spawn_error_;
-  std::optional<int> exit_status_;
-};
 
 /// A reader of the topic's default name and profile, with everything it received in arrival
 /// order. Not movable (hold it in a std::optional).

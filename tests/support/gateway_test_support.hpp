@@ -31,6 +31,7 @@
 #include "bus/bus.hpp"
 #include "bus_test_env.hpp"
 #include "child_process.hpp"
+#include "temp_dir.hpp"
 #include "ldst/v1/ldst.grpc.pb.h"
 #include "test_domain.hpp"
 #include "test_paths.hpp"
@@ -39,6 +40,8 @@ namespace ldst::gateway_test {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using ldst::testing::ChildProcess;
+using ldst::testing::TempDir;
 
 /// A DDS domain id no other process on this host holds, new per call (test_domain.hpp).
 inline int RandomDomain() { return bus::testing::ClaimTestDomain(); }
@@ -108,31 +111,6 @@ inline GatewayHandle StartGateway(const fs::path& dir, int domain, const fs::pat
   g.stub = v1::TrackerApi::NewStub(g.channel);
   return g;
 }
-
-/// A temp dir per test, removed afterwards unless the test failed (then its logs are kept).
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("ldst_gateway_" + std::string(info->test_suite_name()) +
-                                         "_" + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    if (!::testing::Test::HasFailure()) {
-      std::error_code ec;
-      fs::remove_all(path_, ec);
-    } else {
-      std::cerr << "test logs kept in " << path_ << "\n";
-    }
-  }
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
 
 /// The test process's own DDS participant on the test's domain.
 struct TestBus {

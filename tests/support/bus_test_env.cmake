@@ -1,5 +1,5 @@
-# Shared by tests/unit/bus and tests/integration/bus: the loopback-only Cyclone configuration
-# every bus test runs with. deploy/cyclonedds/loopback.xml when present, else the bus's own
+# Shared by every suite that runs DDS (include it, then ldst_bus_test_env(<target>)): the
+# loopback-only Cyclone configuration every bus test runs with. deploy/cyclonedds/loopback.xml when present, else the bus's own
 # tests/integration/bus/loopback.xml.
 if(EXISTS ${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml)
   set(LDST_BUS_LOOPBACK_XML ${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml)
@@ -13,7 +13,7 @@ endif()
 # defines <target>_TESTS).
 function(ldst_bus_test_env target)
   ldst_test_paths(${target} kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}")
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   set(env_file ${CMAKE_CURRENT_BINARY_DIR}/${target}_env.cmake)
   file(WRITE ${env_file}
     "if(${target}_TESTS)\n"
