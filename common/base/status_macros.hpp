@@ -1,6 +1,6 @@
 #pragma once
-// Early returns on errors (base/result.hpp), the one set of macros every library and service
-// uses instead of its own:
+// Early returns on errors (base/result.hpp): the project's one set of macros for them (no
+// library or service defines its own; some code still writes such a return out by hand):
 //
 //   LDST_RETURN_IF_ERROR(WriteHeader(file));                      // a Status
 //   LDST_ASSIGN_OR_RETURN(auto topic, bus::Topic<T>::Create(p));  // a Result<T>: declares topic

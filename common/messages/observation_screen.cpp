@@ -83,7 +83,7 @@ Screening ObservationScreen::CheckOrder(const ldst_Observation& idl, Last* last)
   // session from 1, a simulated or replayed session stamps from its own start (which may be
   // before the end of one that ran at N x speed), and a reader that matched late misses the
   // first samples. Without the writer's identity a replay of old samples looks the same; that
-  // is DDS Security's to stop (README, Security).
+  // is DDS Security's to stop (docs/security.md).
   Screening accepted;
   if (idl.sequence < last->sequence) {
     accepted.restarted = true;

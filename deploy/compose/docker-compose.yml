@@ -81,7 +81,7 @@ services:
     # Plaintext on the container network needs --insecure (the gateway refuses a non-loopback
     # address without TLS otherwise): the port is published on the host's 127.0.0.1 only, and
     # the demo container in the same namespace is the only other client. Field use: TLS
-    # (README, Security: gRPC).
+    # (docs/security.md, gRPC).
     command: ["ldst-gateway", "--config", "/usr/share/ldst/config/gateway.json", "--domain", "0",
               "--listen", "0.0.0.0:50051", "--db", "/var/lib/ldst/gateway.db", "--insecure"]
     environment: *central-env

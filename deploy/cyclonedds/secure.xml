@@ -11,7 +11,7 @@
     LDST_DDS_PLUGINS                     the folder of the plugins (see below; normally unset)
 
   Every service already reads CYCLONEDDS_URI; Cyclone expands ${...} from the environment when
-  the first participant of a domain is created. README "### DDS" says what is protected.
+  the first participant of a domain is created. docs/security.md "DDS" says what is protected.
 
   The plugins are not on the loader's path (Debian's libddsc0debian keeps them in a private
   folder, /usr/lib/<multiarch>/libddsc0debian/), so a library name without '/' would not be

@@ -1,5 +1,5 @@
 # Example Prometheus alerting rules for lds-tracker, on the metrics the gateway serves at
-# /metrics (README.md "Web view", deploy/README.md "Monitoring"). Checked by the test
+# /metrics (services/gateway/README.md "The web view", deploy/README.md "Monitoring"). Checked by the test
 # deploy_prometheus_rules (promtool check rules, promtool test rules ldst-alerts.test.yml) and
 # loaded by a real Prometheus in e2e_metrics_prometheus. Thresholds are examples: tune them to
 # the site (a tracker that only works by day is "silent" every night).

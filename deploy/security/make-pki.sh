@@ -35,7 +35,7 @@
 # RangeSample there, and nobody but bench in the site's partition. Their readers are granted
 # the site's partition and the pattern "S.trk.*" (every tracker's). The services accept an
 # Observation only when its tracker_id is its writer's partition's tracker, so ingest-T1 cannot
-# send T2's sightings (README "### DDS").
+# send T2's sightings (docs/security.md "DDS").
 #
 # usage: deploy/security/make-pki.sh OUTDIR [--tracker ID]... [--site S] [--days N]
 #            [--domains MIN-MAX] [--data-protection KIND] [--metadata-protection KIND]
@@ -107,7 +107,7 @@ make_ca() {
 write_governance() {
   cat >"${pki}/governance.xml" <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- lds-tracker DDS governance (deploy/security/make-pki.sh; README "### DDS" explains it):
+<!-- lds-tracker DDS governance (deploy/security/make-pki.sh; docs/security.md "DDS" explains it):
      only authenticated participants whose permissions let them join; discovery and liveliness
      encrypted; every ldst topic needs a grant to read or write it; its data protection is
      ${data_protection} and its RTPS submessages' (heartbeats, acknacks, gaps) ${metadata_protection}. -->

@@ -92,7 +92,7 @@ rule() {
 }
 
 # identity_rules KIND TRACKER: the rules (one per line, see rule) of an identity of KIND
-# (README "### DDS" has the table).
+# (docs/security.md "DDS" has the table).
 identity_rules() {
   local status="ldst/ProcessStatus" per_tracker="ldst/Observation ldst/PoseSample ldst/RangeSample"
   case "$1" in

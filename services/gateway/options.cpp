@@ -45,6 +45,7 @@ flags given on the command line win):
       "trackers": [],                   allow-list of tracker ids ([] = any id)
       "max_future_s": 86400,            stamps further ahead of this clock are rejected
       "max_trackers": 4096              distinct ids kept when trackers is []
+    },
     "tls": {                            gRPC and the web view; no cert_file = plaintext (loopback
                                         only, or --insecure)
       "cert_file": "server.crt",        server certificate chain (PEM)
@@ -52,7 +53,7 @@ flags given on the command line win):
       "client_ca_file": "ca.crt",       verifies client certificates (mutual TLS); "" = none
       "require_client_certificate": false   true: a client without a certificate is refused
     },
-    "access": {                         who may call what (README, Security: gRPC)
+    "access": {                         who may call what (docs/security.md, gRPC)
       "tokens_file": "/etc/ldst/tokens",  lines "<token> <identity> <role>" (chmod 600)
       "certificates": {"ops.example": "operator"},  client certificate name (SAN/CN) -> role
       "anonymous_role": "none",         role without credentials; default admin when no tokens
