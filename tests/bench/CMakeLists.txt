@@ -93,3 +93,13 @@ if(TARGET ldst-positioning AND TARGET ldst-gateway)
   set_tests_properties(load_bench_burst_short PROPERTIES LABELS integration TIMEOUT 90
                        ENVIRONMENT "CYCLONEDDS_URI=file://${LDST_BUS_LOOPBACK_XML}")
 endif()
+
+# health_bench (issue 24): calibration health's detection delay (sightings) and false-alarm rate
+# per hour over seeded simulated runs. Run by hand: ./health_bench [--runs 200] [--minutes 30]
+add_executable(health_bench health_bench.cpp)
+target_link_libraries(health_bench PRIVATE ldst_estimation ldst_sim ldst_flags fmt::fmt)
+target_include_directories(health_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+ldst_target_warnings(health_bench)
+# Smoke run: the harness still builds and runs (a few runs, seconds; no figures judged).
+add_test(NAME health_bench_smoke COMMAND health_bench --runs 3 --minutes 2)
+set_tests_properties(health_bench_smoke PROPERTIES LABELS integration TIMEOUT 60)

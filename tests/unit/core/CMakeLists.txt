@@ -6,3 +6,8 @@ ldst_add_test(core_test LABEL unit
 ldst_add_test(network_estimator_test LABEL unit
   SOURCES network_estimator_test.cpp
   DEPS ldst_estimation ldst_sim)
+
+ldst_add_test(calibration_health_test LABEL unit
+  SOURCES calibration_health_test.cpp
+  DEPS ldst_estimation ldst_sim)
+target_include_directories(calibration_health_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
