@@ -59,6 +59,19 @@ Status StatusPublisher::Publish(ProcessState state, const std::string& message) 
   if (Status s = bus::AssignSequence(sample.counters, std::span<const ldst_Counter>(counters));
       !s.ok())
     return s;
+  std::vector<ldst_TrackerHealth> trackers;
+  for (const auto& [tracker, reason] : degraded_trackers_) {
+    ldst_TrackerHealth h{};
+    if (!bus::CopyToFixed(h.tracker_id, tracker, "tracker_id").ok()) continue;
+    h.state = static_cast<std::int32_t>(ProcessState::kDegraded);
+    const std::string_view cut = std::string_view(reason).substr(0, sizeof h.reason - 1);
+    (void)bus::CopyToFixed(h.reason, cut, "reason");
+    trackers.push_back(h);
+  }
+  if (Status s =
+          bus::AssignSequence(sample.trackers, std::span<const ldst_TrackerHealth>(trackers));
+      !s.ok())
+    return s;
   Status written = writer_.Write(sample);
   // systemd (Type=notify, WatchdogSec=): ready once the first heartbeat is out; every heartbeat
   // feeds the watchdog. A failed notification is not the bus's failure: it is not returned.

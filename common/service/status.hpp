@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "base/result.hpp"
 #include "bus/endpoint.hpp"
@@ -33,6 +35,12 @@ class StatusPublisher {
   /// Publishes if a period has passed since the last publication.
   Status MaybePublish(ProcessState state, const std::string& message);
 
+  /// The trackers every publication from now on lists as degraded (ProcessStatus.trackers):
+  /// (tracker_id, reason) pairs; a reason longer than 255 bytes is cut there. Empty = none.
+  void SetDegradedTrackers(std::vector<std::pair<std::string, std::string>> trackers) {
+    degraded_trackers_ = std::move(trackers);
+  }
+
   /// "<kind>@<hostname>/<pid>".
   static std::string DefaultProcessId(const std::string& kind);
 
@@ -44,6 +52,7 @@ class StatusPublisher {
   Counters* counters_ = nullptr;
   std::chrono::milliseconds period_{1000};
   std::chrono::steady_clock::time_point last_{};
+  std::vector<std::pair<std::string, std::string>> degraded_trackers_;
   bool notified_ready_ = false;  // READY=1 sent to systemd (service/sd_notify.hpp)
 };
 

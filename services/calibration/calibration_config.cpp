@@ -28,6 +28,17 @@ Status ReadCalibrationConfig(const io::JsonValue& json, CalibrationConfig* confi
         .Integer("publish_every", &config->continuous.publish_every);
     if (Status s = c.Finish(); !s.ok()) return s;
   }
+  if (const io::JsonValue* health = reader.Child("health")) {
+    service::ConfigReader h(*health, "calibration.health");
+    std::int64_t window = config->health.test.window;
+    h.Bool("enabled", &config->health.enabled)
+        .Integer("window", &window)
+        .Number("false_alarm_probability", &config->health.test.false_alarm_probability);
+    if (Status s = h.Finish(); !s.ok()) return s;
+    if (window < 1 || window > 64)
+      return InvalidArgument("calibration.health.window: must be in [1, 64] sightings");
+    config->health.test.window = static_cast<int>(window);
+  }
   if (Status s = service::ReadScreenConfig(reader, "calibration", &config->observations); !s.ok())
     return s;
   return reader.Finish();
@@ -64,6 +75,8 @@ Status ValidateCalibrationConfig(const CalibrationConfig& c) {
   }
   if (c.continuous.publish_every < 1)
     return InvalidArgument("calibration.continuous.publish_every: must be >= 1");
+  if (Status s = ValidateHealthOptions(c.health.test); !s.ok())
+    return InvalidArgument("calibration.health." + s.message());
   return service::ValidateScreenConfig(c.observations, "calibration");
 }
 
@@ -90,7 +103,15 @@ const char* CalibrationConfigHelp() {
           "      \"params\": [],                  [] = the model's set, or names / +name / -name\n"
           "      \"random_walk_psd\": 0,          attitude-error random walk, rad^2/s\n"
           "      \"publish_every\": 50            applied updates between published calibrations\n"
-          "    },\n") +
+          "    },\n"
+          "    \"health\": {                      calibration health: live reference sightings "
+          "tested\n"
+          "      \"enabled\": true,                 against the current calibration (chi-square, "
+          "sliding\n"
+          "      \"window\": 5,                     window of this many sightings, 1..64)\n"
+          "      \"false_alarm_probability\": 1e-7  per test, (0, 0.01]; a flagged tracker "
+          "degrades the\n"
+          "    },                                 status until a new calibration is current\n") +
       service::ScreenConfigHelp() +
       "  }\n"
       "request params (CalibrationRequest.params, JSON, every member optional):\n"
@@ -106,6 +127,8 @@ const char* CalibrationConfigHelp() {
       "  common_target_sightings_received, common_target_sightings_stored (OBS_COMMON_TARGET\n"
       "  sightings, kept in the store's common_target_sightings table for network "
       "calibration),\n"
+      "  health_tests, health_alarms, <tracker>/health_alarms, health_untestable (calibration "
+      "health),\n"
       "  replay_trackers, replay_trackers_over_window (trackers beyond LDST_REPLAY_MAX_TRACKERS:\n"
       "  kept, and each logged as replay_window_trackers_exceeded).\n";
   return text.c_str();

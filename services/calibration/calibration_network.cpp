@@ -257,6 +257,7 @@ Result<std::vector<std::int64_t>> CalibrationService::MakeCurrentTogether(
     NoteStoreError(s);
     return s;
   }
+  for (const StoredCalibration& c : all) health_.SetCalibration(c.published);
   for (const StoredCalibration& c : all) {
     bus::Owned<ldst_CalibrationParameters> sample;
     Status s = msg::CalibrationToIdl(c.published, &sample);

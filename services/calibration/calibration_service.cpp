@@ -68,7 +68,11 @@ StoredCalibration detail::NewCalibration(const Calibration& calibration,
 
 CalibrationService::CalibrationService(const CalibrationConfig& config, service::Logger* logger,
                                        CalibrationStore store)
-    : config_(config), logger_(logger), store_(std::move(store)), screen_(config.observations) {
+    : config_(config),
+      logger_(logger),
+      store_(std::move(store)),
+      screen_(config.observations),
+      health_(config.health, &counters_, logger) {
   for (const char* name :
        {"observations_seen", "sightings_received", "sightings_stored", "rejected_invalid",
         "sequence_gaps", "catalog_updates", "requests", "requests_repeated", "runs_ok",
@@ -178,6 +182,7 @@ Status CalibrationService::RepublishCurrent() {
     if (Status s = msg::CalibrationToIdl(c.published, &sample); !s.ok()) return s;
     if (Status s = bus_->calibrations.Write(sample); !s.ok()) return s;
     counters_.Increment("calibrations_republished");
+    health_.SetCalibration(c.published);
     logger_->Info("calibration_republished",
                   {{"tracker_id", c.published.calibration.tracker_id},
                    {"calibration_id", c.published.calibration.calibration_id},
@@ -212,9 +217,7 @@ Status CalibrationService::Run() {
     CheckCollecting(false);
     CheckNetworkRuns(false);
     FinishRuns();
-    const service::ProcessState state =
-        last_error_.empty() ? service::ProcessState::kRunning : service::ProcessState::kDegraded;
-    (void)bus_->status->MaybePublish(state, last_error_);
+    PublishStatus();
   }
   CheckCollecting(true);
   CheckNetworkRuns(true);
@@ -228,6 +231,21 @@ Status CalibrationService::Run() {
                              {"runs_failed", counters_.Value("runs_failed")}});
   (void)bus_->status->Publish(service::ProcessState::kStopping, "stopping");
   return Status::Ok();
+}
+
+void CalibrationService::PublishStatus() {
+  const std::vector<std::pair<std::string, std::string>> flagged = health_.Flagged();
+  std::string message = last_error_;
+  if (!flagged.empty()) {
+    // The first flagged tracker in the message; every one in ProcessStatus.trackers.
+    if (!message.empty()) message += "; ";
+    message += flagged.front().first + ": " + flagged.front().second;
+    if (flagged.size() > 1) message += fmt::format(" (and {} more trackers)", flagged.size() - 1);
+  }
+  bus_->status->SetDegradedTrackers(flagged);
+  const service::ProcessState state =
+      message.empty() ? service::ProcessState::kRunning : service::ProcessState::kDegraded;
+  (void)bus_->status->MaybePublish(state, message);
 }
 
 void CalibrationService::NoteStoreError(const Status& status) {
@@ -313,7 +331,11 @@ Status CalibrationService::DrainObservations() {
         counters_.Increment("sightings_stored", static_cast<std::uint64_t>(*added));
       else
         NoteStoreError(added.status());
-      for (const StoredSighting& s : sightings) Feed(s);
+      const std::vector<ReferencePoint> catalog = Catalog();
+      for (const StoredSighting& s : sightings) {
+        health_.CheckReference(s.observation, s.stamp_ns, catalog);
+        Feed(s);
+      }
       CheckCollecting(false);
     }
   }

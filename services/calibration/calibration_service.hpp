@@ -29,6 +29,10 @@
 // worker thread that hands its result back through a guard condition. Nothing blocks in a
 // listener. Optional continuous mode updates a RecursiveEstimator per tracker on every reference
 // sighting and publishes a new calibration every publish_every applied updates.
+// Calibration health (health_monitor.hpp): every screened reference sighting of a tracker with a
+// current calibration is tested against it; a flagged tracker makes the ProcessStatus DEGRADED,
+// named in its message and listed in ProcessStatus.trackers with the reason, until a new
+// calibration of that tracker becomes current.
 
 #include <cstdint>
 #include <deque>
@@ -42,6 +46,7 @@
 #include "base/result.hpp"
 #include "calibration_run.hpp"
 #include "calibration_store.hpp"
+#include "health_monitor.hpp"
 #include "io/json.hpp"
 #include "messages/observation_screen.hpp"
 #include "service/counters.hpp"
@@ -64,6 +69,7 @@ struct ContinuousConfig {
 ///    "status_period_ms": 1000, "max_window_sightings": 100000,
 ///    "continuous": {"enabled": false, "model": "tilt", "params": [], "random_walk_psd": 0,
 ///                   "publish_every": 50},
+///    "health": {"enabled": true, "window": 5, "false_alarm_probability": 1e-7},
 ///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096}}
 struct CalibrationConfig {
   std::int64_t domain = 0;
@@ -76,6 +82,7 @@ struct CalibrationConfig {
   std::int64_t status_period_ms = 1000;
   std::int64_t max_window_sightings = 100000;  ///< window runs use at most this many
   ContinuousConfig continuous;
+  HealthConfig health;              ///< calibration health of every tracker (health_monitor.hpp)
   msg::ScreenOptions observations;  ///< allow-list and clock limit (service/screen_config.hpp)
 };
 
@@ -158,6 +165,9 @@ class CalibrationService {
   Result<std::vector<std::int64_t>> MakeCurrentTogether(std::vector<StoredCalibration> all,
                                                         const std::vector<io::JsonValue>& reports);
   void NoteStoreError(const Status& status);
+  /// The heartbeat (at most once per status_period_ms): DEGRADED with the store error and the
+  /// trackers calibration health flags, RUNNING otherwise.
+  void PublishStatus();
 
   CalibrationConfig config_;
   service::Logger* logger_;
@@ -169,6 +179,7 @@ class CalibrationService {
   std::map<std::string, std::unique_ptr<ActiveRun>> runs_;  ///< by tracker_id
   std::map<std::string, std::unique_ptr<NetworkRun>> network_runs_;  ///< by request_id
   msg::ObservationScreen screen_;  ///< every received Observation passes it
+  HealthMonitor health_;           ///< live reference sightings against the current calibrations
   std::map<std::string, std::unique_ptr<Continuous>> continuous_;
   /// Request ids seen (the last kRecentRequests), with their final reply once sent.
   std::map<std::string, std::optional<FinalReply>> recent_requests_;
