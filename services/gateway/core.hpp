@@ -49,6 +49,9 @@ struct TrackerInfo {
   /// process_id -> that process's clock minus this host's, from its heartbeats.
   std::map<std::string, service::ClockOffsetEstimator> clocks;
   std::optional<ObserverPose> pose;  ///< from the latest Observation seen; none before one
+  /// process_id -> "<process_kind>: <reason>" of each process whose latest ProcessStatus lists
+  /// this tracker as degraded (ProcessStatus.trackers; Tracker.degraded_reasons).
+  std::map<std::string, std::string> degraded;
 };
 
 /// A process silent this long is dropped from Core::Processes() (a new run of a process has a

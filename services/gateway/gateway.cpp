@@ -503,6 +503,14 @@ void Core::DrainStatus() {
       report = {process, kind, tracker, status.state, status.stamp_ns, now_ns, {}};
       for (const ldst_Counter& c : bus::ViewSequence(status.counters))
         report.counters.emplace_back(bus::FromFixed(c.name), c.value);
+      // The trackers this process reports degraded: its latest list replaces its previous one.
+      for (auto& [id, info] : trackers_) info.degraded.erase(process);
+      if (status.state != static_cast<std::int32_t>(service::ProcessState::kStopping)) {
+        for (const ldst_TrackerHealth& h : bus::ViewSequence(status.trackers)) {
+          trackers_[bus::FromFixed(h.tracker_id)].degraded[process] =
+              kind + ": " + bus::FromFixed(h.reason);
+        }
+      }
     }
     if (tracker.empty()) continue;
     std::optional<std::int64_t> offset_ns;

@@ -71,6 +71,8 @@ v1::Tracker TrackerProto(const std::string& id, const TrackerInfo& info, const S
     }
   }
   t.set_clock_offset_warning(std::llabs(t.clock_offset_ns()) > kClockOffsetWarnNs);
+  t.set_degraded(!info.degraded.empty());
+  for (const auto& [process, reason] : info.degraded) t.add_degraded_reasons(reason);
   return t;
 }
 

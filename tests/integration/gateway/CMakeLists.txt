@@ -107,3 +107,17 @@ endif()
 # directly: types, names, escaping, histograms, and the gateway's families from a snapshot.
 ldst_add_test(gateway_metrics_text_test LABEL unit SOURCES metrics_text_test.cpp
   DEPS ldst_gateway_internals TIMEOUT 30)
+
+# Calibration health (issue 24): a knocked mount makes GetTracker say degraded, with the reason
+# ldst-calibration gives.
+if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
+  ldst_add_test(gateway_health_test LABEL integration SOURCES gateway_health_test.cpp
+    DEPS ldst_proto ldst_bus ldst_messages ldst_sim TIMEOUT 120)
+  ldst_test_paths(gateway_health_test
+    kGateway "$<TARGET_FILE:ldst-gateway>"
+    kCalibration "$<TARGET_FILE:ldst-calibration>"
+    kPositioning "$<TARGET_FILE:ldst-positioning>"
+    kIngest "$<TARGET_FILE:ldst-ingest>")
+  add_dependencies(gateway_health_test ldst-gateway ldst-calibration)
+  ldst_bus_test_env(gateway_health_test)
+endif()

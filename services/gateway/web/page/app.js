@@ -331,7 +331,8 @@ function renderTrackers() {
           t.current_calibration ? esc(t.current_calibration.split('/').pop()) + ' v' + t.current_calibration_version : 'none'}</td></tr>
         <tr><td>last seen</td><td>${seen}</td></tr>
         <tr><td>positions stored</td><td>${t.target_positions_stored}</td></tr>
-        <tr><td>gaps</td><td>${t.position_gaps}</td></tr>${clock}
+        <tr><td>gaps</td><td>${t.position_gaps}</td></tr>${clock}${t.degraded ? `
+        <tr class="degraded"><td>degraded ⚠</td><td>${(t.degraded_reasons || []).map(esc).join('<br>')}</td></tr>` : ''}
       </table>
       ${cal ? `<table>${parameterRows(cal)}</table><div class="report">${esc(cal.observability.text || '')}</div>` : ''}
       ${recent ? `<details><summary>calibrations</summary><table>${recent}</table></details>` : ''}
