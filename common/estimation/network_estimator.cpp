@@ -106,10 +106,20 @@ double StepNorm(const State& a, const State& b) {
   return std::sqrt(sq);
 }
 
+// How a Levenberg-Marquardt stage ended.
+enum class Stop {
+  kConverged,  ///< an accepted step shorter than the tolerance, or a rejected one at low damping
+  kIterationLimit,
+  kStalled,  ///< no descent at any damping tried while the step was still above the tolerance
+};
+
+// A rejected step shorter than the tolerance means "at the minimum to rounding" only while the
+// damping is low: under heavy damping every step is short, whether or not the state is optimal.
+constexpr double kLowDamping = 1e-3;
+
 // Levenberg-Marquardt in the determined subspace; robust weights (when loss != kNone) are
-// refreshed from each accepted state's residuals. Returns whether the step fell below
-// `tolerance`.
-bool Solve(const Layout& layout, const NetworkOptions& options, const Eigen::MatrixXd& basis,
+// refreshed from each accepted state's residuals.
+Stop Solve(const Layout& layout, const NetworkOptions& options, const Eigen::MatrixXd& basis,
            RobustLoss loss, const std::vector<double>& base_weights, double tolerance, State* state,
            int* iterations) {
   double lambda = options.initial_lambda;
@@ -132,15 +142,27 @@ bool Solve(const Layout& layout, const NetworkOptions& options, const Eigen::Mat
         chi2.swap(next_chi2);
         lambda = std::max(lambda / 10.0, 1e-12);
         accepted = true;
-        if (step < tolerance) return true;
+        if (step < tolerance) return Stop::kConverged;
       } else {
-        if (step < tolerance) return true;  // at the minimum to rounding
+        if (step < tolerance && lambda <= kLowDamping) return Stop::kConverged;
         lambda = std::max(lambda * 10.0, 1e-6);
       }
     }
-    if (!accepted) return true;  // no descent left at any damping
+    if (!accepted) return Stop::kStalled;
   }
-  return false;
+  return Stop::kIterationLimit;
+}
+
+const char* StopText(Stop stop) {
+  switch (stop) {
+    case Stop::kConverged:
+      return "step below tolerance";
+    case Stop::kIterationLimit:
+      return "iteration limit reached";
+    case Stop::kStalled:
+      return "no descent at any damping tried (step still above tolerance)";
+  }
+  return "?";
 }
 
 }  // namespace
@@ -177,14 +199,12 @@ NetworkSolution EstimateNetwork(const NetworkProblem& problem, const NetworkOpti
   std::vector<double> weights(layout.sightings.size(), 1.0);
   const Normal start = network::BuildNormal(layout, state, weights);
   solution.initial_cost = start.cost;
-  const Eigen::MatrixXd reduced = network::ReducedInformation(start);
-  const Split split =
-      SplitObservability(reduced, options.determined_threshold, &solution.observability);
-  solution.observability.undetermined = network::NameGauge(layout, state, split.held, reduced);
+  Split split = SplitObservability(network::ReducedInformation(start), options.determined_threshold,
+                                   &solution.observability);
 
   const double tol = options.step_tolerance;
-  bool converged = Solve(layout, options, split.determined, RobustLoss::kNone, weights, tol, &state,
-                         &solution.iterations);
+  Stop stop = Solve(layout, options, split.determined, RobustLoss::kNone, weights, tol, &state,
+                    &solution.iterations);
   std::vector<Eigen::Vector3d> e = network::WhitenedResiduals(layout, state);
   const bool suspect = std::any_of(e.begin(), e.end(), [&](const Eigen::Vector3d& r) {
     return r.squaredNorm() > options.outlier_chi2;
@@ -196,17 +216,27 @@ NetworkSolution EstimateNetwork(const NetworkProblem& problem, const NetworkOpti
     e = network::WhitenedResiduals(layout, state);
     for (std::size_t i = 0; i < e.size(); ++i)
       if (e[i].squaredNorm() > options.outlier_chi2) weights[i] = 0.0;
-    converged = Solve(layout, options, split.determined, RobustLoss::kNone, weights, tol, &state,
-                      &solution.iterations);
+    // The excluded sightings took their information with them: the determined and held
+    // directions are those of the inliers, at the state the refit starts from.
+    split = SplitObservability(
+        network::ReducedInformation(network::BuildNormal(layout, state, weights)),
+        options.determined_threshold, &solution.observability);
+    stop = Solve(layout, options, split.determined, RobustLoss::kNone, weights, tol, &state,
+                 &solution.iterations);
   }
+  solution.observability.undetermined =
+      network::NameGauge(layout, state, split.held,
+                         network::ReducedInformation(network::BuildNormal(layout, state, weights)));
+  const bool converged = stop == Stop::kConverged;
   solution.termination = converged ? Termination::kConverged : Termination::kMaxIterations;
   network::FillSolution(layout, state, split.determined, split.held, weights, start.chi2,
                         options.determined_threshold, &solution);
+  solution.warnings = layout.warnings;
   solution.message = fmt::format(
       "{}; {} outlier(s) excluded; {} undetermined direction(s) held at the prior; {} target(s) "
       "constrain nothing",
-      converged ? "step below tolerance" : "iteration limit reached", solution.outliers.size(),
-      split.held.cols(), solution.unconstraining_targets.size());
+      StopText(stop), solution.outliers.size(), split.held.cols(),
+      solution.unconstraining_targets.size());
   solution.status = Status::Ok();
   return solution;
 }

@@ -20,9 +20,13 @@
 // Robust stages as EstimateBatch: plain fit; if any sighting's chi2 exceeds outlier_chi2, robust
 // reweighting, exclusion of the sightings still above it, and a refit on the inliers.
 // Observability: eigen-decomposition of the reduced (Schur) information of the tracker
-// parameters in prior-scaled units at the start point; a direction with singular value below
-// determined_threshold is held at its prior (covariance = prior along it) and named in words
-// ("common rotation about the baseline trk-a–trk-b"). A target whose sightings constrain no
+// parameters in prior-scaled units, at the start point with every sighting, and again on the
+// inliers at the refit's start when the robust stage excluded any; a direction with singular
+// value below determined_threshold is held at its prior (covariance = prior along it) and named
+// in words ("common rotation about the baseline trk-a–trk-b"), on the final state and inliers.
+// Levenberg-Marquardt stops converged on an accepted step shorter than step_tolerance, or on a
+// rejected one at low damping (lambda <= 1e-3); a rejected step that is short only because it
+// is heavily damped is not convergence. A target whose sightings constrain no
 // tracker parameter (one tracker, one place) is reported in `unconstraining_targets`, not an
 // error; its position is still estimated.
 
@@ -47,18 +51,29 @@ namespace ldst {
 struct NetworkTrackerSpec {
   std::string tracker_id;
   AttitudeModel model = AttitudeModel::kTilt;
-  std::vector<Param> params;                      ///< empty: DefaultParams(model)
+  /// empty: DefaultParams(model) and range_scale (the LDS's scale, which carries its linearity;
+  /// held at the prior and named by the observability report where the geometry does not
+  /// determine it). range_bias_m only when listed.
+  std::vector<Param> params;
   ParamVector prior_mean = ParamVector::Zero();   ///< also the start point
   ParamVector prior_sigma = DefaultPriorSigma();  ///< scales, and the prior (always applied)
   /// The LDS's linearity bound (data sheet, a fraction: 0.0015 = 0.15 %): a range error of up to
   /// range_linearity * range on readings beyond linearity_threshold_m, the same fraction for
-  /// every sighting of this tracker (systematic, not noise). The sightings' stated range sigma
-  /// is expected to include it (as the simulator's hypot(noise, linearity * range)); the fit
-  /// weights them by it, and the covariances carry it as one bias per tracker with sigma =
-  /// range_linearity, fully correlated over its sightings (docs/model.md 11.5). 0: none stated;
-  /// every sigma is then white.
+  /// every sighting of this tracker (systematic, not noise). 0: none stated; every sigma is
+  /// then white. How it enters (network_linearity.cpp, docs/model.md 11.5):
+  /// - the tracker estimates range_scale: the fraction is that parameter; the fit weights a
+  ///   sighting beyond the threshold by range_noise_sigma_m (the LDS's white noise), or by its
+  ///   stated sigma when that is 0 (conservative: the white part cannot be recovered from a
+  ///   stated hypot(noise, l d), l d being known only to 0.15 % while noise << l d);
+  /// - it does not: the fit weights by the stated sigma, and the covariances carry one bias per
+  ///   tracker with sigma = range_linearity, fully correlated over its sightings. A stated sigma
+  ///   below l d leaves the linearity out: it is then added on top of the stated (white) sigma,
+  ///   and NetworkSolution::warnings says so (never capped at the stated sigma).
   double range_linearity = 0.0;
   double linearity_threshold_m = 300.0;  ///< range reading (m) beyond which it applies
+  /// The LDS's white range noise (data sheet, m, 1 sigma) beyond the linearity threshold, for a
+  /// tracker that estimates range_scale; 0: not stated.
+  double range_noise_sigma_m = 0.0;
 };
 
 /// The data: trackers, sightings (Observation.tracker_id names the tracker; target_id a common
@@ -81,12 +96,15 @@ struct NetworkProblem {
 
 struct NetworkOptions {
   RobustLoss loss = RobustLoss::kCauchy;
-  double loss_scale = 3.0;             ///< robust scale, in units of sqrt(chi2)
-  double outlier_chi2 = 16.27;         ///< 3 degrees of freedom, 0.1 % false alarm
-  int max_iterations = 50;             ///< per stage
-  double step_tolerance = 1e-6;        ///< step norm (prior-scaled parameters, target m and m/s)
-  double determined_threshold = 10.0;  ///< as BatchOptions::determined_threshold
-  double initial_lambda = 1e-6;        ///< Levenberg-Marquardt damping at the start
+  double loss_scale = 3.0;       ///< robust scale, in units of sqrt(chi2)
+  double outlier_chi2 = 16.27;   ///< 3 degrees of freedom, 0.1 % false alarm
+  int max_iterations = 50;       ///< per stage
+  double step_tolerance = 1e-6;  ///< step norm (prior-scaled parameters, target m and m/s)
+  /// Singular value (prior-scaled) below which a direction is held at the prior: 1 holds only
+  /// directions on which the data say less than the prior does (10, the batch estimator's,
+  /// held directions with up to 100x the prior's information).
+  double determined_threshold = 1.0;
+  double initial_lambda = 1e-6;  ///< Levenberg-Marquardt damping at the start
 
   /// Ceres-style check: false with a message naming the bad option.
   bool IsValid(std::string* error) const;
@@ -174,6 +192,9 @@ struct NetworkSolution {
   double final_cost = 0.0;    ///< 0.5 * sum chi2 of the inliers at the end
   Termination termination = Termination::kFailed;
   std::string message;
+  /// Things the caller should know that do not stop the estimate (a stated range sigma that
+  /// leaves the tracker's linearity bound out); Report() prints them.
+  std::vector<std::string> warnings;
 
   /// status ok and at least one determined direction.
   bool IsSolutionUsable() const { return status.ok() && observability.rank > 0; }

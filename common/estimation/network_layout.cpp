@@ -25,9 +25,21 @@ Status AddTrackers(const NetworkProblem& problem, Layout* layout) {
       return InvalidArgument(fmt::format("trackers: {} is given twice", spec.tracker_id));
     TrackerBlock block;
     block.spec = spec;
-    if (block.spec.params.empty()) block.spec.params = DefaultParams(spec.model);
+    if (block.spec.params.empty()) {
+      block.spec.params = DefaultParams(spec.model);
+      block.spec.params.push_back(Param::kRangeScale);
+    }
     if (!spec.prior_mean.allFinite())
       return InvalidArgument(fmt::format("tracker {}: prior_mean must be finite", spec.tracker_id));
+    if (!(spec.range_linearity >= 0.0 && spec.range_linearity < 1.0))
+      return InvalidArgument(
+          fmt::format("tracker {}: range_linearity must be in [0, 1)", spec.tracker_id));
+    if (!(spec.linearity_threshold_m >= 0.0) || !std::isfinite(spec.linearity_threshold_m))
+      return InvalidArgument(fmt::format(
+          "tracker {}: linearity_threshold_m must be finite and >= 0", spec.tracker_id));
+    if (!(spec.range_noise_sigma_m >= 0.0) || !std::isfinite(spec.range_noise_sigma_m))
+      return InvalidArgument(
+          fmt::format("tracker {}: range_noise_sigma_m must be finite and >= 0", spec.tracker_id));
     block.offset = layout->parameters;
     block.scale.resize(static_cast<Eigen::Index>(block.spec.params.size()));
     for (std::size_t c = 0; c < block.spec.params.size(); ++c) {
@@ -181,7 +193,9 @@ Status WhitenAndStart(Layout* layout, State* start) {
     if (s.has_frame) s.frame = locator.FrameOf(s.observation->attitude);
     OffsetJacobians jac;
     const Eigen::Vector3d offset = SightingOffset(s, locator, &jac);
-    Eigen::LLT<Eigen::Matrix3d> llt(SightingNoiseCovariance(s.observation->sigma, jac));
+    SightingSigmas sigma = s.observation->sigma;
+    sigma.range_m = WeightingRangeSigmaM(tracker, *s.observation);
+    Eigen::LLT<Eigen::Matrix3d> llt(SightingNoiseCovariance(sigma, jac));
     if (llt.info() != Eigen::Success)
       return InvalidArgument(fmt::format(
           "sighting {}: its noise covariance is not positive definite (all sigmas zero?)",
@@ -234,6 +248,7 @@ Result<Layout> BuildLayout(const NetworkProblem& problem, State* start) {
     return FailedPrecondition("no sightings of common targets or reference points");
   if (Status s = CheckConstantVelocityTargets(problem, &layout); !s.ok()) return s;
   if (Status s = WhitenAndStart(&layout, start); !s.ok()) return s;
+  layout.warnings = LinearityWarnings(layout);
   return layout;
 }
 

@@ -9,25 +9,73 @@
 // with m_i the response to sighting i's bias alone and s_t = sum over t's sightings of m_i.
 // Every response is one Schur back-substitution: d_a = K (b_a - W_j V_j^-1 b_x),
 // d_x_k = V_k^-1 b_x,k + D_k d_a with D_k = -V_k^-1 W_k^T.
+// A sighting whose stated sigma leaves the bias out (sigma < l_t d) was whitened by its white
+// sigma alone: its m_i m_i^T is not subtracted, its bias still adds to s_t (and a warning says
+// so). A tracker that estimates range_scale carries its bias in that parameter: none of its
+// sightings enters here, and they are weighted by its range_noise_sigma_m when stated.
 
 #include <algorithm>
+#include <cmath>
 
 #include <Eigen/LU>
+#include <fmt/format.h>
 
 #include "estimation/network_problem.hpp"
 
 namespace ldst::network {
 namespace {
 
-// The bias of sighting s at one sigma (m along the beam), 0 when its tracker states none.
-double LinearityBiasM(const TrackerBlock& tracker, const Observation& o) {
-  const double linearity = tracker.spec.range_linearity;
-  if (!(linearity > 0.0) || !(o.range_m > tracker.spec.linearity_threshold_m)) return 0.0;
-  // Never more than the stated sigma: the white share that remains is >= 0.
-  return std::min(linearity * o.range_m, o.sigma.range_m);
+bool EstimatesRangeScale(const TrackerBlock& tracker) {
+  const std::vector<Param>& p = tracker.spec.params;
+  return std::find(p.begin(), p.end(), Param::kRangeScale) != p.end();
 }
 
 }  // namespace
+
+LinearityShare LinearityOf(const TrackerBlock& tracker, const Observation& o) {
+  LinearityShare share;
+  const double linearity = tracker.spec.range_linearity;
+  if (!(linearity > 0.0) || !(o.range_m > tracker.spec.linearity_threshold_m)) return share;
+  share.bias_m = linearity * o.range_m;
+  // The reading is (1 +- l) times the true range: a sigma hypot(noise, l d) stated on the true
+  // range d can be l * bias_m below l * reading.
+  share.in_stated_sigma = o.sigma.range_m >= share.bias_m * (1.0 - 2.0 * linearity);
+  share.estimated = EstimatesRangeScale(tracker);
+  return share;
+}
+
+double WeightingRangeSigmaM(const TrackerBlock& tracker, const Observation& o) {
+  const LinearityShare share = LinearityOf(tracker, o);
+  if (!share.estimated || share.bias_m == 0.0 || !(tracker.spec.range_noise_sigma_m > 0.0))
+    return o.sigma.range_m;
+  return std::min(tracker.spec.range_noise_sigma_m, o.sigma.range_m);
+}
+
+std::vector<std::string> LinearityWarnings(const Layout& layout) {
+  std::vector<std::string> out;
+  for (std::size_t t = 0; t < layout.trackers.size(); ++t) {
+    const TrackerBlock& tracker = layout.trackers[t];
+    int left_out = 0, beyond = 0;
+    const Observation* example = nullptr;
+    for (const SightingBlock& s : layout.sightings) {
+      if (static_cast<std::size_t>(s.tracker) != t) continue;
+      const LinearityShare share = LinearityOf(tracker, *s.observation);
+      if (share.bias_m == 0.0 || share.estimated) continue;
+      ++beyond;
+      if (share.in_stated_sigma) continue;
+      ++left_out;
+      if (example == nullptr) example = s.observation;
+    }
+    if (left_out == 0) continue;
+    out.push_back(fmt::format(
+        "tracker {}: {} of its {} sighting(s) beyond {:g} m state a range sigma below its LDS "
+        "linearity bound {:g} x range (e.g. {:.4g} m at {:.1f} m): the linearity is added to "
+        "them as one shared bias, on top of the stated sigma taken as white",
+        tracker.spec.tracker_id, left_out, beyond, tracker.spec.linearity_threshold_m,
+        tracker.spec.range_linearity, example->sigma.range_m, example->range_m));
+  }
+  return out;
+}
 
 SystematicCorrection LinearityCorrection(const Layout& layout, const State& state,
                                          const Normal& normal, const Eigen::MatrixXd& gain_a,
@@ -55,8 +103,9 @@ SystematicCorrection LinearityCorrection(const Layout& layout, const State& stat
     const SightingBlock& s = layout.sightings[i];
     const std::size_t j = static_cast<std::size_t>(s.target);
     const TrackerBlock& tracker = layout.trackers[static_cast<std::size_t>(s.tracker)];
-    const double bias_m = LinearityBiasM(tracker, *s.observation);
-    if (bias_m == 0.0 || weights[i] == 0.0 || normal.v[j].isZero(0.0)) continue;
+    const LinearityShare share = LinearityOf(tracker, *s.observation);
+    const double bias_m = share.bias_m;
+    if (bias_m == 0.0 || share.estimated || weights[i] == 0.0 || normal.v[j].isZero(0.0)) continue;
     OffsetJacobians jac;
     SightingOffset(s, locators[static_cast<std::size_t>(s.tracker)], &jac);
     const Eigen::Vector3d q = weights[i] * bias_m * (s.whiten * jac.d_range);
@@ -74,8 +123,10 @@ SystematicCorrection LinearityCorrection(const Layout& layout, const State& stat
     b_a.noalias() -= normal.w[j] * u;
     delta_a.noalias() = gain_a * b_a;
     const TargetVector coupled = -v_inv[j] * (normal.w[j].transpose() * delta_a);
-    white_a.noalias() += delta_a * delta_a.transpose();
-    out.cov_x[j] -= u * u.transpose() + u * coupled.transpose() + coupled * u.transpose();
+    if (share.in_stated_sigma) {  // the fit already counted it as white: take that out
+      white_a.noalias() += delta_a * delta_a.transpose();
+      out.cov_x[j] -= u * u.transpose() + u * coupled.transpose() + coupled * u.transpose();
+    }
     shared_a.col(s.tracker) += delta_a;
     shared_u[j].col(s.tracker) += u;
   }

@@ -60,7 +60,8 @@ struct Layout {
   std::vector<TrackerBlock> trackers;
   std::vector<TargetBlock> targets;
   std::vector<SightingBlock> sightings;
-  Eigen::Index parameters = 0;  ///< P
+  Eigen::Index parameters = 0;        ///< P
+  std::vector<std::string> warnings;  ///< NetworkSolution::warnings
 };
 
 /// The state: scaled tracker parameters, target positions (at the reference stamp for a
@@ -128,6 +129,19 @@ Eigen::MatrixXd ReducedInformation(const Normal& normal);
 std::vector<NetworkGauge> NameGauge(const Layout& layout, const State& state,
                                     const Eigen::MatrixXd& null_basis,
                                     const Eigen::MatrixXd& reduced_information);
+
+/// A sighting's LDS linearity (NetworkTrackerSpec::range_linearity, network_linearity.cpp).
+struct LinearityShare {
+  double bias_m = 0.0;           ///< range_linearity * range at 1 sigma; 0 when none applies
+  bool in_stated_sigma = false;  ///< the stated range sigma includes it (sigma >= bias_m (1-2l))
+  bool estimated = false;        ///< the tracker estimates range_scale: the bias is that
+};
+LinearityShare LinearityOf(const TrackerBlock& tracker, const Observation& o);
+/// The range sigma (m) the fit weights a sighting by: the stated one, or the tracker's
+/// range_noise_sigma_m (never more than the stated) when its range_scale carries the linearity.
+double WeightingRangeSigmaM(const TrackerBlock& tracker, const Observation& o);
+/// Per tracker whose stated sigmas leave its (not estimated) linearity out: one warning.
+std::vector<std::string> LinearityWarnings(const Layout& layout);
 
 /// What the trackers' LDS linearity biases (NetworkTrackerSpec::range_linearity) change in the
 /// covariances: the fit whitened each sighting's share as white noise, but one tracker's

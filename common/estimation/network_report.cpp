@@ -28,6 +28,7 @@ std::string NetworkSolution::Report() const {
     out << "status: " << status.ToString() << "\n";
     return out.str();
   }
+  for (const std::string& w : warnings) out << "warning: " << w << "\n";
   out << "cost " << fmt::format("{:.6g}", initial_cost) << " -> "
       << fmt::format("{:.6g}", final_cost) << " over " << sightings.size() << " sighting(s), "
       << targets.size() << " target(s)\n";

@@ -1,15 +1,19 @@
 #pragma once
-// `ldst network-reproduce --out DIR [--runs N] [--seed S]` (issue 13, docs/model.md 11.7):
-// Monte Carlo runs of the network scenario family (sim/network_scenario.hpp), N per case
-// (default 100), and in DIR
+// `ldst network-reproduce --out DIR [--runs N] [--nees-runs M] [--seed S]
+// [--plant-covariance-factor F] [--plant-calibration-factor F]` (issues 13 and 24,
+// docs/model.md 11.7): Monte Carlo runs of the network scenario family
+// (sim/network_scenario.hpp), N per case (default 100), M for the NEES (default 1000), and in DIR
 //   network_summary.md    tables, the checks PASS/FAIL, the figures referenced
 //   network_summary.json  the same numbers and checks (format ldst.network_reproduce.v1)
 //   network_*.svg         the figures (network_reproduce_figures.hpp)
-// Cases: error at 1 km per tracker before and after network calibration (3 trackers, 20 common
-// targets, no surveyed point) vs the reference-point calibration (2 surveyed points, the same
-// number of sightings) vs the sensor floor (the true parameters); error against the number of
-// common targets with the 1- and 2-point reference calibrations; the gauge cases; NEES of
-// tracker parameters and target positions with their 95 % bands.
+// Cases: error at 1 km per tracker, total and calibration-only, before and after network
+// calibration (3 trackers, 20 common targets, no surveyed point; paper model, and with each
+// tracker's range scale) vs the reference-point calibration (2 surveyed points, the same number
+// of sightings) vs the sensor floor (the true parameters); calibration-only error against the
+// number of common targets with the 1- and 2-point reference calibrations; the gauge cases;
+// NEES of tracker parameters and target positions with run-level bootstrap 95 % intervals.
+// The plant factors spoil every network solution (network_reproduce_runs.hpp PlantedFaults) to
+// show that the checks fail when they should.
 // Exit code: 0 when every check passes, 1 when one fails or a run cannot be made (as `ldst
 // reproduce`), 2 for bad flags.
 
@@ -19,6 +23,7 @@
 #include <vector>
 
 #include "base/result.hpp"
+#include "network_reproduce_runs.hpp"
 
 namespace ldst::cli {
 
@@ -26,6 +31,8 @@ struct NetworkReproduceOptions {
   std::string out_dir = "out/network-reproduce";
   int runs = 100;  ///< Monte Carlo runs per case, >= 1
   std::uint64_t first_seed = 1000;
+  int nees_runs = 1000;  ///< runs of the NEES case, >= 1
+  PlantedFaults plant;   ///< none by default; set, the checks must fail
 };
 
 struct NetworkCheck {

@@ -1,51 +1,63 @@
 #pragma once
 // The cases of `ldst network-reproduce` (network_reproduce.hpp), each a set of Monte Carlo runs
 // of the network family (sim/network_scenario.hpp) reduced to the numbers its checks, table and
-// figure need. Errors are at 1 km (network_reproduce_runs.hpp ErrorAt1KmM), in metres; a
-// "median" is over the runs; where a case averages the trackers it says so.
+// figure need. Errors are at 1 km (network_reproduce_runs.hpp ErrorsAt1KmM), in metres, each
+// as a total (against the true point) and calibration-only (against the same reading positioned
+// with the true values of what the calibration estimates); a "median" is over the runs; where a
+// case averages the trackers it says so.
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "base/result.hpp"
+#include "network_reproduce_runs.hpp"
 #include "reproduce_nees.hpp"
 
 namespace ldst::cli {
+
+/// Medians over the runs, per tracker (trk-a, trk-b, trk-c).
+struct PerTrackerErrors {
+  std::vector<double> total_m, calibration_m;
+};
 
 /// 3 trackers, 20 common targets x 5 sightings per tracker, no surveyed point.
 struct HeadlineCase {
   int runs = 0;
   int sightings_per_tracker = 100;
-  /// Per tracker (trk-a, trk-b, trk-c): medians of the error with no calibration, the network
-  /// calibration, the reference-point calibration on 2 surveyed points with the same number of
-  /// sightings, and the true parameters (the sensor floor).
-  std::vector<double> before_m, network_m, reference_m, floor_m;
-  /// NEES with one sample per run (run k: tracker k mod 3, target k mod 20), so the samples are
-  /// independent and the chi-square band holds: parameters (3 dof) and target positions (3 dof).
-  NeesFigure tracker_nees, target_nees;
-  /// The running mean of those samples after 1, 2, ... runs (the NEES figure).
-  std::vector<double> tracker_nees_running, target_nees_running;
-  /// For information: the mean over every tracker and target of every run (samples correlated
-  /// within a run through the shared tracker errors, so no band applies).
-  double tracker_nees_all = 0.0, target_nees_all = 0.0;
+  /// Per tracker: no calibration; the network with the paper model (psi_e, psi_u, alpha: the
+  /// reference calibration's set); the network with each tracker's range scale as well (the
+  /// network default); the reference-point calibration on 2 surveyed points with the same
+  /// number of sightings; the true parameters (the sensor floor: GNSS noise and linearity).
+  PerTrackerErrors before, network, network_scale, reference, floor;
+  /// Median over runs and trackers of the network+scale solve's range scale error and its
+  /// stated sigma, and of its target position errors (m).
+  double scale_error = 0.0, scale_sigma = 0.0, target_error_m = 0.0, target_error_paper_m = 0.0;
 };
-Result<HeadlineCase> RunHeadlineCase(int runs, std::uint64_t first_seed);
+Result<HeadlineCase> RunHeadlineCase(int runs, std::uint64_t first_seed,
+                                     const PlantedFaults& plant);
 
-/// Error after calibration against the number of common targets, 3 trackers, no surveyed
-/// point; medians over runs of the mean over the 3 trackers.
+/// Calibration-only error against the number of common targets, 3 trackers, no surveyed point,
+/// the network with the reference calibrations' parameter set (paper model); medians over runs
+/// of the mean over the 3 trackers. A run without a usable network estimate counts at its
+/// error before calibration.
 struct TargetSweepCase {
   int runs = 0;
-  std::vector<int> targets;       ///< 2, 5, 10, 20, 40
-  std::vector<double> network_m;  ///< per entry of targets
+  std::vector<int> targets;       ///< 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40
+  std::vector<double> network_m;  ///< calibration-only, per entry of targets
+  std::vector<double> total_m;    ///< total, per entry of targets
+  std::vector<int> unusable;      ///< runs without a usable estimate, per entry
+  double before_m = 0.0;          ///< calibration-only error with no calibration
   double one_point_m = 0.0;       ///< reference-point calibration, 1 surveyed point
   double two_points_m = 0.0;      ///< 2 surveyed points
-  double floor_m = 0.0;           ///< the true parameters
+  double one_point_total_m = 0.0, two_points_total_m = 0.0, floor_m = 0.0;  ///< totals
   int reference_sightings = 100;  ///< per tracker, in both reference calibrations
-  /// The smallest entry of targets whose error is <= one_point_m (two_points_m); 0 if none.
+  /// The smallest entry of targets from which on every entry's calibration-only error is <=
+  /// one_point_m (two_points_m); 0 if none.
   int worth_one_point = 0, worth_two_points = 0;
 };
-Result<TargetSweepCase> RunTargetSweepCase(int runs, std::uint64_t first_seed);
+Result<TargetSweepCase> RunTargetSweepCase(int runs, std::uint64_t first_seed,
+                                           const PlantedFaults& plant);
 
 /// One gauge case: 15 targets; rank and the held directions named; medians of the error (mean
 /// over the trackers) along the trk-a–trk-b baseline and across it.
@@ -60,5 +72,25 @@ struct GaugeCase {
   double along_m = 0.0, across_m = 0.0;
 };
 Result<std::vector<GaugeCase>> RunGaugeCases(int runs, std::uint64_t first_seed);
+
+/// A mean NEES over runs with its run-level bootstrap 95 % interval: each run contributes the
+/// mean of its samples (every tracker, or every target), the runs are resampled with
+/// replacement (2000 resamples), so the correlation within a run (shared tracker errors) is in
+/// the interval. Consistent when the interval holds the dimension.
+struct BootstrapNees {
+  int dimension = 0;
+  int runs = 0;
+  double mean = 0.0;
+  double low = 0.0, high = 0.0;  ///< 2.5 % and 97.5 % of the resampled means
+  bool Inside() const { return low <= dimension && dimension <= high; }
+};
+
+/// NEES of the network default (paper model + range scale), 3 trackers + 20 targets.
+struct NeesCase {
+  int runs = 0;
+  BootstrapNees trackers, targets;
+  std::vector<double> tracker_running, target_running;  ///< running means of the run means
+};
+Result<NeesCase> RunNeesCase(int runs, std::uint64_t first_seed, const PlantedFaults& plant);
 
 }  // namespace ldst::cli

@@ -29,31 +29,42 @@ plot::Series Level(std::string label, double x0, double x1, double y, std::strin
 }  // namespace
 
 plot::Figure PerTrackerFigure(const HeadlineCase& h) {
-  plot::Axes axes;
-  axes.title = fmt::format("3 trackers, 20 common targets, no surveyed point ({} runs)", h.runs);
-  axes.x_label = "Tracker (1 = trk-a, 2 = trk-b, 3 = trk-c)";
-  axes.y_label = "Error at 1 km, median (m)";
-  const std::vector<double> x = Indices(h.network_m.size());
-  axes.series.push_back(Line("before calibration", x, h.before_m, "#7f7f7f", false, true));
-  axes.series.push_back(Line("network calibration", x, h.network_m, "#1f77b4", false, true));
-  axes.series.push_back(
-      Line(fmt::format("reference calibration, 2 points, {} sightings", h.sightings_per_tracker), x,
-           h.reference_m, "#ff7f0e", false, true));
-  axes.series.push_back(Line("sensor floor (true parameters)", x, h.floor_m, "black", true, true));
-  axes.x_min = 0.5;
-  axes.x_max = 3.5;
-  axes.y_min = 0.0;
   plot::Figure fig;
-  fig.panels.push_back(std::move(axes));
+  fig.columns = 2;
+  auto panel = [&](const char* what, auto member) {
+    plot::Axes axes;
+    axes.title = fmt::format("{} ({} runs)", what, h.runs);
+    axes.x_label = "Tracker (1 = trk-a, 2 = trk-b, 3 = trk-c)";
+    axes.y_label = "Error at 1 km, median (m)";
+    const std::vector<double> x = Indices(h.network.total_m.size());
+    axes.series.push_back(Line("before calibration", x, h.before.*member, "#7f7f7f", false, true));
+    axes.series.push_back(
+        Line("network, paper model", x, h.network.*member, "#1f77b4", false, true));
+    axes.series.push_back(
+        Line("network + range scale", x, h.network_scale.*member, "#2ca02c", false, true));
+    axes.series.push_back(
+        Line(fmt::format("reference calibration, 2 points, {} sightings", h.sightings_per_tracker),
+             x, h.reference.*member, "#ff7f0e", false, true));
+    axes.series.push_back(
+        Line("sensor floor (true parameters)", x, h.floor.*member, "black", true, true));
+    axes.x_min = 0.5;
+    axes.x_max = 3.5;
+    axes.y_min = 0.0;
+    return axes;
+  };
+  fig.title = "3 trackers, 20 common targets, no surveyed point";
+  fig.panels.push_back(panel("Total", &PerTrackerErrors::total_m));
+  fig.panels.push_back(panel("Calibration only", &PerTrackerErrors::calibration_m));
+  fig.panel_width_px = 480;
   return fig;
 }
 
 plot::Figure TargetSweepFigure(const TargetSweepCase& c) {
   plot::Axes axes;
-  axes.title = fmt::format(
-      "Error after calibration vs common targets ({} runs, mean of 3 trackers)", c.runs);
+  axes.title =
+      fmt::format("Calibration-only error vs common targets ({} runs, mean of 3 trackers)", c.runs);
   axes.x_label = "Common targets (5 sightings per tracker each)";
-  axes.y_label = "Error at 1 km, median (m)";
+  axes.y_label = "Calibration-only error at 1 km, median (m)";
   std::vector<double> x;
   for (int t : c.targets) x.push_back(t);
   const double x0 = x.front(), x1 = x.back();
@@ -64,7 +75,6 @@ plot::Figure TargetSweepFigure(const TargetSweepCase& c) {
   axes.series.push_back(
       Level(fmt::format("reference, 2 surveyed points ({} sightings)", c.reference_sightings), x0,
             x1, c.two_points_m, "#ff7f0e"));
-  axes.series.push_back(Level("sensor floor", x0, x1, c.floor_m, "black"));
   axes.y_min = 0.0;
   plot::Figure fig;
   fig.panels.push_back(std::move(axes));
@@ -111,32 +121,29 @@ plot::Figure GaugeFigure(const std::vector<GaugeCase>& cases) {
   return fig;
 }
 
-plot::Figure NeesFigurePlot(const HeadlineCase& h) {
+plot::Figure NeesFigurePlot(const NeesCase& c) {
   plot::Figure fig;
   fig.columns = 2;
-  auto panel = [&](const char* title, const std::vector<double>& running, const NeesFigure& band) {
+  auto panel = [&](const char* title, const std::vector<double>& running,
+                   const BootstrapNees& nees) {
     plot::Axes axes;
-    axes.title = fmt::format("{}: mean {:.2f}, band [{:.2f}, {:.2f}]", title, band.mean,
-                             band.band_low, band.band_high);
-    axes.x_label = "Runs (one sample each)";
-    axes.y_label = "Mean NEES (3 dof)";
-    std::vector<double> x = Indices(running.size()), low, high;
-    for (std::size_t n = 1; n <= running.size(); ++n) {
-      const NeesFigure b = NeesBand(band.dimension, static_cast<int>(n), 0.0);
-      low.push_back(b.band_low);
-      high.push_back(b.band_high);
-    }
+    axes.title = fmt::format("{}: mean {:.2f}, bootstrap 95 % [{:.2f}, {:.2f}]", title, nees.mean,
+                             nees.low, nees.high);
+    axes.x_label = "Runs (one run-level mean each)";
+    axes.y_label = fmt::format("Mean NEES ({} dof)", nees.dimension);
+    const std::vector<double> x = Indices(running.size());
     axes.series.push_back(Line("running mean", x, running, "#1f77b4", false, false));
-    axes.series.push_back(Line("95 % band", x, low, "black", true, false));
-    axes.series.push_back(Line("", x, high, "black", true, false));
-    axes.series.push_back(Level("dimension", x.front(), x.back(), band.dimension, "#7f7f7f"));
+    axes.series.push_back(
+        Level("bootstrap 95 % interval (all runs)", x.front(), x.back(), nees.low, "black"));
+    axes.series.push_back(Level("", x.front(), x.back(), nees.high, "black"));
+    axes.series.push_back(Level("dimension", x.front(), x.back(), nees.dimension, "#7f7f7f"));
     axes.y_min = 0.0;
-    axes.y_max = 8.0;
+    axes.y_max = 2.0 * nees.dimension + 2.0;
     return axes;
   };
-  fig.title = "NEES, 3 trackers + 20 targets";
-  fig.panels.push_back(panel("Tracker parameters", h.tracker_nees_running, h.tracker_nees));
-  fig.panels.push_back(panel("Target positions", h.target_nees_running, h.target_nees));
+  fig.title = fmt::format("NEES, 3 trackers + 20 targets ({} runs)", c.runs);
+  fig.panels.push_back(panel("Tracker parameters", c.tracker_running, c.trackers));
+  fig.panels.push_back(panel("Target positions", c.target_running, c.targets));
   fig.panel_width_px = 480;
   return fig;
 }

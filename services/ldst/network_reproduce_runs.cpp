@@ -12,7 +12,27 @@
 
 namespace ldst::cli {
 
-Result<NetworkRun> SolveNetworkFamily(const sim::NetworkFamily& family, std::uint64_t seed) {
+namespace {
+
+void Plant(const PlantedFaults& plant, NetworkRun* r) {
+  for (std::size_t t = 0; t < r->solution.trackers.size(); ++t) {
+    EstimationSummary& s = r->solution.trackers[t].summary;
+    s.covariance *= plant.covariance_factor;
+    const ParamVector truth = PaperTruth(r->scenario.trackers[t]);
+    for (Param p : s.estimated)
+      s.estimate(Index(p)) =
+          truth(Index(p)) + plant.calibration_factor * (s.estimate(Index(p)) - truth(Index(p)));
+  }
+  for (NetworkTargetEstimate& target : r->solution.targets) {
+    target.covariance_ecef_m2 *= plant.covariance_factor;
+    target.covariance_enu_m2 *= plant.covariance_factor;
+  }
+}
+
+}  // namespace
+
+Result<NetworkRun> SolveNetworkFamily(const sim::NetworkFamily& family, std::uint64_t seed,
+                                      bool range_scale, const PlantedFaults& plant) {
   Result<sim::NetworkScenario> scenario = sim::NetworkFamilyScenario(family, seed);
   if (!scenario.ok()) return scenario.status();
   Result<sim::SimulatedRun> run = sim::SimulateNetwork(*scenario, seed);
@@ -20,9 +40,12 @@ Result<NetworkRun> SolveNetworkFamily(const sim::NetworkFamily& family, std::uin
   NetworkProblem problem;
   for (const sim::NetworkTrackerSim& t : scenario->trackers) {
     NetworkTrackerSpec spec{
-        t.tracker_id, AttitudeModel::kPaper, {}, ParamVector::Zero(), DefaultPriorSigma()};
+        t.tracker_id, AttitudeModel::kPaper,
+        range_scale ? std::vector<Param>{} : DefaultParams(AttitudeModel::kPaper),
+        ParamVector::Zero(), DefaultPriorSigma()};
     spec.range_linearity = std::abs(t.noise.range_linearity);  // the bound
     spec.linearity_threshold_m = t.noise.linearity_threshold_m;
+    spec.range_noise_sigma_m = t.noise.range_sigma_m;
     problem.trackers.push_back(std::move(spec));
   }
   problem.sightings = run->observations;
@@ -32,6 +55,7 @@ Result<NetworkRun> SolveNetworkFamily(const sim::NetworkFamily& family, std::uin
   if (!out.solution.IsSolutionUsable())
     return FailedPrecondition(fmt::format("{}, seed {}: no usable network solution: {}",
                                           out.scenario.name, seed, out.solution.message));
+  Plant(plant, &out);
   return out;
 }
 
@@ -64,11 +88,13 @@ std::vector<double> AllRoundAzimuthsDeg() { return {0, 45, 90, 135, 180, 225, 27
 std::vector<double> AlongBaselineAzimuthsDeg() { return {90, 270}; }
 std::vector<double> AcrossBaselineAzimuthsDeg() { return {0, 180}; }
 
-double ErrorAt1KmM(const sim::NetworkTrackerSim& tracker, const ParamVector& theta,
-                   const std::vector<double>& azimuths_deg, std::uint64_t seed) {
+ProbeError ErrorsAt1KmM(const sim::NetworkTrackerSim& tracker, const ParamVector& theta,
+                        const ParamVector& theta_true, const std::vector<double>& azimuths_deg,
+                        std::uint64_t seed) {
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
   sim::NoiseSource noise(seed);
-  const TargetLocator locator(theta);
-  double sum = 0.0;
+  const TargetLocator locator(theta), truth_locator(theta_true);
+  ProbeError sum;
   for (double azimuth_deg : azimuths_deg) {
     sim::SightingInput input;
     input.tracker_id = tracker.tracker_id;
@@ -79,25 +105,33 @@ double ErrorAt1KmM(const sim::NetworkTrackerSim& tracker, const ParamVector& the
         1000.0 * geo::BeamDirectionEnu({geo::DegToRad(azimuth_deg), geo::DegToRad(1.0), 0.0});
     Observation o;
     sim::TruthRow truth;
-    if (!sim::SimulateSighting(input, noise, &o, &truth).ok())
-      return std::numeric_limits<double>::quiet_NaN();
+    if (!sim::SimulateSighting(input, noise, &o, &truth).ok()) return {kNan, kNan};
     Result<TargetFix> fix = LocateTarget(o, locator, {false, nullptr});
-    if (!fix.ok()) return std::numeric_limits<double>::quiet_NaN();
-    sum += (fix->ecef_m - truth.point_ecef_m).norm();
+    Result<TargetFix> true_fix = LocateTarget(o, truth_locator, {false, nullptr});
+    if (!fix.ok() || !true_fix.ok()) return {kNan, kNan};
+    sum.total_m += (fix->ecef_m - truth.point_ecef_m).norm();
+    sum.calibration_m += (fix->ecef_m - true_fix->ecef_m).norm();
   }
-  return sum / static_cast<double>(azimuths_deg.size());
+  const double n = static_cast<double>(azimuths_deg.size());
+  return {sum.total_m / n, sum.calibration_m / n};
 }
 
-ParamVector PaperTruth(const ParamVector& errors) {
-  ParamVector truth = errors;
-  truth(Index(Param::kPsiU)) -= errors(Index(Param::kGamma));
+ParamVector PaperTruth(const sim::NetworkTrackerSim& tracker) {
+  ParamVector truth = tracker.errors;
+  truth(Index(Param::kPsiU)) -= tracker.errors(Index(Param::kGamma));
   truth(Index(Param::kGamma)) = 0.0;
+  truth(Index(Param::kRangeScale)) = tracker.noise.range_linearity;
+  return truth;
+}
+
+ParamVector CalibrationTruth(const sim::NetworkTrackerSim& tracker, bool estimates_range_scale) {
+  ParamVector truth = PaperTruth(tracker);
+  if (!estimates_range_scale) truth(Index(Param::kRangeScale)) = 0.0;
   return truth;
 }
 
 double TrackerNees(const NetworkRun& r, std::size_t t) {
-  return ParameterNees(r.solution.trackers.at(t).summary,
-                       PaperTruth(r.scenario.trackers.at(t).errors));
+  return ParameterNees(r.solution.trackers.at(t).summary, PaperTruth(r.scenario.trackers.at(t)));
 }
 
 double TargetNees(const NetworkRun& r, std::size_t j) {

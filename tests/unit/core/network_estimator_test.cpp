@@ -20,7 +20,8 @@ struct Case {
 };
 
 // `moving`: points given a constant velocity (ENU at the point, m/s) before the simulation;
-// `linear_lds`: no LDS linearity error (it is systematic and not in the model).
+// `linear_lds`: no LDS linearity error. Each tracker states its LDS's linearity bound, and with
+// the default parameter set estimates its range scale, which carries that linearity.
 Case MakeCase(const sim::NetworkFamily& family, AttitudeModel model, std::uint64_t seed,
               std::vector<Param> params = {},
               const std::map<std::string, Eigen::Vector3d>& moving = {}, bool linear_lds = false) {
@@ -36,6 +37,8 @@ Case MakeCase(const sim::NetworkFamily& family, AttitudeModel model, std::uint64
     spec.tracker_id = t.tracker_id;
     spec.model = model;
     spec.params = params;
+    spec.range_linearity = std::abs(t.noise.range_linearity);
+    spec.linearity_threshold_m = t.noise.linearity_threshold_m;
     c.problem.trackers.push_back(spec);
   }
   c.problem.sightings = c.run.observations;
@@ -43,10 +46,12 @@ Case MakeCase(const sim::NetworkFamily& family, AttitudeModel model, std::uint64
   return c;
 }
 
-// The truth of the paper model's unknowns: psi_u absorbs gamma (the beam's heading error).
-ParamVector PaperTruth(const ParamVector& errors) {
-  ParamVector truth = errors;
-  truth(Index(Param::kPsiU)) -= errors(Index(Param::kGamma));
+// The truth of the paper model's unknowns: psi_u absorbs gamma (the beam's heading error); the
+// range scale is the LDS's linearity (all the sightings are beyond its threshold).
+ParamVector PaperTruth(const sim::NetworkTrackerSim& tracker) {
+  ParamVector truth = tracker.errors;
+  truth(Index(Param::kPsiU)) -= tracker.errors(Index(Param::kGamma));
+  truth(Index(Param::kRangeScale)) = tracker.noise.range_linearity;
   return truth;
 }
 
@@ -61,8 +66,8 @@ TEST(NetworkEstimator, ThreeTrackersRecoverTheirErrorsAndTheTargets) {
   const NetworkSolution s = EstimateNetwork(c.problem);
   ASSERT_TRUE(s.status.ok()) << s.status.ToString();
   ASSERT_TRUE(s.IsSolutionUsable());
-  EXPECT_EQ(s.observability.parameters, 9);
-  EXPECT_EQ(s.observability.rank, 9) << s.observability.ToString();
+  EXPECT_EQ(s.observability.parameters, 12);  // 3 x (psi_e, psi_u, alpha, range_scale)
+  EXPECT_EQ(s.observability.rank, 12) << s.observability.ToString();
   EXPECT_TRUE(s.observability.undetermined.empty());
   EXPECT_TRUE(s.outliers.empty());
   EXPECT_TRUE(s.unconstraining_targets.empty());
@@ -70,7 +75,7 @@ TEST(NetworkEstimator, ThreeTrackersRecoverTheirErrorsAndTheTargets) {
   for (std::size_t t = 0; t < 3; ++t) {
     const EstimationSummary& summary = s.trackers[t].summary;
     EXPECT_TRUE(summary.IsSolutionUsable());
-    const ParamVector truth = PaperTruth(c.scenario.trackers[t].errors);
+    const ParamVector truth = PaperTruth(c.scenario.trackers[t]);
     for (Param p : summary.estimated) {
       const double sigma = std::sqrt(summary.covariance(Index(p), Index(p)));
       EXPECT_GT(sigma, 0.0);
@@ -98,7 +103,7 @@ TEST(NetworkEstimator, TwoStaticTrackersCannotSeeACommonRotationAboutTheirBaseli
   const Case c = MakeCase({2, 15, 0, false, 5}, AttitudeModel::kPaper, 11);
   const NetworkSolution s = EstimateNetwork(c.problem);
   ASSERT_TRUE(s.status.ok()) << s.status.ToString();
-  EXPECT_EQ(s.observability.rank, 5) << s.observability.ToString();
+  EXPECT_EQ(s.observability.rank, 7) << s.observability.ToString();
   ASSERT_EQ(s.observability.undetermined.size(), 1u) << s.observability.ToString();
   EXPECT_TRUE(HasGauge(s, "common rotation about the baseline trk-a\u2013trk-b"))
       << s.observability.ToString();
@@ -157,7 +162,7 @@ TEST(NetworkEstimator, ATargetSeenByOneTrackerFromOnePlaceConstrainsNothing) {
   ASSERT_NE(lone, s.targets.end());
   EXPECT_FALSE(lone->constrains_trackers);
   EXPECT_EQ(lone->trackers, 1);
-  EXPECT_EQ(s.observability.rank, 9);
+  EXPECT_EQ(s.observability.rank, 12);
   // Its position is still estimated, and its sigma includes the calibration's uncertainty.
   EXPECT_GT(lone->covariance_enu_m2.trace(), 0.0);
   EXPECT_GT(before.observability.singular_values.back(), 0.0);
@@ -180,7 +185,7 @@ TEST(NetworkEstimator, AMisTaggedSightingIsAnOutlier) {
   ASSERT_GE(s.outliers.size(), 1u) << s.Report();
   EXPECT_LE(s.outliers.size(), 2u) << s.Report();
   EXPECT_NE(std::find(s.outliers.begin(), s.outliers.end(), wrong), s.outliers.end());
-  const ParamVector truth = PaperTruth(c.scenario.trackers[1].errors);
+  const ParamVector truth = PaperTruth(c.scenario.trackers[1]);
   const EstimationSummary& b = s.trackers[1].summary;
   EXPECT_NEAR(b.estimate(Index(Param::kAlpha)), truth(Index(Param::kAlpha)),
               4.5 * std::sqrt(b.covariance(Index(Param::kAlpha), Index(Param::kAlpha))));
@@ -204,7 +209,7 @@ TEST(NetworkEstimator, AMovingTargetGetsOnePositionPerEpoch) {
     EXPECT_EQ(t.sightings, 3);
   }
   EXPECT_EQ(epochs, 8);  // 4 sightings of each place, one epoch each
-  EXPECT_EQ(s.observability.rank, 9);
+  EXPECT_EQ(s.observability.rank, 12);
 }
 
 TEST(NetworkEstimator, BadInputIsAnErrorNamingIt) {
@@ -229,12 +234,42 @@ TEST(NetworkEstimator, BadInputIsAnErrorNamingIt) {
   none.sightings.clear();
   EXPECT_EQ(EstimateNetwork(none).status.code(), StatusCode::kFailedPrecondition);
 
+  NetworkProblem bad_linearity = c.problem;
+  bad_linearity.trackers[1].range_linearity = -0.001;
+  s = EstimateNetwork(bad_linearity);
+  EXPECT_EQ(s.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.status.message().find("trk-b: range_linearity"), std::string::npos)
+      << s.status.message();
+
   NetworkOptions options;
   options.max_iterations = 0;
   s = EstimateNetwork(c.problem, options);
   EXPECT_EQ(s.status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(s.status.message().find("max_iterations"), std::string::npos);
   EXPECT_FALSE(s.IsSolutionUsable());
+}
+
+// A stated range sigma that leaves the linearity bound out (5 mm where 0.15 % of 1 km is
+// 1.5 m) is a warning naming the tracker, and the bound is added to it in full, not capped at
+// the stated sigma: the target covariances grow to carry the shared bias.
+TEST(NetworkEstimator, AStatedSigmaLeavingTheLinearityOutIsAWarningNotACap) {
+  Case c = MakeCase({3, 20, 0, false, 5}, AttitudeModel::kPaper, 7,
+                    DefaultParams(AttitudeModel::kPaper));
+  const NetworkSolution stated = EstimateNetwork(c.problem);
+  ASSERT_TRUE(stated.IsSolutionUsable());
+  EXPECT_TRUE(stated.warnings.empty()) << stated.warnings.front();
+  for (Observation& o : c.problem.sightings) o.sigma.range_m = 0.005;  // noise only
+  const NetworkSolution left_out = EstimateNetwork(c.problem);
+  ASSERT_TRUE(left_out.IsSolutionUsable());
+  ASSERT_EQ(left_out.warnings.size(), 3u);
+  EXPECT_NE(left_out.warnings[0].find("tracker trk-a"), std::string::npos) << left_out.warnings[0];
+  EXPECT_NE(left_out.warnings[0].find("linearity bound"), std::string::npos);
+  EXPECT_NE(left_out.Report().find("warning: tracker trk-b"), std::string::npos);
+  // With the bias added in full (1.5 m at 1 km) the target sigmas are metres, not the
+  // centimetres a cap at the stated 5 mm would give.
+  double trace = 0.0;
+  for (const NetworkTargetEstimate& t : left_out.targets) trace += t.covariance_enu_m2.trace();
+  EXPECT_GT(std::sqrt(trace / 20.0), 0.3);
 }
 
 const NetworkTargetEstimate* FindTarget(const NetworkSolution& s, const std::string& id) {
@@ -253,7 +288,7 @@ TEST(NetworkEstimator, AConstantVelocityTargetIsRecoveredWithinThreeSigma) {
   c.problem.constant_velocity_targets = {"T01"};
   const NetworkSolution s = EstimateNetwork(c.problem);
   ASSERT_TRUE(s.IsSolutionUsable()) << s.Report();
-  EXPECT_EQ(s.observability.rank, 9) << s.observability.ToString();
+  EXPECT_EQ(s.observability.rank, 12) << s.observability.ToString();
   EXPECT_LE(s.outliers.size(), 2u) << s.Report();
   const NetworkTargetEstimate* track = FindTarget(s, "T01");
   ASSERT_NE(track, nullptr);
@@ -284,7 +319,7 @@ TEST(NetworkEstimator, AConstantVelocityTargetIsRecoveredWithinThreeSigma) {
   // The static targets and the trackers are as good as without the track.
   for (std::size_t t = 0; t < 3; ++t) {
     const EstimationSummary& summary = s.trackers[t].summary;
-    const ParamVector truth_t = PaperTruth(c.scenario.trackers[t].errors);
+    const ParamVector truth_t = PaperTruth(c.scenario.trackers[t]);
     for (Param p : summary.estimated)
       EXPECT_NEAR(summary.estimate(Index(p)), truth_t(Index(p)),
                   4.5 * std::sqrt(summary.covariance(Index(p), Index(p))))
