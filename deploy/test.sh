@@ -11,6 +11,9 @@
 #      containers  : deploy/check-containers.sh: the image built with podman exactly as a user
 #                    does, the compose network up (healthchecks, demo errors before/after, a
 #                    killed positioning back, down/up keeps the stores)
+#      bench       : deploy/bench/all.sh --short: the performance table's benchmarks in a bounded
+#                    run (about a minute); fails when a ratio to its same-run peer is more than
+#                    2x worse than deploy/bench/baseline-short.json's (docs/performance.md)
 #   3. standalone  : a clone of HEAD alone in a fresh temp folder builds and passes the tests
 #                    that read data files (deploy/check-standalone.sh)
 #   4. build-asan/ : ASan + UBSan (gcc, -O1 -g1), the suites of LDST_SANITIZED_SUITES (default
@@ -135,6 +138,7 @@ stage format bash deploy/check-format.sh || true
 if stage build bash deploy/build.sh build; then
   stage ctest run_ctest build --output-on-failure --no-tests=error -j2 --timeout 600 || true
   note_tests build
+  stage bench bash deploy/bench/all.sh --short build || true
   stage package bash deploy/check-package.sh build || true
 fi
 stage containers bash deploy/check-containers.sh || true
