@@ -18,11 +18,15 @@ int main(int argc, char** argv) {
     app.add_option("--include-references", flag_values->include_references,
                    "1 = also publish positions of reference sightings (config: include_references)")
         ->default_str("0");
+    app.add_option("--state-file", flag_values->state_file,
+                   "restart marks file; set = replay reader, a restart loses nothing (config: "
+                   "state_file)");
   };
   spec.apply_flags = [](const CLI::App& app, const PositioningConfig& flag_values,
                         PositioningConfig* config) {
     if (app.count("--include-references") > 0)
       config->include_references = flag_values.include_references;
+    if (app.count("--state-file") > 0) config->state_file = flag_values.state_file;
   };
   spec.read_config = ldst::positioning::ReadPositioningConfig;
   spec.validate = ldst::positioning::ValidatePositioningConfig;

@@ -22,7 +22,9 @@ Status ReadPositioningConfig(const io::JsonValue& json, PositioningConfig* confi
       .Integer("status_period_ms", &config->status_period_ms)
       .Integer("reject_log_per_s", &config->reject_log_per_s)
       .Number("uncalibrated_attitude_sigma_deg", &config->uncalibrated_attitude_sigma_deg)
-      .Number("uncalibrated_installation_sigma_deg", &config->uncalibrated_installation_sigma_deg);
+      .Number("uncalibrated_installation_sigma_deg", &config->uncalibrated_installation_sigma_deg)
+      .String("state_file", &config->state_file)
+      .Integer("calibration_wait_ms", &config->calibration_wait_ms);
   if (Status s = service::ReadScreenConfig(reader, "positioning", &config->observations); !s.ok())
     return s;
   return reader.Finish();
@@ -38,6 +40,8 @@ Status ValidatePositioningConfig(const PositioningConfig& c) {
   }
   if (c.reject_log_per_s < 0) return InvalidArgument("positioning.reject_log_per_s: must be >= 0");
   if (c.process_id.size() > 63) return InvalidArgument("positioning.process_id: at most 63 bytes");
+  if (c.calibration_wait_ms < 0 || c.calibration_wait_ms > 60000)
+    return InvalidArgument("positioning.calibration_wait_ms: must be in [0, 60000]");
   for (const auto& [name, value] :
        {std::pair{"uncalibrated_attitude_sigma_deg", c.uncalibrated_attitude_sigma_deg},
         std::pair{"uncalibrated_installation_sigma_deg", c.uncalibrated_installation_sigma_deg}}) {
@@ -66,13 +70,25 @@ const char* PositioningConfigHelp() {
           "    \"uncalibrated_attitude_sigma_deg\": 0.2,      prior tilt error, 1 sigma per axis, "
           "in\n"
           "    \"uncalibrated_installation_sigma_deg\": 0.2,  prior alpha/beta/gamma error: the\n"
-          "                                   covariance of positions made with no calibration\n") +
+          "                                   covariance of positions made with no calibration\n"
+          "    \"state_file\": \"\",             restart marks (what was positioned, per "
+          "tracker);\n"
+          "                                   set: Observation is read with the replay window and "
+          "a\n"
+          "                                   restart positions its outage, each observation "
+          "once;\n"
+          "                                   \"\" = live reader, a restart loses its outage\n"
+          "    \"calibration_wait_ms\": 1000,  with state_file: wait at start for the current\n"
+          "                                   calibrations before the replay, 0..60000\n") +
       service::ScreenConfigHelp() +
       "  }\n"
       "counters: observations_in, positions_out, rejected_invalid, rejected.<field>,\n"
       "  references_skipped,\n"
       "  sequence_gaps, sequence_restarts, calibrations_applied, calibrations_ignored,\n"
-      "  write_failed, take_batches (non-empty takes); per tracker: <id>/observations_in, "
+      "  write_failed, take_batches (non-empty takes), replay_skipped (taken again, handled\n"
+      "  before: not positioned twice), restart_missed (sequence numbers between a tracker's\n"
+      "  mark and its first observation after a restart: past the window);\n"
+      "  per tracker: <id>/observations_in, "
       "<id>/positions_out,\n"
       "  <id>/rejected_invalid, <id>/sequence_gaps.\n";
   return text.c_str();

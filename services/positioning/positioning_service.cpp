@@ -1,6 +1,10 @@
 #include "positioning_service.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <optional>
+#include <thread>
 #include <utility>
 
 #include <fmt/format.h>
@@ -40,6 +44,8 @@ struct PositioningService::Bus {
   std::unique_ptr<service::StatusPublisher> status;
   std::vector<ldst_TargetPosition> out;       // reused per batch
   service::ReplayTrackers position_trackers;  ///< the trackers the writer keeps a window of
+  /// The trackers the Observation replay reader keeps a window of (state_file set only).
+  std::optional<service::ReplayTrackers> observation_trackers;
 };
 
 PositioningService::PositioningService(const PositioningConfig& config, service::Logger* logger)
@@ -52,7 +58,9 @@ PositioningService::PositioningService(const PositioningConfig& config, service:
                             config.observations},
               &counters_) {
   counters_.Get("write_failed");
+  counters_.Get("restart_missed");
   take_batches_ = &counters_.Get("take_batches");
+  replay_skipped_ = &counters_.Get("replay_skipped");
 }
 
 PositioningService::~PositioningService() = default;
@@ -67,8 +75,21 @@ Result<std::unique_ptr<PositioningService>> PositioningService::Create(
   LDST_ASSIGN_OR_RETURN(auto calibration_topic,
                         bus::Topic<ldst_CalibrationParameters>::Create(participant));
   LDST_ASSIGN_OR_RETURN(auto position_topic, bus::Topic<ldst_TargetPosition>::Create(participant));
-  LDST_ASSIGN_OR_RETURN(auto observations,
-                        bus::Reader<ldst_Observation>::Create(participant, observation_topic));
+  // With a state file the Observation reader is a replay reader: after a restart it receives
+  // the window of every ingest writer, and the marks (restart_marks.hpp) skip what was handled
+  // before. Without one it is live: a restart would position the window again.
+  const bool replay = !config.state_file.empty();
+  // One record per tracker the screen can accept (the allow-list, else max_trackers).
+  const std::size_t mark_capacity = config.observations.trackers.empty()
+                                        ? config.observations.max_trackers
+                                        : config.observations.trackers.size();
+  LDST_ASSIGN_OR_RETURN(
+      auto marks, RestartMarks::Open(config.state_file, std::max<std::size_t>(1, mark_capacity)));
+  self->marks_ = std::move(marks);
+  LDST_ASSIGN_OR_RETURN(
+      auto observations,
+      replay ? bus::Reader<ldst_Observation>::CreateReplay(participant, observation_topic)
+             : bus::Reader<ldst_Observation>::Create(participant, observation_topic));
   LDST_ASSIGN_OR_RETURN(auto calibrations, bus::Reader<ldst_CalibrationParameters>::Create(
                                                participant, calibration_topic));
   // Cyclone captures its (process-wide) write-batch setting when a writer is created: enable it
@@ -112,7 +133,12 @@ Result<std::unique_ptr<PositioningService>> PositioningService::Create(
                            std::move(waitset),
                            std::move(status),
                            {},
-                           std::move(position_trackers)});
+                           std::move(position_trackers),
+                           std::nullopt});
+  if (replay) {
+    self->bus_->observation_trackers.emplace(self->bus_->participant.replay_window(),
+                                             "ldst/Observation", &self->counters_, logger);
+  }
   return self;
 }
 
@@ -126,6 +152,12 @@ Status PositioningService::Run() {
                             {"take_batch", config_.take_batch}});
   if (Status s = bus_->status->Publish(service::ProcessState::kRunning, "started"); !s.ok()) {
     logger_->Warn("status_publish_failed", {{"reason", s.ToString()}});
+  }
+  if (!config_.state_file.empty()) {
+    logger_->Info("restart_marks",
+                  {{"state_file", config_.state_file},
+                   {"trackers_restored", static_cast<double>(marks_->restored())}});
+    if (Status s = HoldForCalibrations(); !s.ok()) return s;
   }
   const auto period = std::chrono::milliseconds(config_.status_period_ms);
   while (!bus_->stop->requested()) {
@@ -144,7 +176,58 @@ Status PositioningService::Run() {
                              {"positions_out", counters_.Value("positions_out")},
                              {"rejected_invalid", counters_.Value("rejected_invalid")}});
   (void)bus_->status->Publish(service::ProcessState::kStopping, "stopping");
+  marks_->Sync();
   return Status::Ok();
+}
+
+Status PositioningService::HoldForCalibrations() {
+  // The replay window arrives as soon as the ingest writers match; the current calibrations
+  // (transient-local) when the calibration service's writer does. Observations wait in the
+  // replay reader (it keeps the window) until a calibration writer matched and had
+  // kCalibrationSettle to deliver, or calibration_wait_ms passed (no calibration service:
+  // positions are made uncalibrated, as they would be live).
+  constexpr auto kCalibrationSettle = std::chrono::milliseconds(100);
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + std::chrono::milliseconds(config_.calibration_wait_ms);
+  std::optional<std::chrono::steady_clock::time_point> matched;
+  std::uint32_t writers = 0;
+  while (!bus_->stop->requested() && std::chrono::steady_clock::now() < deadline) {
+    if (Status s = DrainCalibrations(); !s.ok()) return s;
+    const auto now = std::chrono::steady_clock::now();
+    Result<std::uint32_t> count = bus_->calibrations.MatchedWriters();
+    writers = count.ok() ? *count : 0;
+    if (writers > 0 && !matched) matched = now;
+    if (matched && now - *matched >= kCalibrationSettle) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (Status s = DrainCalibrations(); !s.ok()) return s;
+  logger_->Info(
+      "calibration_wait",
+      {{"waited_ms", static_cast<double>(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                             std::chrono::steady_clock::now() - start)
+                                             .count())},
+       {"calibration_writers", static_cast<double>(writers)},
+       {"calibrations_applied", counters_.Value("calibrations_applied")}});
+  return Status::Ok();
+}
+
+const WriterGuid& PositioningService::WriterOf(dds_instance_handle_t publication) {
+  if (publication == last_publication_) return last_guid_;
+  auto hit = writer_guids_.find(publication);
+  if (hit == writer_guids_.end()) {
+    if (writer_guids_.size() >= bus::WriterTrackers::kMaxCached) writer_guids_.clear();
+    WriterGuid guid{};
+    if (dds_builtintopic_endpoint_t* endpoint =
+            dds_get_matched_publication_data(bus_->observations.handle(), publication)) {
+      static_assert(sizeof endpoint->key.v == sizeof guid);
+      std::memcpy(guid.data(), endpoint->key.v, guid.size());
+      dds_builtintopic_free_endpoint(endpoint);
+    }
+    hit = writer_guids_.emplace(publication, guid).first;
+  }
+  last_publication_ = publication;
+  last_guid_ = hit->second;
+  return last_guid_;
 }
 
 Status PositioningService::DrainCalibrations() {
@@ -197,27 +280,39 @@ Status PositioningService::DrainCalibrations() {
 Status PositioningService::DrainObservations() {
   const auto batch = static_cast<uint32_t>(config_.take_batch);
   for (;;) {
-    Result<std::vector<bus::FromWriter<ldst_Observation>>> taken =
-        bus_->observations.TakeFromWriters(&bus_->writers, batch);
+    Result<std::vector<bus::Received<ldst_Observation>>> taken =
+        bus_->observations.TakeWithInfo(batch);
     if (!taken.ok()) return taken.status();
     if (taken->empty()) return Status::Ok();
     take_batches_->fetch_add(1, std::memory_order_relaxed);
-    for (const auto& [observation, writer_tracker] : *taken) {
+    for (const auto& [observation, info] : *taken) {
+      if (!info.valid_data) continue;
+      const Result<std::string>& writer_tracker =
+          bus_->writers.Of(bus_->observations.handle(), info.publication_handle);
+      // Handled before (the replay window after a restart, or a writer that matched again)?
+      const std::string_view tracker = bus::ViewFixed(observation.tracker_id);
+      const WriterGuid& writer = WriterOf(info.publication_handle);
+      RestartMarks::Mark* mark = marks_->Find(tracker);
+      if (mark != nullptr) {
+        std::uint64_t missed = 0;
+        if (RestartMarks::Check(*mark, writer, observation.sequence, &missed) ==
+            RestartMarks::Verdict::kAlreadyHandled) {
+          replay_skipped_->fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+        if (missed > 0) NoteMissed(*mark, observation.sequence, missed);
+      }
       ldst_TargetPosition position;
       Status why;
       switch (engine_.Process(observation, &position, &why, writer_tracker)) {
         case Outcome::kPositioned: {
-          // The chain a receiver checks for gaps: each position names its tracker's previous one.
-          const std::string_view tracker = bus::ViewFixed(position.tracker_id);
-          auto last = last_published_.find(tracker);
-          if (last == last_published_.end()) {
-            last = last_published_.emplace(std::string(tracker), 0).first;
-            bus_->position_trackers.Note(tracker);
-          }
-          position.previous_observation_sequence = last->second;
-          if (Status s = bus_->positions.Write(position); s.ok()) {
-            last->second = position.observation_sequence;
-          } else {
+          // The chain a receiver checks for gaps: each position names its tracker's previous one
+          // (across a restart too, with a state file).
+          if (mark == nullptr) mark = &NewMark(tracker);
+          position.previous_observation_sequence = RestartMarks::LastPublished(*mark);
+          const Status s = bus_->positions.Write(position);
+          marks_->Handled(*mark, writer, observation.sequence, s.ok());
+          if (!s.ok()) {
             counters_.Increment("write_failed");
             logger_->Error("position_write_failed",
                            {{"tracker_id", bus::FromFixed(observation.tracker_id)},
@@ -230,14 +325,36 @@ Status PositioningService::DrainObservations() {
           LogRejection(observation, why);
           break;
         case Outcome::kSkippedReference:
+          if (mark == nullptr) mark = &NewMark(tracker);
+          marks_->Handled(*mark, writer, observation.sequence, false);
           break;
       }
     }
     if (config_.write_batch) dds_write_flush(bus_->positions.handle());
+    marks_->Commit();  // after the positions were sent: a kill before it re-sends, never loses
     if (taken->size() < batch) return Status::Ok();
     // A full batch: more may be waiting. Let a new calibration in before the next batch.
     if (Status s = DrainCalibrations(); !s.ok()) return s;
   }
+}
+
+RestartMarks::Mark& PositioningService::NewMark(std::string_view tracker) {
+  bus_->position_trackers.Note(tracker);
+  if (bus_->observation_trackers) bus_->observation_trackers->Note(tracker);
+  return marks_->Get(tracker);
+}
+
+void PositioningService::NoteMissed(const RestartMarks::Mark& mark, std::uint64_t sequence,
+                                    std::uint64_t missed) {
+  counters_.Increment("restart_missed", missed);
+  logger_->Warn("restart_observations_missed",
+                {{"tracker_id", mark.tracker},
+                 {"last_handled_sequence", static_cast<double>(mark.handled)},
+                 {"first_sequence", static_cast<double>(sequence)},
+                 {"missed", static_cast<double>(missed)},
+                 {"reason",
+                  "not in the replay window after the restart (outage longer than "
+                  "LDST_REPLAY_WINDOW_S), or rejected or lost upstream before it"}});
 }
 
 void PositioningService::LogRejection(const ldst_Observation& observation, const Status& why) {

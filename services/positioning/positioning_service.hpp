@@ -23,10 +23,14 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <unordered_map>
+
+#include <dds/dds.h>
 
 #include "base/result.hpp"
 #include "io/json.hpp"
 #include "position_engine.hpp"
+#include "restart_marks.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
 #include "service/matched_writers.hpp"
@@ -60,6 +64,14 @@ struct PositioningConfig {
   double uncalibrated_attitude_sigma_deg = 0.2;
   double uncalibrated_installation_sigma_deg = 0.2;
   msg::ScreenOptions observations;  ///< allow-list and clock limit of received Observations
+  /// Where the restart marks live (restart_marks.hpp); "" = none: the Observation reader is
+  /// live and a restart loses the observations of its outage. Set, the reader is a replay
+  /// reader and a restart positions the outage's observations (those still in the window),
+  /// each once.
+  std::string state_file;
+  /// With a state_file: how long the start waits for the current calibrations before taking
+  /// the replayed observations, [0, 60000].
+  std::int64_t calibration_wait_ms = 1000;
 };
 
 /// Reads the config object; InvalidArgument naming the member ("positioning.take_batch: ...").
@@ -88,6 +100,10 @@ class PositioningService {
   PositioningService(const PositioningConfig& config, service::Logger* logger);
   Status DrainCalibrations();
   Status DrainObservations();
+  Status HoldForCalibrations();
+  const WriterGuid& WriterOf(dds_instance_handle_t publication);
+  RestartMarks::Mark& NewMark(std::string_view tracker);
+  void NoteMissed(const RestartMarks::Mark& mark, std::uint64_t sequence, std::uint64_t missed);
   void LogRejection(const ldst_Observation& observation, const Status& why);
 
   PositioningConfig config_;
@@ -100,8 +116,14 @@ class PositioningService {
   std::int64_t reject_logged_in_window_ = 0;
   std::uint64_t reject_suppressed_ = 0;
   service::MatchedWritersLog matched_writers_;
-  /// Per tracker: observation_sequence of the last TargetPosition written (0 = none yet).
-  std::map<std::string, std::uint64_t, std::less<>> last_published_;
+  std::atomic<std::uint64_t>* replay_skipped_ = nullptr;
+  /// Per tracker: the writer and sequence handled last, and the observation_sequence of the
+  /// last TargetPosition written (the chain); in state_file when one is set.
+  std::unique_ptr<RestartMarks> marks_;
+  /// The GUID of each Observation writer (by its publication handle), the last one looked up.
+  std::unordered_map<dds_instance_handle_t, WriterGuid> writer_guids_;
+  dds_instance_handle_t last_publication_ = 0;
+  WriterGuid last_guid_{};
 };
 
 }  // namespace ldst::positioning
