@@ -1,7 +1,7 @@
 // Process faults of issue 11: real processes on loopback (ldst-gateway, ldst-calibration,
-// ldst-positioning, ldst-ingest running the paper:12 simulator at --speed 2). After a first
-// calibration, each service in turn (ingest, positioning, calibration, gateway) is SIGKILLed,
-// left down 2 s and restarted. For each restart it checks that
+// ldst-positioning with a state_file, ldst-ingest running the paper:12 simulator at --speed 2).
+// After a first calibration, each service in turn (ingest, positioning, calibration, gateway) is
+// SIGKILLed, left down 2 s (positioning 5 s) and restarted. For each restart it checks that
 // - nothing acknowledged is lost: stored reference sightings, calibrations, runs and stored
 //   positions counted before the kill are <= the counts after the restart;
 // - the current calibration is back on the bus (a new transient-local reader gets it);
@@ -9,14 +9,20 @@
 //   down) or UNAVAILABLE / DEADLINE_EXCEEDED (retryable), never another error;
 // - a calibration run in progress when the calibration service is killed ends in a terminal
 //   state;
+// - no target observation published from the kill until recovery + 1 s is lost (the
+//   positioning restart too: its Observation reader is a replay reader, restart_marks.hpp);
+// - no position is published twice (a TargetPosition replay reader here sees every position
+//   each writer sent) and none is stored twice;
 // and at the end SQLite's integrity_check passes on both stores. It prints, per restart:
 //   fault_figures: <service> down_ms=... recovery_ms=... sent=... received=... lost=...
 // sent = target observations published from the kill until recovery + 1 s, received = those
-// stored by the gateway, lost = sent - received (a positioning outage loses the observations
-// of its outage: its reader is live, not a replay reader).
+// stored by the gateway, lost = sent - received; and for the positioning restart
+//   positioning_restart: down_ms=... published=... positioned=... stored=... missing=...
+//   duplicated=...
+// positioned = those of the sent ones with a position on the bus, missing = sent - positioned,
+// duplicated = positions of them published or stored more than once.
 #include <cstdio>
 #include <map>
-#include <set>
 #include <utility>
 
 #include "gateway_flow_fixture.hpp"
@@ -51,8 +57,14 @@ class FaultsKill : public GatewayFlow {
     log_bus_ = std::make_unique<TestBus>(domain_);
     observation_topic_.emplace(log_bus_->Topic<ldst_Observation>());
     calibration_topic_.emplace(log_bus_->Topic<ldst_CalibrationParameters>());
+    position_topic_.emplace(log_bus_->Topic<ldst_TargetPosition>());
     observations_.emplace(
         bus::Reader<ldst_Observation>::Create(log_bus_->participant, *observation_topic_).value());
+    // A replay reader: it also gets what a restarted positioning wrote before this reader
+    // matched its new writer, so every position each writer sent is counted once per send.
+    positions_.emplace(
+        bus::Reader<ldst_TargetPosition>::CreateReplay(log_bus_->participant, *position_topic_)
+            .value());
     test_observation_readers_ = 1;  // StartIngest's session waits for this reader too
   }
   /// Target observations seen on the bus, with the time they were taken here.
@@ -61,6 +73,15 @@ class FaultsKill : public GatewayFlow {
       if (!bus::ViewFixed(o.reference_id).empty()) continue;
       sent_.emplace_back(Clock::now(), Key{o.sequence, o.stamp_ns});
     }
+    for (const auto& p : Drain(*positions_)) {
+      if (bus::ViewFixed(p.tracker_id) == "tracker-1")
+        ++published_[Key{p.observation_sequence, p.stamp_ns}];
+    }
+  }
+  /// ldst-positioning with its restart marks in the test folder (the same file each start).
+  ChildProcess& StartPositioning() {
+    return StartService("positioning", test_paths::kPositioning,
+                        {"--state-file", (dir_ / "positioning.marks").string()});
   }
   std::int64_t StoredSightings() {
     auto db = sqlite::Database::Open((dir_ / "calibration.db").string());
@@ -131,12 +152,12 @@ class FaultsKill : public GatewayFlow {
         2s);
     return version;
   }
-  /// Every stored position of tracker-1 by (sequence, stamp).
-  std::set<Key> StoredKeys() {
-    std::set<Key> out;
+  /// Every stored position of tracker-1 by (sequence, stamp): how many rows each.
+  std::map<Key, std::size_t> StoredKeys() {
+    std::map<Key, std::size_t> out;
     for (const auto& p : StoredPositions("tracker-1"))
-      out.emplace(p.observation_sequence(),
-                  p.time().seconds() * 1'000'000'000LL + p.time().nanos());
+      ++out[Key{p.observation_sequence(),
+                p.time().seconds() * 1'000'000'000LL + p.time().nanos()}];
     return out;
   }
   static std::string IntegrityCheck(const fs::path& path) {
@@ -202,15 +223,18 @@ class FaultsKill : public GatewayFlow {
   std::unique_ptr<TestBus> log_bus_;
   std::optional<bus::Topic<ldst_Observation>> observation_topic_;
   std::optional<bus::Topic<ldst_CalibrationParameters>> calibration_topic_;
+  std::optional<bus::Topic<ldst_TargetPosition>> position_topic_;
   std::optional<bus::Reader<ldst_Observation>> observations_;
+  std::optional<bus::Reader<ldst_TargetPosition>> positions_;
   std::vector<std::pair<Clock::time_point, Key>> sent_;
+  std::map<Key, std::size_t> published_;  ///< TargetPositions of tracker-1 seen, per key
 };
 
 TEST_F(FaultsKill, EachServiceKilledAndRestartedLosesNothingAcknowledged) {
   StartBusLog();
   StartGatewayProcess();
   StartCalibration();
-  WaitForHeartbeat(StartService("positioning", test_paths::kPositioning, {}));
+  WaitForHeartbeat(StartPositioning());
   CreateScenarioReferences();
   StartIngest("2");
   // A first calibration: the current one must be back on the bus after each restart.
@@ -246,13 +270,12 @@ TEST_F(FaultsKill, EachServiceKilledAndRestartedLosesNothingAcknowledged) {
     if (service == "gateway") {
       ProbeDeadGateway(&phase, old_port, 2s);
     } else {
-      Probe(&phase, 2s);
+      Probe(&phase, service == "positioning" ? 5s : 2s);
     }
     phase.restart = Clock::now();
     const std::uint64_t stored_at_restart = phase.before.positions;
     if (service == "ingest") StartIngest("2");
-    if (service == "positioning")
-      WaitForHeartbeat(StartService("positioning", test_paths::kPositioning, {}));
+    if (service == "positioning") WaitForHeartbeat(StartPositioning());
     if (service == "calibration") StartCalibration();
     if (service == "gateway") StartGatewayProcess();
     // Recovered: the service's work is visible again.
@@ -287,17 +310,20 @@ TEST_F(FaultsKill, EachServiceKilledAndRestartedLosesNothingAcknowledged) {
   std::this_thread::sleep_for(1500ms);  // the gateway's store flushes
   PollBus();
 
-  const std::set<Key> stored = StoredKeys();
-  bool lost_only_in_positioning_outage = true;
+  const std::map<Key, std::size_t> stored = StoredKeys();
   for (const Phase& p : phases) {
-    std::size_t sent = 0, received = 0;
+    std::size_t sent = 0, received = 0, positioned = 0, duplicated = 0;
     for (const auto& [at, key] : sent_) {
       if (at < p.kill || at > p.recovered + 1s) continue;
       ++sent;
-      received += stored.count(key);
+      const auto row = stored.find(key);
+      received += row != stored.end();
+      const auto bus = published_.find(key);
+      positioned += bus != published_.end();
+      if (row != stored.end()) duplicated += row->second - 1;
+      if (bus != published_.end()) duplicated += bus->second - 1;
     }
     const std::size_t lost = sent - received;
-    if (p.service != "positioning" && lost != 0) lost_only_in_positioning_outage = false;
     std::printf(
         "fault_figures: %s down_ms=%.0f recovery_ms=%.0f sent=%zu received=%zu lost=%zu "
         "grpc_ok=%d grpc_retryable=%d grpc_wrong=%d sightings=%lld->%lld calibrations=%zu->%zu "
@@ -308,16 +334,31 @@ TEST_F(FaultsKill, EachServiceKilledAndRestartedLosesNothingAcknowledged) {
         p.before.calibrations, p.after.calibrations, p.before.runs, p.after.runs,
         static_cast<unsigned long long>(p.before.positions),
         static_cast<unsigned long long>(p.after.positions));
+    if (p.service == "positioning") {
+      std::printf(
+          "positioning_restart: down_ms=%.0f published=%zu positioned=%zu stored=%zu missing=%zu "
+          "duplicated=%zu\n",
+          MsBetween(p.kill, p.restart), sent, positioned, received, sent - positioned,
+          duplicated);
+      EXPECT_GT(sent, 0u) << "no observation published during the positioning outage";
+      EXPECT_EQ(sent - positioned, 0u) << "observations of the positioning outage unpositioned";
+    }
+    EXPECT_EQ(lost, 0u) << p.service << " restart: observations published meanwhile not stored";
+    EXPECT_EQ(duplicated, 0u) << p.service << " restart: positions published or stored twice";
     EXPECT_LE(p.before.sightings, p.after.sightings) << p.service;
     EXPECT_LE(p.before.calibrations, p.after.calibrations) << p.service;
     EXPECT_LE(p.before.runs, p.after.runs) << p.service;
     EXPECT_LE(p.before.positions, p.after.positions) << p.service;
     EXPECT_EQ(p.grpc_wrong, 0) << p.service;
   }
+  std::size_t published_twice = 0, stored_twice = 0;
+  for (const auto& [key, n] : published_) published_twice += n - 1;
+  for (const auto& [key, n] : stored) stored_twice += n - 1;
+  std::printf("positions_once: published=%zu published_twice=%zu stored=%zu stored_twice=%zu\n",
+              published_.size(), published_twice, stored.size(), stored_twice);
+  EXPECT_EQ(published_twice, 0u) << "a position published twice (over the whole run)";
+  EXPECT_EQ(stored_twice, 0u) << "a position stored twice (over the whole run)";
   EXPECT_GT(phases.back().grpc_retryable, 0) << "the killed gateway was never probed";
-  EXPECT_TRUE(lost_only_in_positioning_outage)
-      << "positions lost outside the positioning outage (gateway/calibration/ingest restarts "
-         "must lose none)";
   EXPECT_EQ(IntegrityCheck(dir_ / "gateway.db"), "ok");
   EXPECT_EQ(IntegrityCheck(dir_ / "calibration.db"), "ok");
 }
