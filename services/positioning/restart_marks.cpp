@@ -1,9 +1,6 @@
 #include "restart_marks.hpp"
 
 #include <fcntl.h>
-#include <sys/file.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -11,6 +8,9 @@
 #include <cstring>
 
 #include <fmt/format.h>
+#include <sys/file.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 
 namespace ldst::positioning {
 namespace {

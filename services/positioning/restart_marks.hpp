@@ -52,8 +52,7 @@ class RestartMarks {
 
   /// Opens (creates) `path` with room for `capacity` trackers (a new file; an existing one keeps
   /// its own). "" = no file. Errors name the file.
-  static Result<std::unique_ptr<RestartMarks>> Open(const std::string& path,
-                                                    std::size_t capacity);
+  static Result<std::unique_ptr<RestartMarks>> Open(const std::string& path, std::size_t capacity);
   ~RestartMarks();
   RestartMarks(const RestartMarks&) = delete;
   RestartMarks& operator=(const RestartMarks&) = delete;

@@ -156,8 +156,7 @@ class FaultsKill : public GatewayFlow {
   std::map<Key, std::size_t> StoredKeys() {
     std::map<Key, std::size_t> out;
     for (const auto& p : StoredPositions("tracker-1"))
-      ++out[Key{p.observation_sequence(),
-                p.time().seconds() * 1'000'000'000LL + p.time().nanos()}];
+      ++out[Key{p.observation_sequence(), p.time().seconds() * 1'000'000'000LL + p.time().nanos()}];
     return out;
   }
   static std::string IntegrityCheck(const fs::path& path) {
@@ -338,8 +337,7 @@ TEST_F(FaultsKill, EachServiceKilledAndRestartedLosesNothingAcknowledged) {
       std::printf(
           "positioning_restart: down_ms=%.0f published=%zu positioned=%zu stored=%zu missing=%zu "
           "duplicated=%zu\n",
-          MsBetween(p.kill, p.restart), sent, positioned, received, sent - positioned,
-          duplicated);
+          MsBetween(p.kill, p.restart), sent, positioned, received, sent - positioned, duplicated);
       EXPECT_GT(sent, 0u) << "no observation published during the positioning outage";
       EXPECT_EQ(sent - positioned, 0u) << "observations of the positioning outage unpositioned";
     }

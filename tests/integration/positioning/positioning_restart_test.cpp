@@ -90,10 +90,10 @@ class PositioningRestart : public ::testing::Test {
     const std::int64_t start_ns = msg::NowNs();
     for (std::size_t i = 0; i < count && !targets.empty(); ++i) {
       ldst_Observation idl;
-      EXPECT_TRUE(msg::ObservationToIdl(*targets[i % targets.size()], i + 1, &idl,
-                                        start_ns + static_cast<std::int64_t>(i) * 1'000'000'000 /
-                                                       kRateHz)
-                      .ok());
+      EXPECT_TRUE(
+          msg::ObservationToIdl(*targets[i % targets.size()], i + 1, &idl,
+                                start_ns + static_cast<std::int64_t>(i) * 1'000'000'000 / kRateHz)
+              .ok());
       out.push_back(idl);
     }
     return out;
@@ -322,8 +322,7 @@ TEST_F(PositioningRestart, OneStateFileServesOneProcessAndAForeignFileIsRefused)
                        {"--domain", std::to_string(domain_), "--state-file", foreign},
                        dir_.File("positioning-foreign.log"));
   EXPECT_EQ(refused.ExitCode(), 1) << refused.Log();
-  EXPECT_NE(refused.Log().find("not a positioning state file"), std::string::npos)
-      << refused.Log();
+  EXPECT_NE(refused.Log().find("not a positioning state file"), std::string::npos) << refused.Log();
   EXPECT_EQ(ReadFile(foreign), std::string(4096, 'x')) << "the refused file was changed";
 }
 
