@@ -13,14 +13,22 @@
 // (bus/replay_window.hpp, LDST_REPLAY_*), and a gateway that (re)joins receives them, so a
 // gateway outage shorter than the window loses nothing. Each position names its tracker's
 // previous one (previous_observation_sequence) so that the gateway can record a gap past the
-// window. The Observation reader is volatile: this process takes live observations only (a
-// restart of positioning loses the observations of its own outage; the gateway records that
-// gap too).
+// window. The Observation reader depends on state_file: unset, it is volatile (live
+// observations only: a restart loses the observations of its own outage, and counts none of
+// them); set, it is a replay reader (like the calibration service's) and a restart receives
+// each ingest writer's window again: the restart marks (restart_marks.hpp, in state_file)
+// skip what was handled before the restart (counter replay_skipped), the rest is positioned
+// once, and the sequence numbers the window no longer held are counted (restart_missed, warn
+// restart_observations_missed). A writer that matches again (a partition healed) replays its
+// window too: the same marks skip it. The position chain goes on across the restart (the first
+// position names the last one before it), so the gateway records a gap when a position sent
+// just before the kill never reached it. Before taking the replay, the start waits up to
+// calibration_wait_ms for the current calibrations, so the outage's observations are
+// positioned with them.
 
 #include <atomic>
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -43,6 +51,7 @@ namespace ldst::positioning {
 ///    "take_batch": 1024, "write_batch": true,
 ///    "status_period_ms": 1000, "reject_log_per_s": 10,
 ///    "uncalibrated_attitude_sigma_deg": 0.2, "uncalibrated_installation_sigma_deg": 0.2,
+///    "state_file": "", "calibration_wait_ms": 1000,
 ///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096}}
 ///    (service/screen_config.hpp)
 struct PositioningConfig {

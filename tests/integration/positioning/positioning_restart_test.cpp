@@ -156,6 +156,9 @@ class PositioningRestart : public ::testing::Test {
   /// Kills the service, leaves it down `down`, starts it again; the sequence range published
   /// meanwhile goes to *first / *last.
   void KillAndRestart(std::chrono::milliseconds down, std::uint64_t* first, std::uint64_t* last) {
+    // Killed once it positions (a slow start, e.g. under a sanitizer, has no mark to restart
+    // from otherwise).
+    ASSERT_TRUE(positions_->WaitForCount(100)) << service_->Log();
     service_->Kill();
     *first = published_ + 1;
     PollFor(down);
@@ -252,6 +255,7 @@ TEST_F(PositioningRestart, AFiveSecondOutageIsPositionedOnceAfterTheRestart) {
   std::uint64_t first = 0, last = 0;
   const auto down = 5000ms;
   KillAndRestart(down, &first, &last);
+  if (HasFatalFailure()) return;
   PollFor(2s);
   StopPublishing();
   const Figures f = Count(first, last, 15s);
@@ -287,6 +291,7 @@ TEST_F(PositioningRestart, AnOutageLongerThanTheWindowCountsWhatItLost) {
   std::uint64_t first = 0, last = 0;
   const auto down = 2500ms;
   KillAndRestart(down, &first, &last);
+  if (HasFatalFailure()) return;
   PollFor(1s);
   StopPublishing();
   const Figures f = Count(first, last, 5s);
