@@ -210,6 +210,23 @@ class PositioningRestart : public ::testing::Test {
     return f;
   }
 
+  /// Starts the service (a calibration already published), publishes for `before`, kills it
+  /// for `down`, publishes `after` the restart, stops and counts.
+  Figures RunOutage(std::chrono::milliseconds before, std::chrono::milliseconds down,
+                    std::chrono::milliseconds after, std::chrono::milliseconds count_timeout) {
+    PublishCalibration();
+    Start("positioning-1.log");
+    EXPECT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
+    StartPublishing();
+    PollFor(before);
+    std::uint64_t first = 0, last = 0;
+    KillAndRestart(down, &first, &last);
+    if (HasFatalFailure()) return {};
+    PollFor(after);
+    StopPublishing();
+    return Count(first, last, count_timeout);
+  }
+
   std::optional<std::uint64_t> Counter(const std::string& name) {
     status_log_->Poll();
     return CounterValue(status_log_->samples(), "positioning", name);
@@ -246,19 +263,9 @@ class PositioningRestart : public ::testing::Test {
 
 TEST_F(PositioningRestart, AFiveSecondOutageIsPositionedOnceAfterTheRestart) {
   Join(0);
-  PublishCalibration();
-  Start("positioning-1.log");
-  ASSERT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
-  StartPublishing();
-  PollFor(2s);
-  ASSERT_GT(published_.load(), 100u);
-  std::uint64_t first = 0, last = 0;
   const auto down = 5000ms;
-  KillAndRestart(down, &first, &last);
+  const Figures f = RunOutage(2s, down, 2s, 15s);
   if (HasFatalFailure()) return;
-  PollFor(2s);
-  StopPublishing();
-  const Figures f = Count(first, last, 15s);
   // The heartbeat with the counters after everything was taken.
   std::optional<std::uint64_t> skipped, missed;
   WaitUntil(
@@ -270,6 +277,7 @@ TEST_F(PositioningRestart, AFiveSecondOutageIsPositionedOnceAfterTheRestart) {
       5s, 50ms);
   Print("inside_window", down, f, skipped.value_or(0), missed.value_or(0));
   EXPECT_EQ(write_errors_.load(), 0);
+  EXPECT_GT(f.published, std::size_t{kRateHz} * 8);
   EXPECT_GT(f.outage_published, std::size_t{kRateHz} * 4) << "the outage published too little";
   EXPECT_EQ(f.missing, 0u) << service_->Log();
   EXPECT_EQ(f.duplicated, 0u) << service_->Log();
@@ -283,18 +291,9 @@ TEST_F(PositioningRestart, AFiveSecondOutageIsPositionedOnceAfterTheRestart) {
 
 TEST_F(PositioningRestart, AnOutageLongerThanTheWindowCountsWhatItLost) {
   Join(1.0);  // 100 observations kept per tracker: 0.5 s at kRateHz
-  PublishCalibration();
-  Start("positioning-1.log");
-  ASSERT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
-  StartPublishing();
-  PollFor(1s);
-  std::uint64_t first = 0, last = 0;
   const auto down = 2500ms;
-  KillAndRestart(down, &first, &last);
+  const Figures f = RunOutage(1s, down, 1s, 5s);
   if (HasFatalFailure()) return;
-  PollFor(1s);
-  StopPublishing();
-  const Figures f = Count(first, last, 5s);
   std::optional<std::uint64_t> missed;
   WaitUntil(
       [&] {
