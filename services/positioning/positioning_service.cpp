@@ -295,8 +295,8 @@ Status PositioningService::DrainObservations() {
       RestartMarks::Mark* mark = marks_->Find(tracker);
       if (mark != nullptr) {
         std::uint64_t missed = 0;
-        if (RestartMarks::Check(*mark, writer, observation.sequence, &missed) ==
-            RestartMarks::Verdict::kAlreadyHandled) {
+        if (RestartMarks::Check(*mark, writer, info.publication_handle, observation.sequence,
+                                &missed) == RestartMarks::Verdict::kAlreadyHandled) {
           replay_skipped_->fetch_add(1, std::memory_order_relaxed);
           continue;
         }
@@ -311,7 +311,7 @@ Status PositioningService::DrainObservations() {
           if (mark == nullptr) mark = &NewMark(tracker);
           position.previous_observation_sequence = RestartMarks::LastPublished(*mark);
           const Status s = bus_->positions.Write(position);
-          marks_->Handled(*mark, writer, observation.sequence, s.ok());
+          marks_->Handled(*mark, writer, info.publication_handle, observation.sequence, s.ok());
           if (!s.ok()) {
             counters_.Increment("write_failed");
             logger_->Error("position_write_failed",
@@ -326,7 +326,7 @@ Status PositioningService::DrainObservations() {
           break;
         case Outcome::kSkippedReference:
           if (mark == nullptr) mark = &NewMark(tracker);
-          marks_->Handled(*mark, writer, observation.sequence, false);
+          marks_->Handled(*mark, writer, info.publication_handle, observation.sequence, false);
           break;
       }
     }

@@ -146,17 +146,27 @@ RestartMarks::Mark& RestartMarks::Get(std::string_view tracker) {
 }
 
 RestartMarks::Verdict RestartMarks::Check(Mark& mark, const WriterGuid& writer,
-                                          std::uint64_t sequence, std::uint64_t* missed) {
+                                          std::uint64_t publication, std::uint64_t sequence,
+                                          std::uint64_t* missed) {
   if (missed != nullptr) *missed = 0;
   if (mark.handled == 0 || writer != mark.writer) return Verdict::kNew;
-  if (sequence <= mark.handled) return Verdict::kAlreadyHandled;
+  if (sequence <= mark.handled) {
+    // A replay (the mark is from before the restart, or from an earlier match of the writer);
+    // within one match DDS delivers each sample once, in order: then it is the writer's own
+    // duplicate, for the screen to reject.
+    return mark.restored || publication != mark.publication ? Verdict::kAlreadyHandled
+                                                            : Verdict::kNew;
+  }
   if (mark.restored && missed != nullptr) *missed = sequence - mark.handled - 1;
   return Verdict::kNew;
 }
 
-void RestartMarks::Handled(Mark& mark, const WriterGuid& writer, std::uint64_t sequence,
-                           bool published) {
+void RestartMarks::Handled(Mark& mark, const WriterGuid& writer, std::uint64_t publication,
+                           std::uint64_t sequence, bool published) {
+  // A writer's duplicate or old sample (Check let it through to the screen) moves nothing back.
+  if (writer == mark.writer && publication == mark.publication && sequence <= mark.handled) return;
   mark.writer = writer;
+  mark.publication = publication;
   mark.handled = sequence;
   mark.restored = false;
   if (published) mark.published = sequence;

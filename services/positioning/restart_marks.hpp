@@ -9,9 +9,13 @@
 // published for the tracker (the position chain, TargetPosition.previous_observation_sequence,
 // goes on across a restart). Check() tells, for a taken observation:
 //   kNew            a writer other than the mark's (a new ingest session: its sequence restarted),
-//                   or a sequence above the mark: position it;
-//   kAlreadyHandled same writer, sequence <= the mark: a replay of something handled before (the
-//                   window after a restart, or after the writer re-matched): skip it.
+//                   or a sequence above the mark, or one at or below it from the very match
+//                   (publication handle) that the mark was made from: position it (the last
+//                   kind is a duplicate or an old sample of a live writer: the screen rejects
+//                   it, field "sequence");
+//   kAlreadyHandled same writer, sequence <= the mark, and the mark was read from the file (the
+//                   window after a restart) or made from another match of that writer (it
+//                   matched again: its window replayed): skip it.
 // The first kNew of a tracker whose mark was read from the file, from the same writer, tells
 // how many sequence numbers lie between: `missed` > 0 = observations the window no longer held
 // (the outage was longer than the window), or rejected / lost upstream before the restart.
@@ -67,11 +71,13 @@ class RestartMarks {
 
   /// What to do with an observation of `mark`'s tracker from `writer` with `sequence`;
   /// `missed` (when not null) gets the gap after a restored mark (see above), else 0.
-  static Verdict Check(Mark& mark, const WriterGuid& writer, std::uint64_t sequence,
-                       std::uint64_t* missed);
+  /// `publication`: the sample's publication handle (which match of the writer).
+  static Verdict Check(Mark& mark, const WriterGuid& writer, std::uint64_t publication,
+                       std::uint64_t sequence, std::uint64_t* missed);
   /// Notes that the observation was handled (after Check said kNew); `published`: a position
   /// of it is being published (its sequence becomes the chain's last).
-  void Handled(Mark& mark, const WriterGuid& writer, std::uint64_t sequence, bool published);
+  void Handled(Mark& mark, const WriterGuid& writer, std::uint64_t publication,
+               std::uint64_t sequence, bool published);
   /// The observation_sequence of the tracker's last published position (0 = none).
   static std::uint64_t LastPublished(const Mark& mark);
   /// Writes the marks noted since the last Commit into the file (call after the positions of
@@ -108,11 +114,12 @@ class RestartMarks {
 struct RestartMarks::Mark {
   std::string tracker;
   WriterGuid writer{};
-  std::uint64_t handled = 0;    ///< newest sequence of `writer` handled (0 = none)
-  std::uint64_t published = 0;  ///< observation_sequence of the last position published
-  bool restored = false;        ///< read from the file, no new observation of `writer` since
-  bool dirty = false;           ///< changed since the last Commit
-  std::size_t slot = SIZE_MAX;  ///< record index in the file (SIZE_MAX: none yet)
+  std::uint64_t handled = 0;      ///< newest sequence of `writer` handled (0 = none)
+  std::uint64_t published = 0;    ///< observation_sequence of the last position published
+  std::uint64_t publication = 0;  ///< the match `handled` came from (0: restored; not in the file)
+  bool restored = false;          ///< read from the file, no new observation of `writer` since
+  bool dirty = false;             ///< changed since the last Commit
+  std::size_t slot = SIZE_MAX;    ///< record index in the file (SIZE_MAX: none yet)
 };
 
 }  // namespace ldst::positioning
