@@ -10,7 +10,10 @@
 // - an outage longer than the window (LDST_REPLAY_WINDOW_S=1 at 100 Hz: 100 kept): what the
 //   window lost is exactly the restart_missed counter and the restart_observations_missed log;
 // - a second process on the same state file, and a file that is not one, are refused (exit 1,
-//   the file named, and left as it is).
+//   the file named, and left as it is);
+// - two processes with their own state files for one site (allowed) each position every
+//   observation once: each position is on the bus twice, once per process (README: run one
+//   positioning per tracker's observations; the gateway stores it once).
 
 #include <atomic>
 #include <cmath>
@@ -328,6 +331,47 @@ TEST_F(PositioningRestart, OneStateFileServesOneProcessAndAForeignFileIsRefused)
   EXPECT_EQ(refused.ExitCode(), 1) << refused.Log();
   EXPECT_NE(refused.Log().find("not a positioning state file"), std::string::npos) << refused.Log();
   EXPECT_EQ(ReadFile(foreign), std::string(4096, 'x')) << "the refused file was changed";
+}
+
+}  // namespace
+}  // namespace ldst::testing
+
+namespace ldst::testing {
+namespace {
+
+TEST_F(PositioningRestart, TwoProcessesWithTheirOwnFilesEachPositionEverythingOnce) {
+  Join(0);
+  PublishCalibration();
+  Start("positioning-1.log");
+  ChildProcess other(
+      test_paths::kPositioning,
+      {"--domain", std::to_string(domain_), "--state-file", dir_.File("other.marks")},
+      dir_.File("positioning-other.log"));
+  ASSERT_TRUE(other.WaitForLog("\"event\":\"calibration_wait\"")) << other.Log();
+  ASSERT_TRUE(observations_->writer.WaitForReaders(2, kMaxWait).ok());
+  ASSERT_TRUE(positions_->reader().WaitForWriters(2, kMaxWait).ok());
+  StartPublishing();
+  PollFor(1s);
+  StopPublishing();
+  const std::size_t published = published_;
+  std::map<std::uint64_t, std::size_t> times;
+  positions_->WaitFor(
+      [&](const auto& all) {
+        std::size_t n = 0;
+        for (const auto& p : all) n += bus::ViewFixed(p.tracker_id) == tracker_;
+        return n >= 2 * published;
+      },
+      10s);
+  PollFor(300ms);
+  for (const auto& p : positions_->samples())
+    if (bus::ViewFixed(p.tracker_id) == tracker_) ++times[p.observation_sequence];
+  std::size_t twice = 0;
+  for (const auto& [sequence, n] : times) twice += n == 2;
+  std::printf("two_processes: published=%zu positioned=%zu positioned_by_both=%zu\n", published,
+              times.size(), twice);
+  EXPECT_EQ(times.size(), published);
+  EXPECT_EQ(twice, published) << "each of the two processes positions every observation once";
+  EXPECT_EQ(other.Terminate(), 0) << other.Log();
 }
 
 }  // namespace
