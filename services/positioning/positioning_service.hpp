@@ -13,20 +13,32 @@
 // (bus/replay_window.hpp, LDST_REPLAY_*), and a gateway that (re)joins receives them, so a
 // gateway outage shorter than the window loses nothing. Each position names its tracker's
 // previous one (previous_observation_sequence) so that the gateway can record a gap past the
-// window. The Observation reader is volatile: this process takes live observations only (a
-// restart of positioning loses the observations of its own outage; the gateway records that
-// gap too).
+// window. The Observation reader depends on state_file: unset, it is volatile (live
+// observations only: a restart loses the observations of its own outage, and counts none of
+// them); set, it is a replay reader (like the calibration service's) and a restart receives
+// each ingest writer's window again: the restart marks (restart_marks.hpp, in state_file)
+// skip what was handled before the restart (counter replay_skipped), the rest is positioned
+// once, and the sequence numbers the window no longer held are counted (restart_missed, warn
+// restart_observations_missed). A writer that matches again (a partition healed) replays its
+// window too: the same marks skip it. The position chain goes on across the restart (the first
+// position names the last one before it), so the gateway records a gap when a position sent
+// just before the kill never reached it. Before taking the replay, the start waits up to
+// calibration_wait_ms for the current calibrations, so the outage's observations are
+// positioned with them.
 
 #include <atomic>
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <memory>
 #include <string>
+#include <unordered_map>
+
+#include <dds/dds.h>
 
 #include "base/result.hpp"
 #include "io/json.hpp"
 #include "position_engine.hpp"
+#include "restart_marks.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
 #include "service/matched_writers.hpp"
@@ -39,6 +51,7 @@ namespace ldst::positioning {
 ///    "take_batch": 1024, "write_batch": true,
 ///    "status_period_ms": 1000, "reject_log_per_s": 10,
 ///    "uncalibrated_attitude_sigma_deg": 0.2, "uncalibrated_installation_sigma_deg": 0.2,
+///    "state_file": "", "calibration_wait_ms": 1000,
 ///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096}}
 ///    (service/screen_config.hpp)
 struct PositioningConfig {
@@ -60,6 +73,14 @@ struct PositioningConfig {
   double uncalibrated_attitude_sigma_deg = 0.2;
   double uncalibrated_installation_sigma_deg = 0.2;
   msg::ScreenOptions observations;  ///< allow-list and clock limit of received Observations
+  /// Where the restart marks live (restart_marks.hpp); "" = none: the Observation reader is
+  /// live and a restart loses the observations of its outage. Set, the reader is a replay
+  /// reader and a restart positions the outage's observations (those still in the window),
+  /// each once.
+  std::string state_file;
+  /// With a state_file: how long the start waits for the current calibrations before taking
+  /// the replayed observations, [0, 60000].
+  std::int64_t calibration_wait_ms = 1000;
 };
 
 /// Reads the config object; InvalidArgument naming the member ("positioning.take_batch: ...").
@@ -88,6 +109,10 @@ class PositioningService {
   PositioningService(const PositioningConfig& config, service::Logger* logger);
   Status DrainCalibrations();
   Status DrainObservations();
+  Status HoldForCalibrations();
+  const WriterGuid& WriterOf(dds_instance_handle_t publication);
+  RestartMarks::Mark& NewMark(std::string_view tracker);
+  void NoteMissed(const RestartMarks::Mark& mark, std::uint64_t sequence, std::uint64_t missed);
   void LogRejection(const ldst_Observation& observation, const Status& why);
 
   PositioningConfig config_;
@@ -100,8 +125,14 @@ class PositioningService {
   std::int64_t reject_logged_in_window_ = 0;
   std::uint64_t reject_suppressed_ = 0;
   service::MatchedWritersLog matched_writers_;
-  /// Per tracker: observation_sequence of the last TargetPosition written (0 = none yet).
-  std::map<std::string, std::uint64_t, std::less<>> last_published_;
+  std::atomic<std::uint64_t>* replay_skipped_ = nullptr;
+  /// Per tracker: the writer and sequence handled last, and the observation_sequence of the
+  /// last TargetPosition written (the chain); in state_file when one is set.
+  std::unique_ptr<RestartMarks> marks_;
+  /// The GUID of each Observation writer (by its publication handle), the last one looked up.
+  std::unordered_map<dds_instance_handle_t, WriterGuid> writer_guids_;
+  dds_instance_handle_t last_publication_ = 0;
+  WriterGuid last_guid_{};
 };
 
 }  // namespace ldst::positioning
