@@ -334,6 +334,20 @@ done
 [[ -n "${positions_s}" ]] || fail "${positioning} restarted after ${back_s} s, but no position of tracker-a stamped after its restart within 120 s"
 ((kill_ns < started_ns)) || fail "restart time before the kill"
 log "tracker-a's positioning back ${back_s} s after the kill, new positions stored ${positions_s} s after it"
+# The outage's observations are positioned after the restart (restart marks + the replay window):
+# tracker-a has as many positions stamped inside its outage as tracker-b (same 10 Hz scenario).
+# in_outage TRACKER: positions stored with kill_ns < stamp_ns < started_ns.
+in_outage() {
+  ctl positions query --tracker "$1" --start now-3m --end now+1m --all --format csv 2>/dev/null |
+    awk -F, -v a="${kill_ns}" -v b="${started_ns}" '
+      NR == 1 { for (i = 1; i <= NF; i++) if ($i == "stamp_ns") c = i; next }
+      $c + 0 > a + 0 && $c + 0 < b + 0 { n++ } END { print n + 0 }'
+}
+sleep 2  # the replay's positions reach the store within a batch; tracker-b's too
+outage_a="$(in_outage tracker-a)" outage_b="$(in_outage tracker-b)"
+log "positions stamped in tracker-a's outage ($(((started_ns - kill_ns) / 1000000)) ms): tracker-a ${outage_a}, tracker-b ${outage_b}"
+((outage_b > 0)) || fail "tracker-b has no position stamped inside tracker-a's outage"
+((outage_a * 10 >= outage_b * 9)) || fail "tracker-a's outage observations were not positioned after its restart (${outage_a} positions stamped in the outage, tracker-b ${outage_b})"
 (($(newest_stamp tracker-b) > kill_ns)) || fail "tracker-b stopped positioning while tracker-a's positioning restarted"
 
 # ---- 6. down and up: the stores are kept ----------------------------------------------------

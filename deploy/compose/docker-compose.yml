@@ -136,8 +136,12 @@ services:
   tracker-a-positioning:
     <<: *ldst
     network_mode: "service:tracker-a"
+    # --state-file: restart marks, so a restarted positioning positions its outage's
+    # observations from the replay window, once (docs/reliability.md "Positioning restart").
     command: ["ldst-positioning", "--config", "/usr/share/ldst/config/positioning.json",
-              "--domain", "0"]
+              "--domain", "0", "--state-file", "/var/lib/ldst/positioning.marks"]
+    volumes:
+      - tracker-a-positioning-state:/var/lib/ldst
     environment:
       <<: *tracker-env
       LDST_ADDRESS: ${LDST_NET:-10.231.50}.11
@@ -174,8 +178,12 @@ services:
   tracker-b-positioning:
     <<: *ldst
     network_mode: "service:tracker-b"
+    # --state-file: restart marks, so a restarted positioning positions its outage's
+    # observations from the replay window, once (docs/reliability.md "Positioning restart").
     command: ["ldst-positioning", "--config", "/usr/share/ldst/config/positioning.json",
-              "--domain", "0"]
+              "--domain", "0", "--state-file", "/var/lib/ldst/positioning.marks"]
+    volumes:
+      - tracker-b-positioning-state:/var/lib/ldst
     environment:
       <<: *tracker-env
       LDST_ADDRESS: ${LDST_NET:-10.231.50}.12
@@ -210,3 +218,5 @@ networks:
 volumes:
   gateway-store:
   calibration-store:
+  tracker-a-positioning-state:
+  tracker-b-positioning-state:
