@@ -20,11 +20,17 @@ Status Error(sqlite3* db, int code, std::string_view what) {
   return {status, "sqlite: " + std::string(what) + ": " + message};
 }
 
+// Keeps the first failure since the connection's ClearFailure() (Database::first_failure).
+void NoteFailure(int* first_failure, int rc) {
+  if (first_failure != nullptr && *first_failure == SQLITE_OK) *first_failure = rc & 0xff;
+}
+
 }  // namespace
 
 Statement::Statement(Statement&& other) noexcept
     : stmt_(std::exchange(other.stmt_, nullptr)),
       db_(other.db_),
+      first_failure_(other.first_failure_),
       sql_(std::move(other.sql_)),
       bind_error_(other.bind_error_) {}
 
@@ -33,6 +39,7 @@ Statement& Statement::operator=(Statement&& other) noexcept {
     if (stmt_ != nullptr) sqlite3_finalize(stmt_);
     stmt_ = std::exchange(other.stmt_, nullptr);
     db_ = other.db_;
+    first_failure_ = other.first_failure_;
     sql_ = std::move(other.sql_);
     bind_error_ = other.bind_error_;
   }
@@ -75,11 +82,11 @@ Statement& Statement::BindNull(int index) {
 }
 
 Result<bool> Statement::Step() {
-  if (bind_error_ != SQLITE_OK) return Error(db_, bind_error_, "bind in " + sql_);
-  const int rc = sqlite3_step(stmt_);
+  const int rc = bind_error_ != SQLITE_OK ? bind_error_ : sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
-  return Error(db_, rc, sql_);
+  NoteFailure(first_failure_, rc);
+  return Error(db_, rc, bind_error_ != SQLITE_OK ? "bind in " + sql_ : sql_);
 }
 
 Status Statement::Run() {
@@ -113,7 +120,7 @@ bool Statement::ColumnIsNull(int column) const {
   return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
 }
 
-Result<Database> Database::Open(const std::string& path, bool durable) {
+Result<Database> Database::Open(const std::string& path, bool durable, std::int64_t max_pages) {
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(
       path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
@@ -129,17 +136,24 @@ Result<Database> Database::Open(const std::string& path, bool durable) {
           (durable ? "FULL;" : "NORMAL;"));
       !s.ok())
     return s;
+  if (max_pages > 0) {
+    if (Status s = database.Exec("PRAGMA max_page_count = " + std::to_string(max_pages)); !s.ok())
+      return s;
+  }
   return database;
 }
 
 Database::Database(Database&& other) noexcept
-    : db_(std::exchange(other.db_, nullptr)), path_(std::move(other.path_)) {}
+    : db_(std::exchange(other.db_, nullptr)),
+      path_(std::move(other.path_)),
+      first_failure_(std::move(other.first_failure_)) {}
 
 Database& Database::operator=(Database&& other) noexcept {
   if (this != &other) {
     if (db_ != nullptr) sqlite3_close(db_);
     db_ = std::exchange(other.db_, nullptr);
     path_ = std::move(other.path_);
+    first_failure_ = std::move(other.first_failure_);
   }
   return *this;
 }
@@ -152,6 +166,7 @@ Status Database::Exec(const std::string& sql) {
   char* message = nullptr;
   const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &message);
   if (rc == SQLITE_OK) return Status::Ok();
+  NoteFailure(first_failure_.get(), rc);
   Status error{rc == SQLITE_BUSY ? StatusCode::kUnavailable : StatusCode::kIoError,
                "sqlite: " + sql.substr(0, 80) + ": " + (message ? message : sqlite3_errstr(rc))};
   sqlite3_free(message);
@@ -161,12 +176,11 @@ Status Database::Exec(const std::string& sql) {
 Result<Statement> Database::Prepare(const std::string& sql) {
   sqlite3_stmt* stmt = nullptr;
   const int rc = sqlite3_prepare_v2(db_, sql.c_str(), static_cast<int>(sql.size()), &stmt, nullptr);
-  if (rc != SQLITE_OK) return Error(db_, rc, "prepare " + sql);
-  return Statement(stmt, db_, sql);
-}
-
-bool Database::LastErrorWasFull() const {
-  return (sqlite3_extended_errcode(db_) & 0xff) == SQLITE_FULL;
+  if (rc != SQLITE_OK) {
+    NoteFailure(first_failure_.get(), rc);
+    return Error(db_, rc, "prepare " + sql);
+  }
+  return Statement(stmt, db_, first_failure_.get(), sql);
 }
 
 std::int64_t Database::LastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }
@@ -181,12 +195,17 @@ Result<Transaction> Transaction::Begin(Database& db) {
 }
 
 Transaction::~Transaction() {
-  if (db_ != nullptr) (void)db_->Rollback();
+  if (db_ != nullptr && db_->InTransaction()) (void)db_->Rollback();
 }
 
 Status Transaction::Commit() {
   Database* db = std::exchange(db_, nullptr);
-  return db != nullptr ? db->Commit() : FailedPrecondition("transaction already finished");
+  if (db == nullptr) return FailedPrecondition("transaction already finished");
+  Status status = db->Commit();
+  // A failed COMMIT (SQLITE_FULL, SQLITE_BUSY, ...) may leave the transaction open: end it, so
+  // the connection's next BEGIN works (unless SQLite rolled it back already).
+  if (!status.ok() && db->InTransaction()) (void)db->Rollback();
+  return status;
 }
 
 bool Statement::ColumnDoubles(int column, double* out, std::size_t count) const {

@@ -82,10 +82,11 @@ class Statement {
 
  private:
   friend class Database;
-  Statement(sqlite3_stmt* stmt, sqlite3* db, std::string sql)
-      : stmt_(stmt), db_(db), sql_(std::move(sql)) {}
+  Statement(sqlite3_stmt* stmt, sqlite3* db, int* first_failure, std::string sql)
+      : stmt_(stmt), db_(db), first_failure_(first_failure), sql_(std::move(sql)) {}
   sqlite3_stmt* stmt_ = nullptr;
   sqlite3* db_ = nullptr;
+  int* first_failure_ = nullptr;  // the connection's (Database::first_failure_)
   std::string sql_;
   int bind_error_ = SQLITE_OK;
 };
@@ -94,7 +95,10 @@ class Database {
  public:
   /// Opens (creating) the file with WAL journaling, synchronous=NORMAL (FULL when durable is
   /// true), foreign keys on and a busy timeout. ":memory:" is allowed for tests.
-  static Result<Database> Open(const std::string& path, bool durable = true);
+  /// `max_pages` > 0 caps the file (PRAGMA max_page_count): a write that would grow it beyond
+  /// fails with SQLITE_FULL, as on a full disk.
+  static Result<Database> Open(const std::string& path, bool durable = true,
+                               std::int64_t max_pages = 0);
 
   Database(Database&&) noexcept;
   Database& operator=(Database&&) noexcept;
@@ -104,15 +108,24 @@ class Database {
   Status Exec(const std::string& sql);
   Result<Statement> Prepare(const std::string& sql);
   std::int64_t LastInsertRowId() const;
-  /// True when the connection's most recent call failed because the disk (or file-size limit)
-  /// is full (SQLITE_FULL): ask right after the failed call, before any other on it.
-  bool LastErrorWasFull() const;
+  /// The primary result code (SQLITE_FULL, SQLITE_IOERR, ...) of the first call on this
+  /// connection that failed (Exec, Prepare, Begin/Commit/Rollback, a Step or Run of one of its
+  /// statements) since the open or ClearFailure(); SQLITE_OK when none did. What follows
+  /// it (the ROLLBACK of the failed transaction, failing or not) leaves it as it is: it names
+  /// the cause of a failed write.
+  int first_failure() const { return *first_failure_; }
+  void ClearFailure() { *first_failure_ = SQLITE_OK; }
+  /// first_failure() is SQLITE_FULL: the disk (or the file-size limit, max_pages) is full.
+  bool FailedOnFullDisk() const { return first_failure() == SQLITE_FULL; }
+  /// A transaction is open (BEGIN without its COMMIT or ROLLBACK yet).
+  bool InTransaction() const { return sqlite3_get_autocommit(db_) == 0; }
   std::int64_t Changes() const;
 
   /// Creates what `schema` (CREATE ... IF NOT EXISTS statements) describes and stamps the file
   /// with `version` (PRAGMA user_version) and, when not 0, `application_id` (PRAGMA
   /// application_id), in one transaction. A file stamped with another version is refused with
-  /// FailedPrecondition naming both: there are no migrations yet.
+  /// FailedPrecondition naming both: a store migrates an older file before it calls this
+  /// (gateway/store_schema.cpp does).
   Status ApplySchema(std::string_view schema, int version, std::int32_t application_id = 0);
 
   /// BEGIN IMMEDIATE / COMMIT / ROLLBACK.
@@ -123,9 +136,12 @@ class Database {
   const std::string& path() const { return path_; }
 
  private:
-  Database(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  Database(sqlite3* db, std::string path)
+      : db_(db), path_(std::move(path)), first_failure_(std::make_unique<int>(SQLITE_OK)) {}
   sqlite3* db_ = nullptr;
   std::string path_;
+  // On the heap: its statements point at it, and it stays where it is when the Database moves.
+  std::unique_ptr<int> first_failure_;
 };
 
 /// What a store's file must look like to be opened as that store (CheckStoreFile).
@@ -144,7 +160,7 @@ struct StoreIdentity {
 /// Call it before Database::Open, which switches the file to WAL.
 Status CheckStoreFile(const std::string& path, const StoreIdentity& identity);
 
-/// A transaction that rolls back unless committed.
+/// A transaction that rolls back unless committed (a COMMIT that fails rolls back too).
 class Transaction {
  public:
   static Result<Transaction> Begin(Database& db);

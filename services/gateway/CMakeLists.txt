@@ -14,6 +14,8 @@ find_library(HTTPLIB_LIB NAMES cpp-httplib REQUIRED HINTS ${HTTPLIB_LIBRARY_DIRS
 
 ldst_add_library(ldst_gateway
   SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp store_audit.cpp gaps.cpp
+          store_schema.cpp store_queue.cpp store_positions.cpp store_prune.cpp store_runs.cpp
+          store_catalog.cpp
           streams.cpp gateway.cpp runs.cpp service.cpp audit_service.cpp options.cpp access_policy.cpp
           grpc_access.cpp network_runs.cpp run_request.cpp
           web/feed.cpp web/feed_tickets.cpp web/json_api.cpp web/sources.cpp web/server.cpp

@@ -14,29 +14,32 @@
 // committed on return.
 //
 // Threads: every method may be called from any thread. Writes go through one connection
-// (guarded by a mutex); reads use a second connection so a query never waits for a batch.
+// (guarded by a mutex, store_db.hpp); reads use a second connection so a query never waits for
+// a batch.
 //
-// Schema (PRAGMA user_version = 4; versions 1, 2 and 3 are migrated at open): see kSchema in
-// store.cpp; times are UTC ns since the Unix epoch (int64), the ids are the DDS ids (<= 63 bytes).
+// Schema (PRAGMA user_version = 6; versions 1 to 5 are migrated at open): see kSchema in
+// store_schema.cpp; times are UTC ns since the Unix epoch (int64), the ids are the DDS ids
+// (<= 63 bytes).
+//
+// The parts: store_schema.cpp (the file, schema, migrations), store_db.hpp (the connections,
+// the one write path), store_positions.hpp (the writer thread; store_queue.hpp its queue,
+// store_prune.cpp the retention), store_catalog.cpp (reference points, calibrations,
+// trackers), store_runs.cpp, store_gaps.cpp, store_audit.cpp.
 
-#include <atomic>
-#include <condition_variable>
 #include <cstdint>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
+#include <string_view>
 #include <vector>
 
 #include "base/result.hpp"
 #include "gateway/latency_histogram.hpp"
 #include "gateway/position.hpp"
+#include "gateway/store_counts.hpp"
 #include "messages/messages.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
-#include "sqlite/sqlite.hpp"
 
 namespace ldst::gateway {
 
@@ -52,6 +55,9 @@ struct StoreOptions {
   std::int64_t flush_interval_ms = 50;   ///< longest time a queued position waits for its batch
   std::int64_t flush_rows = 1000;        ///< a batch is written as soon as it has this many
   std::int64_t queue_max_rows = 200000;  ///< positions waiting beyond this are dropped (counted)
+  /// > 0: the file's size cap in pages (PRAGMA max_page_count, 4096 bytes a page); a write that
+  /// would grow it beyond fails as on a full disk (disk_full()). 0 = no cap.
+  std::int64_t max_pages = 0;
   Retention retention;
 };
 
@@ -179,6 +185,9 @@ struct PositionQuery {
 /// `now + interval` and `now_ns - max_age_s * 1e9` fit int64 ns); the error names the member.
 Status ValidateStoreOptions(const StoreOptions& options);
 
+class StoreDb;
+class PositionWriter;
+
 class Store {
  public:
   /// Opens (creating) the database, checks/creates the schema and starts the writer thread.
@@ -191,8 +200,9 @@ class Store {
   /// Writes what is queued and stops the writer thread. Idempotent.
   void Close();
   /// True while the store's last write failed because its disk (or file-size limit) is full;
-  /// the next successful write clears it. The API answers such failures RESOURCE_EXHAUSTED.
-  bool disk_full() const { return disk_full_.load(); }
+  /// the next successful write clears it (every write: StoreDb::Write). The API answers such
+  /// failures RESOURCE_EXHAUSTED.
+  bool disk_full() const;
 
   // ---- Reference points (committed on return) ---------------------------------------------
   /// false when a point with that id already exists (nothing changed).
@@ -230,7 +240,7 @@ class Store {
   /// Inserts and fills in row->seq. kFailedPrecondition when the run id exists.
   Status InsertRun(RunRow* row);
   Status UpdateRun(const RunRow& row);
-  /// network: from the network runs' table, else from the single runs'.
+  /// A network run when `network`, else a single run (no run of the other kind).
   Result<std::optional<RunRow>> GetRun(const std::string& run_id, bool network = false);
   /// Newest first; tracker_id "" = all; seq < before_seq when before_seq > 0.
   Result<std::vector<RunRow>> ListRuns(const std::string& tracker_id, std::int64_t before_seq,
@@ -258,7 +268,7 @@ class Store {
   /// Queued positions beyond which EnqueuePosition drops (StoreOptions::queue_max_rows).
   std::int64_t queue_capacity() const { return options_.queue_max_rows; }
   /// How long each position batch's transaction took (WriteBatch, failed ones too), seconds.
-  LatencySnapshot batch_latency() const { return batch_latency_.Snapshot(); }
+  LatencySnapshot batch_latency() const;
   /// Positions ever queued, and of those the ones the writer thread is done with (committed,
   /// ignored as duplicates or failed): a position queued when enqueued() was n has been
   /// written once done() >= n.
@@ -285,7 +295,9 @@ class Store {
                                                int limit);
   /// Gap records stored for the tracker.
   std::uint64_t Gaps(const std::string& tracker_id) const;
-  std::int64_t total_positions() const { return total_positions_.load(); }
+  std::int64_t total_positions() const {
+    return static_cast<std::int64_t>(position_counts_.total());
+  }
 
   // ---- Audit records (store_audit.cpp; committed on return) --------------------------------
   /// Appends a record (fills in row->id; row->time_ns = now when 0) and counts it
@@ -295,50 +307,15 @@ class Store {
   Result<std::vector<AuditRecordRow>> ListAuditRecords(std::int64_t before_id, int limit);
 
  private:
-  Store(StoreOptions options, sqlite::Database writer, sqlite::Database reader,
-        service::Counters* counters, service::Logger* logger);
-  Status Prepare();
-  void WriterLoop();
-  Status WriteBatch(std::vector<PositionRecord>* batch, std::map<std::string, std::int64_t>* seen);
-  /// Records whether the write that returned `status` failed on a full disk (disk_full());
-  /// call with write_mutex_ held, right after the write. Returns `status`.
-  Status NoteWrite(Status status);
-  Result<std::int64_t> Prune();
+  Store(StoreOptions options, std::unique_ptr<StoreDb> db, service::Counters* counters);
   Status LoadCounts();
 
   StoreOptions options_;
   service::Counters* counters_;
-  service::Logger* logger_;
-
-  mutable std::mutex write_mutex_;  // guards writer_ and its statements
-  sqlite::Database writer_;
-  sqlite::Statement insert_position_;
-  sqlite::Statement upsert_seen_;
-
-  mutable std::mutex read_mutex_;  // guards reader_
-  sqlite::Database reader_;
-
-  mutable std::mutex queue_mutex_;
-  std::condition_variable queue_cv_;
-  std::condition_variable flushed_cv_;
-  std::vector<PositionRecord> queue_;
-  std::map<std::string, std::int64_t> seen_;
-  std::uint64_t enqueued_ = 0;   // positions ever queued
-  std::uint64_t committed_ = 0;  // of those, written (or failed) by the writer thread
-  bool stopping_ = false;
-  bool flush_requested_ = false;
-  bool writer_done_ = false;
-  bool closed_ = false;
-
-  mutable std::mutex counts_mutex_;
-  std::map<std::string, std::uint64_t> per_tracker_;  // committed positions per tracker
-  std::map<std::string, std::uint64_t> gaps_;         // gap records per tracker
-  std::atomic<std::int64_t> total_positions_{0};
-  std::atomic<bool> disk_full_{false};  // the last write failed with SQLITE_FULL
-  LatencyHistogram batch_latency_{
-      {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5}};
-
-  std::thread writer_thread_;
+  std::unique_ptr<StoreDb> db_;
+  TrackerCounts position_counts_;              // committed positions per tracker
+  TrackerCounts gap_counts_;                   // gap records per tracker
+  std::unique_ptr<PositionWriter> positions_;  // last: stopped before the rest goes
 };
 
 }  // namespace ldst::gateway

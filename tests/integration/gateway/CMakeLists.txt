@@ -23,6 +23,7 @@ ldst_bus_test_env(gateway_api_test)
 # The store on a real SQLite file and the request helpers, linked directly.
 ldst_add_test(gateway_store_test LABEL integration SOURCES gateway_store_test.cpp
   DEPS ldst_gateway_internals TIMEOUT 60)
+ldst_test_paths(gateway_store_test kSourceDir "${PROJECT_SOURCE_DIR}")  # tests/data/gateway
 
 # With the real services (built in this tree by services/calibration, positioning, ingest).
 if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)

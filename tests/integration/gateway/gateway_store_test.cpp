@@ -2,6 +2,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -12,6 +15,7 @@
 #include "gateway/store.hpp"
 #include "messages/messages.hpp"
 #include "sqlite/sqlite.hpp"
+#include "test_paths.hpp"
 
 namespace ldst::gateway {
 namespace {
@@ -61,6 +65,24 @@ class StoreTest : public ::testing::Test {
     ASSERT_TRUE(gaps.Save(store).ok());
     store.EnqueuePositions(&batch);
     store.Flush();
+  }
+  // A file of schema 5 at options_.path, with what the store of schema 5 wrote
+  // (tests/data/gateway/store_v5.sql), then `downgrade` (SQL) run on it.
+  void WriteV5File(const std::string& downgrade = "") {
+    std::ifstream in(std::string(test_paths::kSourceDir) + "/tests/data/gateway/store_v5.sql");
+    ASSERT_TRUE(in.good());
+    const std::string sql{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    Result<sqlite::Database> db = sqlite::Database::Open(options_.path);
+    ASSERT_TRUE(db.ok()) << db.status().ToString();
+    const Status loaded = db->Exec(sql + downgrade);
+    ASSERT_TRUE(loaded.ok()) << loaded.ToString();
+  }
+  // One integer a query on the file at options_.path answers (a PRAGMA, a count).
+  std::int64_t FileInt(const std::string& sql) {
+    sqlite::Database db = sqlite::Database::Open(options_.path).value();
+    sqlite::Statement s = db.Prepare(sql).value();
+    EXPECT_TRUE(s.Step().value()) << sql;
+    return s.ColumnInt(0);
   }
   // Every page of a query, following the keyset of the last row.
   static std::vector<PositionRow> All(Store& store, PositionQuery q, int page, int* pages) {
@@ -220,7 +242,7 @@ TEST_F(StoreTest, RowsAreCommittedOnReturnAndSchemaVersionIsChecked) {
   EXPECT_NE(future.status().message().find("schema version 99"), std::string::npos);
 }
 
-TEST_F(StoreTest, EachPositionIsStoredOnceAndAVersion1FileIsMigrated) {
+TEST_F(StoreTest, EachPositionIsStoredOnce) {
   {
     auto store = Open();
     std::vector<PositionRecord> batch;
@@ -239,26 +261,39 @@ TEST_F(StoreTest, EachPositionIsStoredOnceAndAVersion1FileIsMigrated) {
     EXPECT_EQ(counters_.Value("positions_stored"), 51u);
     EXPECT_EQ(counters_.Value("positions_duplicate"), 50u);
   }
-  {  // Back to version 1 (no unique index, no gap table) with a duplicate row in it.
-    auto db = sqlite::Database::Open(options_.path).value();
-    ASSERT_TRUE(db.Exec("DROP INDEX positions_once; DROP TABLE position_gaps; INSERT INTO "
-                        "target_positions (tracker_id, target_id, stamp_ns, lat_deg, lon_deg, "
-                        "height_m, ecef_x_m, ecef_y_m, ecef_z_m, cov_enu_m2, calibration_id, "
-                        "calibration_version, flags, observation_sequence) SELECT tracker_id, "
-                        "target_id, stamp_ns, lat_deg, lon_deg, height_m, ecef_x_m, ecef_y_m, "
-                        "ecef_z_m, cov_enu_m2, calibration_id, calibration_version, flags, "
-                        "observation_sequence FROM target_positions WHERE observation_sequence "
-                        "= 7; PRAGMA user_version = 1")
-                    .ok());
-  }
+}
+
+TEST_F(StoreTest, AVersion1FileIsMigratedItsDuplicatePositionsDropped) {
+  // Version 1: no unique index, no gap, audit, network run or pending gap table, no
+  // application_id; with a duplicate of position 3 in it.
+  WriteV5File(
+      "DROP INDEX positions_once; DROP TABLE position_gaps; DROP TABLE audit_records; DROP TABLE "
+      "network_calibration_runs; DROP TABLE pending_gaps; INSERT INTO target_positions "
+      "(tracker_id, target_id, stamp_ns, lat_deg, lon_deg, height_m, ecef_x_m, ecef_y_m, "
+      "ecef_z_m, cov_enu_m2, calibration_id, calibration_version, flags, observation_sequence) "
+      "SELECT tracker_id, target_id, stamp_ns, lat_deg, lon_deg, height_m, ecef_x_m, ecef_y_m, "
+      "ecef_z_m, cov_enu_m2, calibration_id, calibration_version, flags, observation_sequence "
+      "FROM target_positions WHERE observation_sequence = 3; PRAGMA application_id = 0; "
+      "PRAGMA user_version = 1");
+  ASSERT_EQ(FileInt("SELECT count(*) FROM target_positions"), 7);
   auto store = Open();
   ASSERT_NE(store, nullptr);
-  EXPECT_EQ(store->StoredPositions("t"), 51u);  // the duplicate went
-  EXPECT_EQ(store->Gaps("t"), 0u);
-  std::vector<PositionRecord> again{P("t", "A", 1007, 7)};
-  store->EnqueuePositions(&again);
+  EXPECT_EQ(store->StoredPositions("t1"), 6u);  // the duplicate went
+  EXPECT_EQ(store->Gaps("t1"), 0u);
+  EXPECT_EQ(store->ListRuns("", 0, 10).value().size(), 4u);
+  EXPECT_TRUE(store->ListNetworkRuns(0, 10).value().empty());
+  PositionQuery query;
+  query.tracker_id = "t1";
+  query.target_id = "A";
+  PositionRecord again = store->QueryPositions(query).value().at(1).position;
+  ASSERT_EQ(again.observation_sequence, 3u);
+  std::vector<PositionRecord> replay{again};
+  store->EnqueuePositions(&replay);
   store->Flush();
-  EXPECT_EQ(store->StoredPositions("t"), 51u);
+  EXPECT_EQ(store->StoredPositions("t1"), 6u);
+  store.reset();
+  EXPECT_EQ(FileInt("PRAGMA user_version"), 6);
+  EXPECT_EQ(FileInt("PRAGMA application_id"), 0x4C445347);
 }
 
 TEST_F(StoreTest, AuditRecordsArePagedNewestFirstAndAVersion2FileIsMigrated) {
@@ -289,10 +324,11 @@ TEST_F(StoreTest, AuditRecordsArePagedNewestFirstAndAVersion2FileIsMigrated) {
     EXPECT_EQ(rest[0].identity, "user-2");
     EXPECT_EQ(rest[2].resource, "referencePoints/R0");
   }
-  {  // Back to version 2: no audit table.
-    auto db = sqlite::Database::Open(options_.path).value();
-    ASSERT_TRUE(db.Exec("DROP TABLE audit_records; PRAGMA user_version = 2").ok());
-  }
+  // Version 2: no audit, network run or pending gap table.
+  options_.path = (dir_ / "v2.db").string();
+  WriteV5File(
+      "DROP TABLE audit_records; DROP TABLE network_calibration_runs; DROP TABLE pending_gaps; "
+      "PRAGMA user_version = 2");
   auto store = Open();
   ASSERT_NE(store, nullptr);
   EXPECT_TRUE(store->ListAuditRecords(0, 10).value().empty());
@@ -303,14 +339,10 @@ TEST_F(StoreTest, AuditRecordsArePagedNewestFirstAndAVersion2FileIsMigrated) {
 }
 
 TEST_F(StoreTest, NetworkRunsAreStoredApartListedNewestFirstAndAVersion3FileIsMigrated) {
-  {  // A version-3 file: no network_calibration_runs table.
-    auto store = Open();
-    ASSERT_NE(store, nullptr);
-  }
-  {
-    auto db = sqlite::Database::Open(options_.path).value();
-    ASSERT_TRUE(db.Exec("DROP TABLE network_calibration_runs; PRAGMA user_version = 3").ok());
-  }
+  // A version-3 file (no network run or pending gap table), its runs deleted.
+  WriteV5File(
+      "DELETE FROM calibration_runs; DROP TABLE network_calibration_runs; DROP TABLE "
+      "pending_gaps; PRAGMA user_version = 3");
   auto store = Open();
   ASSERT_NE(store, nullptr);
   for (int i = 0; i < 3; ++i) {
@@ -439,6 +471,180 @@ TEST_F(StoreTest, AGapPendingWhenTheGatewayIsKilledIsRecordedAfterItsRestart) {
   EXPECT_TRUE(pending().empty());
   EXPECT_TRUE(gaps.Check(*store, now).value().empty());  // recorded once
   EXPECT_EQ(store->Gaps("t"), 2u);
+}
+
+TEST_F(StoreTest, AVersion5FileIsMigratedToOneRunTableWithEveryRowKept) {
+  WriteV5File();
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    // The single runs keep their seq (so their page tokens still hold), newest first.
+    const std::vector<RunRow> single = store->ListRuns("", 0, 10).value();
+    ASSERT_EQ(single.size(), 4u);
+    std::vector<std::string> ids;
+    for (const RunRow& r : single) ids.push_back(r.run_id + "@" + std::to_string(r.seq));
+    EXPECT_EQ(ids, (std::vector<std::string>{"run-a4@4", "run-a3@3", "run-a2@2", "run-a1@1"}));
+    const RunRow& a1 = single[3];
+    EXPECT_EQ(a1.tracker_id, "t1");
+    EXPECT_TRUE(a1.trackers.empty());
+    EXPECT_EQ(a1.state, RunState::kSucceeded);
+    EXPECT_EQ(a1.calibration_id, "cal-1");
+    EXPECT_EQ(a1.result_json, "{\"calibrationId\": \"cal-1\"}");
+    EXPECT_EQ(a1.params, (std::vector<std::string>{"+range_bias_m", "-psi_n_rad"}));
+    EXPECT_EQ(a1.collect_count, 40u);
+    EXPECT_EQ(a1.timeout_ms, 60000u);
+    EXPECT_EQ(a1.sightings_collected, 12u);
+    EXPECT_EQ(a1.sightings_needed, 40u);
+    EXPECT_EQ(a1.create_ns, 1700000001000000000);
+    EXPECT_EQ(a1.update_ns, 1700000001000000005);
+    EXPECT_EQ(single[1].state, RunState::kFailed);
+    EXPECT_EQ(single[1].error_code, 4);
+    EXPECT_EQ(single[1].error_message, "deadline: 12 of 40 sightings");
+    EXPECT_EQ(store->ListRuns("t1", 0, 10).value().size(), 2u);
+    // The network runs follow them, in their order, with their trackers.
+    const std::vector<RunRow> network = store->ListNetworkRuns(0, 10).value();
+    ASSERT_EQ(network.size(), 2u);
+    EXPECT_EQ(network[0].run_id, "netrun-b2");
+    EXPECT_EQ(network[0].trackers, (std::vector<std::string>{"t1", "t2", "t3"}));
+    EXPECT_TRUE(network[0].tracker_id.empty());
+    EXPECT_EQ(network[0].state, RunState::kSucceeded);
+    EXPECT_EQ(network[0].result_json, "{\"report\": \"ok\"}");
+    EXPECT_EQ(network[1].run_id, "netrun-b1");
+    EXPECT_EQ(network[1].trackers, (std::vector<std::string>{"t1", "t2"}));
+    EXPECT_GT(network[1].seq, 4);
+    EXPECT_GT(network[0].seq, network[1].seq);
+    EXPECT_EQ(store->ListNetworkRuns(network[0].seq, 10).value().size(), 1u);
+    EXPECT_TRUE(store->GetRun("netrun-b1", /*network=*/true).value().has_value());
+    EXPECT_FALSE(store->GetRun("netrun-b1").value().has_value());
+    EXPECT_FALSE(store->GetRun("run-a2", /*network=*/true).value().has_value());
+    const std::vector<RunRow> active_runs = store->ActiveRuns().value();
+    std::set<std::string> active;
+    for (const RunRow& r : active_runs) active.insert(r.run_id);
+    EXPECT_EQ(active, (std::set<std::string>{"run-a2", "netrun-b1", "run-a4"}));
+    // A migrated run goes on: updated, and a new one after it.
+    RunRow b1 = store->GetRun("netrun-b1", true).value().value();
+    b1.state = RunState::kSucceeded;
+    ASSERT_TRUE(store->UpdateRun(b1).ok());
+    RunRow next;
+    next.run_id = "run-new";
+    next.tracker_id = "t2";
+    ASSERT_TRUE(store->InsertRun(&next).ok());
+    EXPECT_GT(next.seq, network[0].seq);
+    // Everything else as it was.
+    EXPECT_EQ(store->ListReferencePoints("", 10).value().size(), 2u);
+    EXPECT_DOUBLE_EQ(store->GetReferencePoint("R1").value()->height_m, 520.25);
+    const CalibrationRow cal = store->GetCalibration("t1", "cal-1").value().value();
+    EXPECT_EQ(cal.published.version, 2);
+    EXPECT_DOUBLE_EQ(cal.published.calibration.values(3), 0.25);
+    EXPECT_DOUBLE_EQ(cal.published.calibration.covariance(3, 3), 1e-4);
+    const std::vector<TrackerRow> trackers = store->LoadTrackers().value();
+    ASSERT_EQ(trackers.size(), 1u);
+    EXPECT_EQ(trackers[0].last_seen_ns, 1700000010000009000);
+    EXPECT_EQ(trackers[0].current_version, 2);
+    EXPECT_EQ(store->StoredPositions("t1"), 6u);
+    PositionQuery positions;
+    positions.tracker_id = "t1";
+    EXPECT_DOUBLE_EQ(store->QueryPositions(positions).value().at(0).position.cov_enu_m2(1, 1), 2.5);
+    EXPECT_EQ(store->Gaps("t1"), 1u);
+    EXPECT_EQ(store->LoadPendingGaps().value().size(), 1u);
+    const std::vector<AuditRecordRow> audit = store->ListAuditRecords(0, 10).value();
+    ASSERT_EQ(audit.size(), 2u);
+    EXPECT_EQ(audit[0].status_code, 5);
+  }
+  EXPECT_EQ(FileInt("PRAGMA user_version"), 6);
+  EXPECT_EQ(FileInt("SELECT count(*) FROM sqlite_master WHERE name IN "
+                    "('network_calibration_runs', 'calibration_runs_v5')"),
+            0);
+  EXPECT_EQ(FileInt("SELECT count(*) FROM calibration_runs"), 7);
+  auto again = Open();  // a version-6 file opens as it is
+  ASSERT_NE(again, nullptr);
+  EXPECT_EQ(again->ListRuns("", 0, 10).value().size(), 5u);
+  EXPECT_EQ(again->ListNetworkRuns(0, 10).value().size(), 2u);
+}
+
+TEST_F(StoreTest, DiskFullIsSetByEveryWriteThatFailsOnItAndClearedByTheNextThatSucceeds) {
+  RunRow run;
+  run.run_id = "run-1";
+  run.tracker_id = "t";
+  {
+    auto store = Open();
+    ASSERT_TRUE(store->InsertRun(&run).ok());
+  }
+  // The file capped a few pages above what it holds now: a big row cannot fit.
+  options_.max_pages = FileInt("PRAGMA page_count") + 4;
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  const std::string big(256 * 1024, 'x');
+  msg::PublishedCalibration calibration;
+  calibration.calibration.tracker_id = "t";
+  calibration.calibration.calibration_id = "cal-big";
+  calibration.report_json = big;
+  AuditRecordRow audit;
+  audit.status_message = big;
+  RunRow big_run = run;
+  big_run.result_json = big;
+  RunRow new_run;
+  new_run.run_id = "run-2";
+  new_run.tracker_id = "t";
+  new_run.error_message = big;
+  PositionGapRow gap;
+  gap.tracker_id = big;
+  const std::vector<std::pair<std::string, std::function<bool()>>> failing = {
+      {"InsertReferencePoint",
+       [&] {
+         return store->InsertReferencePoint({big, 1, 2, 3, 0.5, 42}).ok();
+       }},
+      {"RecordCalibration", [&] { return store->RecordCalibration(calibration, 1).ok(); }},
+      {"InsertRun", [&] { return store->InsertRun(&new_run).ok(); }},
+      {"UpdateRun", [&] { return store->UpdateRun(big_run).ok(); }},
+      {"AppendAuditRecord", [&] { return store->AppendAuditRecord(&audit).ok(); }},
+      {"RecordGap", [&] { return store->RecordGap(&gap).ok(); }},
+      {"SavePendingGaps",
+       [&] {
+         return store->SavePendingGaps({{big, 1, 2, 3}}).ok();
+       }},
+      {"a position batch",
+       [&] {
+         std::vector<PositionRecord> batch;
+         for (std::uint64_t i = 0; i < 4000; ++i) batch.push_back(P("t", "A", 1000, i));
+         store->EnqueuePositions(&batch);
+         store->Flush();
+         return store->StoredPositions("t") > 0;
+       }},
+  };
+  int turn = 0;
+  for (const auto& [what, write] : failing) {
+    EXPECT_FALSE(write()) << what << " fitted";
+    EXPECT_TRUE(store->disk_full()) << what;
+    // Reads go on; a write that fits clears the flag, whichever write it is.
+    EXPECT_TRUE(store->GetRun("run-1").value().has_value());
+    run.state = turn++ % 2 ? RunState::kCollecting : RunState::kRunning;
+    ASSERT_TRUE(store->UpdateRun(run).ok()) << what;
+    EXPECT_FALSE(store->disk_full()) << "after " << what << " and a successful UpdateRun";
+  }
+  EXPECT_EQ(counters_.Value("positions_store_failed"), 4000u);
+  // Every other write that succeeds clears it too.
+  const std::vector<std::pair<std::string, std::function<bool()>>> fitting = {
+      {"DeleteReferencePoint", [&] { return store->DeleteReferencePoint("none").ok(); }},
+      {"DropPendingGaps",
+       [&] {
+         return store->DropPendingGaps({{"t", 1}}).ok();
+       }},
+  };
+  for (const auto& [what, write] : fitting) {
+    ASSERT_FALSE(store->InsertReferencePoint({big, 1, 2, 3, 0.5, 42}).ok());
+    ASSERT_TRUE(store->disk_full());
+    EXPECT_TRUE(write()) << what;
+    EXPECT_FALSE(store->disk_full()) << what;
+  }
+  // A failure of another kind is no full disk.
+  ASSERT_FALSE(store->InsertReferencePoint({big, 1, 2, 3, 0.5, 42}).ok());
+  ASSERT_TRUE(store->disk_full());
+  RunRow missing;
+  missing.run_id = "run-missing";
+  missing.tracker_id = "t";
+  EXPECT_EQ(store->UpdateRun(missing).code(), StatusCode::kNotFound);
+  EXPECT_FALSE(store->disk_full());
 }
 
 TEST(ApiUtil, PageTokensAreBoundToListAndFilters) {
