@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "base/status_macros.hpp"
+
 namespace ldst::sqlite {
 namespace {
 
@@ -131,15 +133,12 @@ Result<Database> Database::Open(const std::string& path, bool durable, std::int6
   }
   Database database(db, path);
   sqlite3_busy_timeout(db, 5000);
-  if (Status s = database.Exec(
-          std::string("PRAGMA journal_mode=WAL; PRAGMA foreign_keys=ON; PRAGMA synchronous=") +
-          (durable ? "FULL;" : "NORMAL;"));
-      !s.ok())
-    return s;
-  if (max_pages > 0) {
-    if (Status s = database.Exec("PRAGMA max_page_count = " + std::to_string(max_pages)); !s.ok())
-      return s;
-  }
+  LDST_RETURN_IF_ERROR(
+      database.Exec(std::string("PRAGMA journal_mode=WAL; PRAGMA foreign_keys=ON; PRAGMA "
+                                "synchronous=") +
+                    (durable ? "FULL;" : "NORMAL;")));
+  if (max_pages > 0)
+    LDST_RETURN_IF_ERROR(database.Exec("PRAGMA max_page_count = " + std::to_string(max_pages)));
   return database;
 }
 
@@ -190,7 +189,7 @@ Status Database::Commit() { return Exec("COMMIT"); }
 Status Database::Rollback() { return Exec("ROLLBACK"); }
 
 Result<Transaction> Transaction::Begin(Database& db) {
-  if (Status s = db.Begin(); !s.ok()) return s;
+  LDST_RETURN_IF_ERROR(db.Begin());
   return Transaction(&db);
 }
 
@@ -218,11 +217,9 @@ bool Statement::ColumnDoubles(int column, double* out, std::size_t count) const 
 Status Database::ApplySchema(std::string_view schema, int version, std::int32_t application_id) {
   std::int64_t found = 0;
   {
-    Result<Statement> pragma = Prepare("PRAGMA user_version");
-    if (!pragma.ok()) return pragma.status();
-    Result<bool> row = pragma->Step();
-    if (!row.ok()) return row.status();
-    if (*row) found = pragma->ColumnInt(0);
+    LDST_ASSIGN_OR_RETURN(Statement pragma, Prepare("PRAGMA user_version"));
+    LDST_ASSIGN_OR_RETURN(const bool row, pragma.Step());
+    if (row) found = pragma.ColumnInt(0);
   }
   if (found != 0 && found != version) {
     return FailedPrecondition(path_ + ": store schema version " + std::to_string(found) +

@@ -204,7 +204,7 @@ class Store {
   /// failures RESOURCE_EXHAUSTED.
   bool disk_full() const;
 
-  // ---- Reference points (committed on return) ---------------------------------------------
+  // ---- Reference points (store_catalog.cpp; committed on return) --------------------------
   /// false when a point with that id already exists (nothing changed).
   Result<bool> InsertReferencePoint(const ReferencePointRow& row);
   Result<std::optional<ReferencePointRow>> GetReferencePoint(const std::string& id);
@@ -214,7 +214,7 @@ class Store {
   /// false when there was no such point.
   Result<bool> DeleteReferencePoint(const std::string& id);
 
-  // ---- Calibrations and trackers ----------------------------------------------------------
+  // ---- Calibrations and trackers (store_catalog.cpp) --------------------------------------
   /// Records a version seen on the bus (ignored when already stored) and makes it the
   /// tracker's current one: the calibration service owns "current" and republishes it.
   /// Returns true when the version was new.
@@ -236,7 +236,7 @@ class Store {
   /// Positions stored for the tracker (committed ones).
   std::uint64_t StoredPositions(const std::string& tracker_id) const;
 
-  // ---- Calibration runs (committed on return) ---------------------------------------------
+  // ---- Calibration runs (store_runs.cpp; committed on return) -----------------------------
   /// Inserts and fills in row->seq. kFailedPrecondition when the run id exists.
   Status InsertRun(RunRow* row);
   Status UpdateRun(const RunRow& row);
@@ -250,7 +250,7 @@ class Store {
   /// Runs (single and network) not in a terminal state (to resume tracking after a restart).
   Result<std::vector<RunRow>> ActiveRuns();
 
-  // ---- Target positions --------------------------------------------------------------------
+  // ---- Target positions (store_positions.hpp: the writer thread) --------------------------
   /// Queues one position for the next batch; false when the queue is full (it is dropped and
   /// counted as positions_store_dropped).
   bool EnqueuePosition(PositionRecord position);

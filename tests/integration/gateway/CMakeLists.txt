@@ -20,8 +20,10 @@ ldst_test_paths(gateway_api_test kGateway "$<TARGET_FILE:ldst-gateway>")
 add_dependencies(gateway_api_test ldst-gateway)
 ldst_bus_test_env(gateway_api_test)
 
-# The store on a real SQLite file and the request helpers, linked directly.
-ldst_add_test(gateway_store_test LABEL integration SOURCES gateway_store_test.cpp
+# The store on a real SQLite file (its schema and migrations: gateway_store_schema_test.cpp,
+# with tests/data/gateway/store_v5.sql) and the request helpers, linked directly.
+ldst_add_test(gateway_store_test LABEL integration
+  SOURCES gateway_store_test.cpp gateway_store_schema_test.cpp
   DEPS ldst_gateway_internals TIMEOUT 60)
 ldst_test_paths(gateway_store_test kSourceDir "${PROJECT_SOURCE_DIR}")  # tests/data/gateway
 

@@ -1,110 +1,17 @@
-// gateway::Store on a real SQLite file, and the request helpers (page tokens, names, params).
-#include <unistd.h>
-
-#include <filesystem>
-#include <fstream>
+// gateway::Store on a real SQLite file (positions, runs, gaps, audit records, a full disk), and
+// the request helpers (page tokens, names, params). Schema and migrations:
+// gateway_store_schema_test.cpp.
 #include <functional>
-#include <iterator>
 #include <set>
 
 #include <gtest/gtest.h>
 
 #include "bus/strings.hpp"
 #include "gateway/api_util.hpp"
-#include "gateway/gaps.hpp"
-#include "gateway/store.hpp"
-#include "messages/messages.hpp"
-#include "sqlite/sqlite.hpp"
-#include "test_paths.hpp"
+#include "store_test_fixture.hpp"
 
 namespace ldst::gateway {
 namespace {
-
-namespace fs = std::filesystem;
-
-class StoreTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ldst_gateway_store_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    options_.path = (dir_ / "store.db").string();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::unique_ptr<Store> Open() {
-    Result<std::unique_ptr<Store>> store = Store::Open(options_, &counters_, nullptr);
-    EXPECT_TRUE(store.ok()) << store.status().ToString();
-    return store.ok() ? std::move(store).value() : nullptr;
-  }
-  static PositionRecord P(const std::string& tracker, const std::string& target, std::int64_t stamp,
-                          std::uint64_t seq) {
-    PositionRecord p;
-    p.tracker_id = tracker;
-    p.target_id = target;
-    p.stamp_ns = stamp;
-    p.observation_sequence = seq;
-    p.cov_enu_m2(1, 1) = 2.5;
-    p.cov_enu_m2(0, 2) = 0.5;  // row-major: index 2 in the blob
-    return p;
-  }
-  // Positions first..last of tracker "t" (targets A and B in turn, stamp = 1000 * seq), each
-  // naming its predecessor as positioning does (the first names `previous`), noted by `gaps`,
-  // its missing predecessors saved, then queued and committed: the gateway's DDS loop.
-  static void QueueChain(Store& store, GapDetector& gaps, std::uint64_t first, std::uint64_t last,
-                         std::uint64_t previous, GapDetector::Clock::time_point now) {
-    std::vector<PositionRecord> batch;
-    for (std::uint64_t seq = first; seq <= last; ++seq) {
-      PositionRecord p = P("t", seq % 2 ? "A" : "B", static_cast<std::int64_t>(seq) * 1000, seq);
-      p.previous_observation_sequence = seq == first ? previous : seq - 1;
-      batch.push_back(p);
-    }
-    const std::uint64_t mark = store.enqueued();
-    for (std::size_t i = 0; i < batch.size(); ++i) gaps.Note(batch[i], mark + i + 1, now);
-    ASSERT_TRUE(gaps.Save(store).ok());
-    store.EnqueuePositions(&batch);
-    store.Flush();
-  }
-  // A file of schema 5 at options_.path, with what the store of schema 5 wrote
-  // (tests/data/gateway/store_v5.sql), then `downgrade` (SQL) run on it.
-  void WriteV5File(const std::string& downgrade = "") {
-    std::ifstream in(std::string(test_paths::kSourceDir) + "/tests/data/gateway/store_v5.sql");
-    ASSERT_TRUE(in.good());
-    const std::string sql{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-    Result<sqlite::Database> db = sqlite::Database::Open(options_.path);
-    ASSERT_TRUE(db.ok()) << db.status().ToString();
-    const Status loaded = db->Exec(sql + downgrade);
-    ASSERT_TRUE(loaded.ok()) << loaded.ToString();
-  }
-  // One integer a query on the file at options_.path answers (a PRAGMA, a count).
-  std::int64_t FileInt(const std::string& sql) {
-    sqlite::Database db = sqlite::Database::Open(options_.path).value();
-    sqlite::Statement s = db.Prepare(sql).value();
-    EXPECT_TRUE(s.Step().value()) << sql;
-    return s.ColumnInt(0);
-  }
-  // Every page of a query, following the keyset of the last row.
-  static std::vector<PositionRow> All(Store& store, PositionQuery q, int page, int* pages) {
-    std::vector<PositionRow> out;
-    q.limit = page;
-    *pages = 0;
-    for (;;) {
-      std::vector<PositionRow> rows = store.QueryPositions(q).value();
-      ++*pages;
-      out.insert(out.end(), rows.begin(), rows.end());
-      if (static_cast<int>(rows.size()) < page) break;
-      q.has_after = true;
-      q.after_stamp_ns = rows.back().position.stamp_ns;
-      q.after_id = rows.back().id;
-    }
-    return out;
-  }
-
-  fs::path dir_;
-  StoreOptions options_;
-  service::Counters counters_;
-};
 
 TEST_F(StoreTest, KeysetPagesSplitEqualStampsWithoutDuplicatesOrGaps) {
   auto store = Open();
@@ -190,58 +97,6 @@ TEST_F(StoreTest, QueueBoundDropsAndCounts) {
   EXPECT_EQ(store->total_positions(), static_cast<std::int64_t>(accepted));
 }
 
-TEST_F(StoreTest, RowsAreCommittedOnReturnAndSchemaVersionIsChecked) {
-  {
-    auto store = Open();
-    ASSERT_TRUE(store->InsertReferencePoint({"R1", 1, 2, 3, 0.5, 42}).value());
-    EXPECT_FALSE(store->InsertReferencePoint({"R1", 9, 9, 9, 9, 9}).value());
-    RunRow run;
-    run.run_id = "run-1";
-    run.tracker_id = "t";
-    run.params = {"+range_bias_m"};
-    run.collect_count = 5;
-    ASSERT_TRUE(store->InsertRun(&run).ok());
-    EXPECT_GT(run.seq, 0);
-    EXPECT_FALSE(store->InsertRun(&run).ok());  // same id
-    msg::PublishedCalibration c;
-    c.calibration.tracker_id = "t";
-    c.calibration.calibration_id = "cal-1";
-    c.calibration.values(3) = 0.25;
-    c.version = 4;
-    c.report_json = "{}";
-    EXPECT_TRUE(store->RecordCalibration(c, 1).value());
-    EXPECT_FALSE(store->RecordCalibration(c, 2).value());  // seen again: ignored
-    // No Close(): what was acknowledged is in the file already.
-  }
-  {
-    auto store = Open();
-    const auto point = store->GetReferencePoint("R1").value();
-    ASSERT_TRUE(point.has_value());
-    EXPECT_DOUBLE_EQ(point->sigma_m, 0.5);
-    const auto run = store->GetRun("run-1").value();
-    ASSERT_TRUE(run.has_value());
-    EXPECT_EQ(run->params, std::vector<std::string>{"+range_bias_m"});
-    EXPECT_EQ(run->state, RunState::kPending);
-    EXPECT_EQ(store->ActiveRuns().value().size(), 1u);
-    const auto calibration = store->GetCalibration("t", "cal-1").value();
-    ASSERT_TRUE(calibration.has_value());
-    EXPECT_EQ(calibration->published.version, 4);
-    EXPECT_DOUBLE_EQ(calibration->published.calibration.values(3), 0.25);
-    const auto trackers = store->LoadTrackers().value();
-    ASSERT_EQ(trackers.size(), 1u);
-    EXPECT_EQ(trackers[0].current_calibration_id, "cal-1");
-    EXPECT_EQ(trackers[0].current_version, 4);
-  }
-  {
-    auto db = sqlite::Database::Open(options_.path).value();
-    ASSERT_TRUE(db.Exec("PRAGMA user_version = 99").ok());
-  }
-  Result<std::unique_ptr<Store>> future = Store::Open(options_, &counters_, nullptr);
-  ASSERT_FALSE(future.ok());
-  EXPECT_EQ(future.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(future.status().message().find("schema version 99"), std::string::npos);
-}
-
 TEST_F(StoreTest, EachPositionIsStoredOnce) {
   {
     auto store = Open();
@@ -261,39 +116,6 @@ TEST_F(StoreTest, EachPositionIsStoredOnce) {
     EXPECT_EQ(counters_.Value("positions_stored"), 51u);
     EXPECT_EQ(counters_.Value("positions_duplicate"), 50u);
   }
-}
-
-TEST_F(StoreTest, AVersion1FileIsMigratedItsDuplicatePositionsDropped) {
-  // Version 1: no unique index, no gap, audit, network run or pending gap table, no
-  // application_id; with a duplicate of position 3 in it.
-  WriteV5File(
-      "DROP INDEX positions_once; DROP TABLE position_gaps; DROP TABLE audit_records; DROP TABLE "
-      "network_calibration_runs; DROP TABLE pending_gaps; INSERT INTO target_positions "
-      "(tracker_id, target_id, stamp_ns, lat_deg, lon_deg, height_m, ecef_x_m, ecef_y_m, "
-      "ecef_z_m, cov_enu_m2, calibration_id, calibration_version, flags, observation_sequence) "
-      "SELECT tracker_id, target_id, stamp_ns, lat_deg, lon_deg, height_m, ecef_x_m, ecef_y_m, "
-      "ecef_z_m, cov_enu_m2, calibration_id, calibration_version, flags, observation_sequence "
-      "FROM target_positions WHERE observation_sequence = 3; PRAGMA application_id = 0; "
-      "PRAGMA user_version = 1");
-  ASSERT_EQ(FileInt("SELECT count(*) FROM target_positions"), 7);
-  auto store = Open();
-  ASSERT_NE(store, nullptr);
-  EXPECT_EQ(store->StoredPositions("t1"), 6u);  // the duplicate went
-  EXPECT_EQ(store->Gaps("t1"), 0u);
-  EXPECT_EQ(store->ListRuns("", 0, 10).value().size(), 4u);
-  EXPECT_TRUE(store->ListNetworkRuns(0, 10).value().empty());
-  PositionQuery query;
-  query.tracker_id = "t1";
-  query.target_id = "A";
-  PositionRecord again = store->QueryPositions(query).value().at(1).position;
-  ASSERT_EQ(again.observation_sequence, 3u);
-  std::vector<PositionRecord> replay{again};
-  store->EnqueuePositions(&replay);
-  store->Flush();
-  EXPECT_EQ(store->StoredPositions("t1"), 6u);
-  store.reset();
-  EXPECT_EQ(FileInt("PRAGMA user_version"), 6);
-  EXPECT_EQ(FileInt("PRAGMA application_id"), 0x4C445347);
 }
 
 TEST_F(StoreTest, AuditRecordsArePagedNewestFirstAndAVersion2FileIsMigrated) {
@@ -471,95 +293,6 @@ TEST_F(StoreTest, AGapPendingWhenTheGatewayIsKilledIsRecordedAfterItsRestart) {
   EXPECT_TRUE(pending().empty());
   EXPECT_TRUE(gaps.Check(*store, now).value().empty());  // recorded once
   EXPECT_EQ(store->Gaps("t"), 2u);
-}
-
-TEST_F(StoreTest, AVersion5FileIsMigratedToOneRunTableWithEveryRowKept) {
-  WriteV5File();
-  {
-    auto store = Open();
-    ASSERT_NE(store, nullptr);
-    // The single runs keep their seq (so their page tokens still hold), newest first.
-    const std::vector<RunRow> single = store->ListRuns("", 0, 10).value();
-    ASSERT_EQ(single.size(), 4u);
-    std::vector<std::string> ids;
-    for (const RunRow& r : single) ids.push_back(r.run_id + "@" + std::to_string(r.seq));
-    EXPECT_EQ(ids, (std::vector<std::string>{"run-a4@4", "run-a3@3", "run-a2@2", "run-a1@1"}));
-    const RunRow& a1 = single[3];
-    EXPECT_EQ(a1.tracker_id, "t1");
-    EXPECT_TRUE(a1.trackers.empty());
-    EXPECT_EQ(a1.state, RunState::kSucceeded);
-    EXPECT_EQ(a1.calibration_id, "cal-1");
-    EXPECT_EQ(a1.result_json, "{\"calibrationId\": \"cal-1\"}");
-    EXPECT_EQ(a1.params, (std::vector<std::string>{"+range_bias_m", "-psi_n_rad"}));
-    EXPECT_EQ(a1.collect_count, 40u);
-    EXPECT_EQ(a1.timeout_ms, 60000u);
-    EXPECT_EQ(a1.sightings_collected, 12u);
-    EXPECT_EQ(a1.sightings_needed, 40u);
-    EXPECT_EQ(a1.create_ns, 1700000001000000000);
-    EXPECT_EQ(a1.update_ns, 1700000001000000005);
-    EXPECT_EQ(single[1].state, RunState::kFailed);
-    EXPECT_EQ(single[1].error_code, 4);
-    EXPECT_EQ(single[1].error_message, "deadline: 12 of 40 sightings");
-    EXPECT_EQ(store->ListRuns("t1", 0, 10).value().size(), 2u);
-    // The network runs follow them, in their order, with their trackers.
-    const std::vector<RunRow> network = store->ListNetworkRuns(0, 10).value();
-    ASSERT_EQ(network.size(), 2u);
-    EXPECT_EQ(network[0].run_id, "netrun-b2");
-    EXPECT_EQ(network[0].trackers, (std::vector<std::string>{"t1", "t2", "t3"}));
-    EXPECT_TRUE(network[0].tracker_id.empty());
-    EXPECT_EQ(network[0].state, RunState::kSucceeded);
-    EXPECT_EQ(network[0].result_json, "{\"report\": \"ok\"}");
-    EXPECT_EQ(network[1].run_id, "netrun-b1");
-    EXPECT_EQ(network[1].trackers, (std::vector<std::string>{"t1", "t2"}));
-    EXPECT_GT(network[1].seq, 4);
-    EXPECT_GT(network[0].seq, network[1].seq);
-    EXPECT_EQ(store->ListNetworkRuns(network[0].seq, 10).value().size(), 1u);
-    EXPECT_TRUE(store->GetRun("netrun-b1", /*network=*/true).value().has_value());
-    EXPECT_FALSE(store->GetRun("netrun-b1").value().has_value());
-    EXPECT_FALSE(store->GetRun("run-a2", /*network=*/true).value().has_value());
-    const std::vector<RunRow> active_runs = store->ActiveRuns().value();
-    std::set<std::string> active;
-    for (const RunRow& r : active_runs) active.insert(r.run_id);
-    EXPECT_EQ(active, (std::set<std::string>{"run-a2", "netrun-b1", "run-a4"}));
-    // A migrated run goes on: updated, and a new one after it.
-    RunRow b1 = store->GetRun("netrun-b1", true).value().value();
-    b1.state = RunState::kSucceeded;
-    ASSERT_TRUE(store->UpdateRun(b1).ok());
-    RunRow next;
-    next.run_id = "run-new";
-    next.tracker_id = "t2";
-    ASSERT_TRUE(store->InsertRun(&next).ok());
-    EXPECT_GT(next.seq, network[0].seq);
-    // Everything else as it was.
-    EXPECT_EQ(store->ListReferencePoints("", 10).value().size(), 2u);
-    EXPECT_DOUBLE_EQ(store->GetReferencePoint("R1").value()->height_m, 520.25);
-    const CalibrationRow cal = store->GetCalibration("t1", "cal-1").value().value();
-    EXPECT_EQ(cal.published.version, 2);
-    EXPECT_DOUBLE_EQ(cal.published.calibration.values(3), 0.25);
-    EXPECT_DOUBLE_EQ(cal.published.calibration.covariance(3, 3), 1e-4);
-    const std::vector<TrackerRow> trackers = store->LoadTrackers().value();
-    ASSERT_EQ(trackers.size(), 1u);
-    EXPECT_EQ(trackers[0].last_seen_ns, 1700000010000009000);
-    EXPECT_EQ(trackers[0].current_version, 2);
-    EXPECT_EQ(store->StoredPositions("t1"), 6u);
-    PositionQuery positions;
-    positions.tracker_id = "t1";
-    EXPECT_DOUBLE_EQ(store->QueryPositions(positions).value().at(0).position.cov_enu_m2(1, 1), 2.5);
-    EXPECT_EQ(store->Gaps("t1"), 1u);
-    EXPECT_EQ(store->LoadPendingGaps().value().size(), 1u);
-    const std::vector<AuditRecordRow> audit = store->ListAuditRecords(0, 10).value();
-    ASSERT_EQ(audit.size(), 2u);
-    EXPECT_EQ(audit[0].status_code, 5);
-  }
-  EXPECT_EQ(FileInt("PRAGMA user_version"), 6);
-  EXPECT_EQ(FileInt("SELECT count(*) FROM sqlite_master WHERE name IN "
-                    "('network_calibration_runs', 'calibration_runs_v5')"),
-            0);
-  EXPECT_EQ(FileInt("SELECT count(*) FROM calibration_runs"), 7);
-  auto again = Open();  // a version-6 file opens as it is
-  ASSERT_NE(again, nullptr);
-  EXPECT_EQ(again->ListRuns("", 0, 10).value().size(), 5u);
-  EXPECT_EQ(again->ListNetworkRuns(0, 10).value().size(), 2u);
 }
 
 TEST_F(StoreTest, DiskFullIsSetByEveryWriteThatFailsOnItAndClearedByTheNextThatSucceeds) {
