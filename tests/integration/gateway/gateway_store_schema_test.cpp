@@ -1,5 +1,5 @@
 // gateway::Store's file: acknowledged rows survive a reopen, a newer schema is refused, and the
-// files of schemas 1 and 5 (a real one: tests/data/gateway/store_v5.sql) are migrated to 6.
+// files of schemas 1, 4 and 5 (a real one: tests/data/gateway/store_v5.sql) are migrated to 6.
 #include <set>
 
 #include <gtest/gtest.h>
@@ -183,5 +183,17 @@ TEST_F(StoreTest, AVersion5FileIsMigratedToOneRunTableWithEveryRowKept) {
   EXPECT_EQ(again->ListNetworkRuns(0, 10).value().size(), 2u);
 }
 
+TEST_F(StoreTest, AVersion4FileGainsThePendingGapTableAndKeepsItsNetworkRuns) {
+  WriteV5File("DROP TABLE pending_gaps; PRAGMA user_version = 4");
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->ListNetworkRuns(0, 10).value().size(), 2u);
+  EXPECT_EQ(store->ListRuns("", 0, 10).value().size(), 4u);
+  EXPECT_TRUE(store->LoadPendingGaps().value().empty());
+  ASSERT_TRUE(store->SavePendingGaps({PendingGapRow{"t1", 7, 8, 8000}}).ok());
+  EXPECT_EQ(store->LoadPendingGaps().value().size(), 1u);
+  store.reset();
+  EXPECT_EQ(FileInt("PRAGMA user_version"), 6);
+}
 }  // namespace
 }  // namespace ldst::gateway
