@@ -127,6 +127,16 @@ class Writer {
   Entity entity_;
 };
 
+/// What a reader lost inside DDS so far (totals since it was created): `lost` samples it will
+/// never receive (SAMPLE_LOST: a writer dropped them before this reader acknowledged them, or a
+/// best-effort gap), `rejected` samples it refused (SAMPLE_REJECTED: a resource limit; a reliable
+/// writer sends them again). A KEEP_LAST history that overwrote an unread sample of an instance
+/// counts in neither: a service sees that as a gap in the tracker's sequence.
+struct ReaderLosses {
+  std::uint64_t lost = 0;
+  std::uint64_t rejected = 0;
+};
+
 /// A received sample with its DDS sample info (instance state, source timestamp, ...). When
 /// info.valid_data is false the sample only carries the key of an instance whose state changed
 /// (disposed / no writers).
@@ -212,6 +222,19 @@ class Reader {
       }
     }
     return out;
+  }
+
+  /// SAMPLE_LOST and SAMPLE_REJECTED totals of this reader (ReaderLosses).
+  Result<ReaderLosses> Losses() const {
+    dds_sample_lost_status_t lost{};
+    if (dds_return_t rc = dds_get_sample_lost_status(handle(), &lost); rc < 0) {
+      return FromDds(rc, "dds_get_sample_lost_status");
+    }
+    dds_sample_rejected_status_t rejected{};
+    if (dds_return_t rc = dds_get_sample_rejected_status(handle(), &rejected); rc < 0) {
+      return FromDds(rc, "dds_get_sample_rejected_status");
+    }
+    return ReaderLosses{lost.total_count, rejected.total_count};
   }
 
   Result<uint32_t> MatchedWriters() const { return detail::MatchedCount(handle(), false); }

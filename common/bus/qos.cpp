@@ -35,12 +35,17 @@ void Reliable(dds_qos_t* qos) {
 // them returns OK, neither blocks nor fails: checked with 0.10.2), so they are left unlimited
 // too rather than pretend a bound. The memory bound is ReplayWindow's: Depth() shrinks with the
 // site's max_trackers, and services count trackers beyond it (service::ReplayTrackers). A live
-// reader is VOLATILE and keeps kLiveDepth per tracker, so it pays nothing for the window.
+// reader is VOLATILE (it gets no history when it joins) and keeps LiveDepth(replay) per tracker:
+// a Cyclone KEEP_LAST reader drops an instance's oldest unread sample once `depth` are waiting,
+// so the depth is the backlog a reader may have before it loses; it allocates per sample
+// received, never the depth ahead, so a reader that keeps up pays nothing for it (bus_bench: a
+// positioning process descheduled for > 100 ms by other load lost observations at 1000 per
+// tracker).
 void Windowed(dds_qos_t* qos, QosTarget target, const ReplayWindow& replay) {
   Reliable(qos);
   if (target == QosTarget::kReader) {
     dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, qos_params::kLiveDepth);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, qos_params::LiveDepth(replay));
     // Explicit, or the topic's limits (the window's) would be merged in.
     dds_qset_resource_limits(qos, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
     return;

@@ -9,7 +9,7 @@
 //   kTargetPositions  RELIABLE     (reader:         KEEP_LAST Depth() of     (bus/replay_window
 //                                  VOLATILE unless  the site's window;       .hpp): durability
 //                                  a replay reader) live reader: KEEP_LAST   service too; any
-//                                                   kLiveDepth               number of instances
+//                                                   LiveDepth()              number of instances
 //   kCalibration      RELIABLE     TRANSIENT_LOCAL  KEEP_LAST 1              durability service
 //                                                                            KEEP_LAST 1; writer
 //                                                                            does not autodispose
@@ -66,10 +66,15 @@ Result<QosProfile> QosProfileFromName(std::string_view name);
 /// The numbers behind the profiles (also used by tests and documentation).
 namespace qos_params {
 inline constexpr int32_t kSensorDataDepth = 1000;  ///< 100 ms of a 10 kHz stream per tracker
-/// History per tracker of a live (VOLATILE) Observation or TargetPosition reader: 100 ms at
-/// 10 kHz, the stall a reader may have before it loses the oldest samples. The writers' and
-/// replay readers' depth is the site's ReplayWindow::Depth() instead.
+/// History per tracker of a live (VOLATILE) Observation or TargetPosition reader at least: 100
+/// ms at 10 kHz. The writers' and replay readers' depth is the site's ReplayWindow::Depth().
 inline constexpr int32_t kLiveDepth = 1000;
+/// The live reader's depth per tracker: the larger of kLiveDepth and the site's window depth,
+/// the backlog a live reader may have before it loses the oldest samples (at the default
+/// window, 6000: 0.6 s at 10 kHz per tracker, 60 s at 100 Hz).
+inline int32_t LiveDepth(const ReplayWindow& replay) {
+  return replay.Depth() > kLiveDepth ? replay.Depth() : kLiveDepth;
+}
 inline constexpr int32_t kRequestsDepth = 8;  ///< per request_id
 inline constexpr std::chrono::milliseconds kMaxBlockingTime{100};
 inline constexpr std::chrono::seconds kStatusPeriod{1};    ///< expected ProcessStatus period

@@ -53,6 +53,8 @@ PositioningService::PositioningService(const PositioningConfig& config, service:
               &counters_) {
   counters_.Get("write_failed");
   take_batches_ = &counters_.Get("take_batches");
+  observations_lost_in_dds_ = &counters_.Get("observations_lost_in_dds");
+  observations_rejected_by_reader_ = &counters_.Get("observations_rejected_by_reader");
 }
 
 PositioningService::~PositioningService() = default;
@@ -135,6 +137,7 @@ Status PositioningService::Run() {
     matched_writers_.Note(*woke, logger_);
     if (Status s = DrainCalibrations(); !s.ok()) return s;
     if (Status s = DrainObservations(); !s.ok()) return s;
+    NoteReaderLosses();
     if (Status s = bus_->status->MaybePublish(service::ProcessState::kRunning, ""); !s.ok()) {
       logger_->Warn("status_publish_failed", {{"reason", s.ToString()}});
     }
@@ -237,6 +240,15 @@ Status PositioningService::DrainObservations() {
     if (taken->size() < batch) return Status::Ok();
     // A full batch: more may be waiting. Let a new calibration in before the next batch.
     if (Status s = DrainCalibrations(); !s.ok()) return s;
+  }
+}
+
+void PositioningService::NoteReaderLosses() {
+  // Totals, so that a lost ProcessStatus loses nothing; where a loss happened (bus_bench):
+  // here = in DDS, a sequence gap without these = the reader's keep-last history overwrote it.
+  if (Result<bus::ReaderLosses> losses = bus_->observations.Losses(); losses.ok()) {
+    observations_lost_in_dds_->store(losses->lost, std::memory_order_relaxed);
+    observations_rejected_by_reader_->store(losses->rejected, std::memory_order_relaxed);
   }
 }
 

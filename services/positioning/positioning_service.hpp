@@ -89,6 +89,9 @@ class PositioningService {
   Status DrainCalibrations();
   Status DrainObservations();
   void LogRejection(const ldst_Observation& observation, const Status& why);
+  /// The Observation reader's SAMPLE_LOST / SAMPLE_REJECTED totals into the counters
+  /// observations_lost_in_dds / observations_rejected_by_reader.
+  void NoteReaderLosses();
 
   PositioningConfig config_;
   service::Logger* logger_;
@@ -96,6 +99,8 @@ class PositioningService {
   PositionEngine engine_;
   std::unique_ptr<Bus> bus_;
   std::atomic<std::uint64_t>* take_batches_ = nullptr;
+  std::atomic<std::uint64_t>* observations_lost_in_dds_ = nullptr;
+  std::atomic<std::uint64_t>* observations_rejected_by_reader_ = nullptr;
   std::int64_t reject_window_start_ns_ = 0;
   std::int64_t reject_logged_in_window_ = 0;
   std::uint64_t reject_suppressed_ = 0;

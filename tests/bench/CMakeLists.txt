@@ -16,7 +16,7 @@ set_tests_properties(core_bench_smoke PROPERTIES LABELS integration TIMEOUT 120)
 if(TARGET ldst-positioning)
   include(${PROJECT_SOURCE_DIR}/tests/unit/bus/bus_test_env.cmake)
   add_executable(bus_bench bus_bench.cpp)
-  target_link_libraries(bus_bench PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags)
+  target_link_libraries(bus_bench PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags fmt::fmt)
   target_include_directories(bus_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/bus
                                                ${PROJECT_SOURCE_DIR}/tests/integration/positioning)
   ldst_test_paths(bus_bench

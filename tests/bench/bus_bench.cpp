@@ -23,6 +23,8 @@
 // ddsperf pub/sub (200-byte samples, as fast as it goes) and ping/pong at 1 kHz and 10 kHz,
 // --ddsperf-s each.
 
+#include <time.h>
+
 #include <algorithm>
 #include <atomic>
 #include <charconv>
@@ -38,11 +40,14 @@
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
 #include <sys/prctl.h>
 
 #include "base/exit_codes.hpp"
 #include "cli/command_line.hpp"
 #include "messages/messages.hpp"
+#include "model/parameters.hpp"
+#include "model/positioning.hpp"
 #include "service_harness.hpp"
 #include "sim/simulator.hpp"
 #include "test_paths.hpp"
@@ -81,6 +86,15 @@ struct PhaseResult {
   double p50_us = NAN, p99_us = NAN, max_us = NAN;
   double max_latency_at_s = NAN;  ///< publish time (from the phase start) of the slowest sample
   double first_missing_at_s = NAN, last_missing_at_s = NAN;  ///< publish times of lost samples
+  // Where the missing ones were lost, hop by hop (each from counters, not from the gaps):
+  std::uint64_t lost_publisher = 0;  ///< dds_write failed in this process (write_errors)
+  std::uint64_t lost_dds = 0;        ///< the service's reader: SAMPLE_LOST + SAMPLE_REJECTED totals
+  /// Written, not lost in DDS, never taken by the service: its reader's keep-last history
+  /// overwrote them (the service fell behind by more than the depth).
+  std::uint64_t lost_service_queue = 0;
+  std::uint64_t lost_service_logic = 0;  ///< taken, no position out (rejected, write failed)
+  std::uint64_t lost_after_service = 0;  ///< positions out, not received here (hop 2)
+  std::uint64_t service_in = 0, service_out = 0;  ///< observations_in / positions_out
   double service_cpu_us_per_obs = NAN;  ///< ldst-positioning user+system CPU per observation
   double service_obs_per_take = NAN;    ///< observations per non-empty take of the service
   double harness_cpu_us_per_obs = NAN;  ///< this process (publish + receive) CPU per observation
@@ -130,6 +144,7 @@ class Harness {
     if (!run.ok()) return run.status();
     for (const Observation& o : run->observations) {
       if (o.reference_id) continue;
+      sightings_.push_back(o);
       ldst_Observation idl;
       if (Status s = msg::ObservationToIdl(o, 0, &idl, msg::NowNs()); !s.ok()) return s;
       templates_.push_back(idl);
@@ -169,6 +184,10 @@ class Harness {
     std::thread receiver([this] { Receive(); });
     const std::uint64_t gaps_before = ServiceCounter("sequence_gaps");
     const std::uint64_t takes_before = ServiceCounter("take_batches");
+    const std::uint64_t in_before = ServiceCounter("observations_in");
+    const std::uint64_t out_before = ServiceCounter("positions_out");
+    const std::uint64_t dds_lost_before = ServiceCounter("observations_lost_in_dds") +
+                                          ServiceCounter("observations_rejected_by_reader");
     std::vector<std::uint64_t> sequence(static_cast<std::size_t>(trackers), 0);
     const auto start = Clock::now();
     std::uint64_t n = 0;
@@ -222,6 +241,14 @@ class Harness {
     receiver.join();
     std::this_thread::sleep_for(1200ms);  // one ProcessStatus period
     r.service_gaps = ServiceCounter("sequence_gaps") - gaps_before;
+    r.service_in = ServiceCounter("observations_in") - in_before;
+    r.service_out = ServiceCounter("positions_out") - out_before;
+    r.lost_publisher = r.write_errors;
+    r.lost_dds = ServiceCounter("observations_lost_in_dds") +
+                 ServiceCounter("observations_rejected_by_reader") - dds_lost_before;
+    const std::uint64_t written = n - r.write_errors;
+    r.lost_service_queue =
+        written > r.service_in + r.lost_dds ? written - r.service_in - r.lost_dds : 0;
     r.service_obs_per_take =
         static_cast<double>(n) / static_cast<double>(std::max<std::uint64_t>(
                                      1, ServiceCounter("take_batches") - takes_before));
@@ -256,6 +283,8 @@ class Harness {
       }
     }
     r.received = latencies_us.size();
+    r.lost_service_logic = r.service_in > r.service_out ? r.service_in - r.service_out : 0;
+    r.lost_after_service = r.service_out > r.received ? r.service_out - r.received : 0;
     r.duplicates = duplicates_.load();
     r.seconds = publish_s;
     r.published_rate = static_cast<double>(n) / publish_s;
@@ -266,6 +295,40 @@ class Harness {
     r.p99_us = Percentile(latencies_us, 0.99);
     r.max_us = max_latency_us;
     return r;
+  }
+
+  /// The peer of the service's CPU per observation, measured here in this run: CPU per call of
+  /// the positioning kernel with covariance (LocateTarget with the uncalibrated prior, what
+  /// ldst-positioning runs per sighting; core_bench BM_LocateTargetWithCovariance), over the
+  /// same sightings the harness publishes, about `cpu_s` of this thread's CPU time.
+  double KernelCpuUsPerCall(double cpu_s) const {
+    const TargetLocator locator;
+    const ParamMatrix covariance = UncalibratedCovariance(UncalibratedPrior{});
+    LocateOptions options;
+    options.calibration_covariance = &covariance;
+    const auto thread_cpu_s = [] {
+      timespec ts{};
+      ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+      return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+    };
+    const double start = thread_cpu_s();
+    std::uint64_t calls = 0, failed = 0;
+    double used = 0;
+    while (used < cpu_s) {
+      for (int k = 0; k < 1000; ++k, ++calls) {
+        Result<TargetFix> fix =
+            LocateTarget(sightings_[calls % sightings_.size()], locator, options);
+        failed += fix.ok() ? 0 : 1;
+      }
+      used = thread_cpu_s() - start;
+    }
+    return failed == calls ? NAN : used * 1e6 / static_cast<double>(calls);
+  }
+
+  /// SAMPLE_LOST + SAMPLE_REJECTED of this process's TargetPosition reader so far.
+  std::uint64_t PositionReaderLosses() {
+    Result<bus::ReaderLosses> l = positions_->reader().Losses();
+    return l.ok() ? l->lost + l->rejected : 0;
   }
 
   /// The newest value of a counter of the positioning service's ProcessStatus.
@@ -322,6 +385,7 @@ class Harness {
   std::optional<testing::Collector<ldst_ProcessStatus>> statuses_;
   std::optional<bus::GuardCondition> stop_;
   std::vector<ldst_Observation> templates_;
+  std::vector<Observation> sightings_;  ///< templates_ as sightings (KernelCpuUsPerCall)
   std::vector<std::vector<std::int64_t>> publish_ns_, receive_ns_;
   std::atomic<std::uint64_t> received_{0}, duplicates_{0};
   std::string prefix_;
@@ -427,6 +491,26 @@ void Print(const PhaseResult& r) {
               r.service_gaps, r.p50_us, r.p99_us, r.max_us, r.service_cpu_us_per_obs,
               r.service_obs_per_take, r.harness_cpu_us_per_obs, r.max_latency_at_s,
               r.first_missing_at_s, r.last_missing_at_s);
+  if (r.missing > 0) {
+    std::printf("%-12s lost where: publisher %" PRIu64 ", DDS (hop 1) %" PRIu64
+                ", service queue %" PRIu64 ", service logic %" PRIu64
+                ", after the service (hop 2) %" PRIu64 " (service took %" PRIu64
+                ", positioned %" PRIu64 ")\n",
+                r.name.c_str(), r.lost_publisher, r.lost_dds, r.lost_service_queue,
+                r.lost_service_logic, r.lost_after_service, r.service_in, r.service_out);
+  }
+}
+
+/// One figure per line for tables and the CI ratio stage: "figure NAME VALUE UNIT", and when a
+/// peer from the same run exists "; peer NAME VALUE UNIT; ratio R" (R = value / peer value).
+void Figure(const std::string& name, double value, const char* unit, const std::string& peer = "",
+            double peer_value = NAN, const char* peer_unit = "") {
+  std::printf("figure %s %.6g %s", name.c_str(), value, unit);
+  if (!peer.empty()) {
+    std::printf("; peer %s %.6g %s; ratio %.3f", peer.c_str(), peer_value, peer_unit,
+                value / peer_value);
+  }
+  std::printf("\n");
 }
 
 // The command line's values, defaults as --help shows them.
@@ -554,7 +638,7 @@ int Main(int argc, char** argv) {
     std::printf("throughput at %.0f obs/s (%d trackers, %.1f s): received %.0f obs/s, %" PRIu64
                 " of %" PRIu64 " missing (%" PRIu64 " lost before the service)\n",
                 t.target_rate_hz, t.trackers, t.seconds, t.received_rate, t.missing, t.published,
-                t.service_gaps);
+                t.lost_publisher + t.lost_dds + t.lost_service_queue);
     if (fastest == nullptr || t.received_rate > fastest->received_rate) fastest = &t;
     if (t.missing == 0 && (lossless == nullptr || t.received_rate > lossless->received_rate)) {
       lossless = &t;
@@ -584,10 +668,10 @@ int Main(int argc, char** argv) {
         "latency at %6.0f Hz (publish -> position receipt, two hops): p50 %7.1f us  p99 %7.1f us  "
         "max %8.1f us  missing %" PRIu64,
         r.target_rate_hz, r.p50_us, r.p99_us, r.max_us, r.missing);
-    if (r.target_rate_hz >= 10000) {
-      std::printf("  aim p50 <= 200 us, p99 <= 2 ms: %s",
-                  r.p50_us <= 200 && r.p99_us <= 2000 ? "met" : "NOT met");
-    }
+    // Aims (issue 22): p50 <= 100 us; p99 <= 1 ms at 10 kHz and above, <= 2 ms below.
+    const double p99_aim_us = r.target_rate_hz >= 10000 ? 1000 : 2000;
+    std::printf("  aim p50 <= 100 us, p99 <= %.0f ms: %s", p99_aim_us * 1e-3,
+                r.p50_us <= 100 && r.p99_us <= p99_aim_us ? "met" : "NOT met");
     if (auto it = raw.round_trip_us.find(static_cast<long>(r.target_rate_hz));
         it != raw.round_trip_us.end()) {
       std::printf("  (x%.1f / x%.1f ddsperf's round trip)", r.p50_us / it->second.first,
@@ -596,6 +680,42 @@ int Main(int argc, char** argv) {
     std::printf("\n");
   }
   for (const std::string& line : raw.latency_lines) std::printf("%s\n", line.c_str());
+
+  // Every figure on a line of its own, with its peer from this run where one exists.
+  const double kernel_us = harness.KernelCpuUsPerCall(0.5);
+  const double raw_rate = raw.ran ? raw.throughput_ks * 1e3 : NAN;
+  std::printf("\n==== figures (figure NAME VALUE UNIT; peer NAME VALUE UNIT; ratio) ====\n");
+  Figure("ddsperf_raw_one_hop_200B_reliable", raw_rate, "samples/s");
+  Figure("kernel_with_covariance_cpu", kernel_us, "us/call");
+  for (const PhaseResult& t : results) {
+    if (t.name.rfind("throughput", 0) != 0) continue;
+    const std::string n = fmt::format("throughput_{:.0f}x{}trk", t.target_rate_hz, t.trackers);
+    Figure(n + "_received", t.received_rate, "obs/s", "ddsperf_raw", raw_rate, "samples/s");
+    Figure(n + "_missing", static_cast<double>(t.missing), "obs");
+    Figure(n + "_lost_publisher", static_cast<double>(t.lost_publisher), "obs");
+    Figure(n + "_lost_dds", static_cast<double>(t.lost_dds), "obs");
+    Figure(n + "_lost_service_queue", static_cast<double>(t.lost_service_queue), "obs");
+    Figure(n + "_lost_service_logic", static_cast<double>(t.lost_service_logic), "obs");
+    Figure(n + "_lost_after_service", static_cast<double>(t.lost_after_service), "obs");
+    Figure(n + "_service_cpu", t.service_cpu_us_per_obs, "us/obs", "kernel_with_covariance",
+           kernel_us, "us/call");
+    Figure(n + "_p99", t.p99_us, "us");
+  }
+  Figure("pipeline_lossless", lossless ? lossless->received_rate : 0.0, "obs/s", "ddsperf_raw",
+         raw_rate, "samples/s");
+  for (const PhaseResult& r : results) {
+    if (r.name.rfind("latency", 0) != 0) continue;
+    const std::string n = fmt::format("latency_{:.0f}Hz", r.target_rate_hz);
+    const auto it = raw.round_trip_us.find(static_cast<long>(r.target_rate_hz));
+    const bool peer = it != raw.round_trip_us.end();
+    Figure(n + "_p50", r.p50_us, "us", peer ? "ddsperf_round_trip_p50" : "",
+           peer ? it->second.first : NAN, "us");
+    Figure(n + "_p99", r.p99_us, "us", peer ? "ddsperf_round_trip_p99" : "",
+           peer ? it->second.second : NAN, "us");
+    Figure(n + "_missing", static_cast<double>(r.missing), "obs");
+    Figure(n + "_service_cpu", r.service_cpu_us_per_obs, "us/obs", "kernel_with_covariance",
+           kernel_us, "us/call");
+  }
   std::fflush(stdout);
   std::uint64_t received = 0;
   for (const PhaseResult& r : results) received += r.received;

@@ -161,6 +161,25 @@ TEST(ReplayWindow, QosOfWritersReplayReadersAndLiveReaders) {
   }
 }
 
+// A live reader's keep-last depth is the backlog it may have before it loses: at least
+// kLiveDepth, and the site window's depth when that is larger (a positioning process
+// descheduled for more than 100 ms at 10 kHz per tracker lost observations at 1000).
+TEST(ReplayWindow, LiveReaderKeepsTheWindowDepthWhenLarger) {
+  ReplayWindow w;  // the defaults: 60 s at 100 Hz, 6000 per tracker
+  ASSERT_EQ(w.Depth(), 6000);
+  EXPECT_EQ(qos_params::LiveDepth(w), 6000);
+  for (QosProfile p : {QosProfile::kObservations, QosProfile::kTargetPositions}) {
+    QosPtr q = MakeQos(p, QosTarget::kReader, w);
+    dds_history_kind_t hist{};
+    int32_t depth = 0;
+    ASSERT_TRUE(dds_qget_history(q.get(), &hist, &depth));
+    EXPECT_EQ(hist, DDS_HISTORY_KEEP_LAST);
+    EXPECT_EQ(depth, 6000);
+  }
+  w.window_s = 2;  // 200 per tracker: kLiveDepth
+  EXPECT_EQ(qos_params::LiveDepth(w), qos_params::kLiveDepth);
+}
+
 ldst_TargetPosition Position(const std::string& tracker, const std::string& target,
                              std::uint64_t sequence) {
   ldst_TargetPosition p{};
