@@ -257,8 +257,10 @@ class Reader {
       buffer_.resize(max);  // value-initialised: all zero, no heap members yet
       infos_.resize(max);
       pointers_.resize(max);
+      // Only when the buffer moved: filling `max` pointers on every take cost ~3,000
+      // instructions per take, as much as the take itself at one sample per take (callgrind).
+      for (std::size_t i = 0; i < buffer_.size(); ++i) pointers_[i] = &buffer_[i];
     }
-    for (uint32_t i = 0; i < max; ++i) pointers_[i] = &buffer_[i];
     const dds_return_t rc = take ? dds_take(handle(), pointers_.data(), infos_.data(), max, max)
                                  : dds_read(handle(), pointers_.data(), infos_.data(), max, max);
     if (rc < 0) return FromDds(rc, take ? "dds_take" : "dds_read");

@@ -44,6 +44,14 @@ FIGURES = [
 ]
 
 
+FIGURE_LINE = re.compile(r"^figure (?P<name>\S+) (?P<value>\S+) (?P<unit>[^;\n]+)", re.M)
+
+
+def figure_lines(output):
+    """{name: (value, unit)} of the "figure NAME VALUE UNIT..." lines of one bus_bench output."""
+    return {m["name"]: (float(m["value"]), m["unit"].strip()) for m in FIGURE_LINE.finditer(output)}
+
+
 def figures(output):
     """{(row, column): value} of one bus_bench output."""
     out = {}
@@ -110,6 +118,17 @@ def main():
             continue
         ratio = f"{b[key] / a[key]:.2f}" if a[key] else "-"
         print(f"{key[0]:<28} {key[1]:<20} {a[key]:>12.1f} {b[key]:>12.1f} {ratio:>14}")
+    # Every figure of both runs as one line each: the secured value with the plain one of the
+    # same run as its peer (bus_bench's own figure format, for tables and the CI ratio stage).
+    fa, fb = figure_lines(plain), figure_lines(secure)
+    print("==== figures (figure NAME VALUE UNIT; peer NAME VALUE UNIT; ratio secured/plain) ====")
+    for name, (value, unit) in fb.items():
+        if name not in fa:
+            continue
+        peer = fa[name][0]
+        ratio = f"{value / peer:.3f}" if peer else "nan"
+        print(f"figure secured_{name} {value:.6g} {unit}; peer plain_{name} {peer:.6g} {unit}; "
+              f"ratio {ratio}")
     ok = plain_rc == 0 and secure_rc == 0 and a and b
     return 0 if ok else 1
 
