@@ -10,7 +10,19 @@
 // Stamps the harness controls: every Observation's publish time (steady clock) is recorded by
 // (tracker, sequence); the TargetPosition carries observation_sequence, and its receipt time on
 // the same clock gives publish-to-receipt latency. Loss = published sequences never received;
-// the service's own sequence_gaps counter (ProcessStatus) tells which hop lost them.
+// where each was lost is counted hop by hop from the service's ProcessStatus counters (deltas
+// over the phase): publisher (dds_write failed here), DDS (the service reader's SAMPLE_LOST /
+// SAMPLE_REJECTED: observations_lost_in_dds, observations_rejected_by_reader), service queue
+// (written, not lost in DDS, never taken: observations_in fell short, i.e. the reader's keep-last
+// history overwrote them while the service was behind), service logic (taken, no position:
+// observations_in - positions_out) and after the service (positions_out - received here).
+//
+// After the summary every figure is printed once more as one line, for tables and the CI ratio
+// stage: "figure NAME VALUE UNIT", and where a peer from the same run exists "; peer NAME VALUE
+// UNIT; ratio R" (R = VALUE / peer): the pipeline rates against ddsperf's raw one-hop rate, the
+// service CPU per observation against the positioning kernel with covariance (timed in this
+// process after the phases, as core_bench BM_LocateTargetWithCovariance), the latencies against
+// ddsperf's round trip at the same rate.
 //
 //   bus_bench [--duration-s 30] [--throughput-rates 100000] [--trackers 10] [--rates 1000,10000]
 //             [--latency-s 10] [--ddsperf-s 10] [--domain N]
