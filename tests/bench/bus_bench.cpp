@@ -25,7 +25,7 @@
 // ddsperf's round trip at the same rate.
 //
 //   bus_bench [--duration-s 30] [--throughput-rates 100000] [--trackers 10] [--rates 1000,10000]
-//             [--latency-s 10] [--ddsperf-s 10] [--domain N]
+//             [--latency-s 10] [--ddsperf-s 10] [--domain N] [--service-prefix "valgrind ..."]
 //
 // The harness writer uses Cyclone write batching (samples due together go out packed, flushed
 // before every sleep), as ldst-positioning does per taken batch.
@@ -537,6 +537,7 @@ struct BenchFlags {
   long domain = 0;
   std::string positioning = test_paths::kPositioning;
   std::string positioning_config;
+  std::string service_prefix;
   long write_batch = 1;
 };
 
@@ -554,6 +555,9 @@ void AddFlags(CLI::App& app, BenchFlags* f) {
                  "length of each ddsperf run, seconds (0 = skip ddsperf)");
   app.add_option("--domain", f->domain, "DDS domain id (0 = a random one in [1, 200])");
   app.add_option("--positioning", f->positioning, "ldst-positioning binary");
+  app.add_option("--service-prefix", f->service_prefix,
+                 "words run before the ldst-positioning command, e.g. \"valgrind --tool=callgrind "
+                 "--callgrind-out-file=/tmp/cg.%p\" (its instruction counts per observation)");
   app.add_option("--positioning-config", f->positioning_config,
                  "config file passed to ldst-positioning (e.g. write_batch false)");
   app.add_option("--write-batch", f->write_batch,
@@ -597,7 +601,19 @@ int Main(int argc, char** argv) {
   if (!f.positioning_config.empty()) {
     service_args.insert(service_args.end(), {"--config", f.positioning_config});
   }
-  ChildProcess positioning(f.positioning, service_args, dir.File("positioning.log"));
+  // --service-prefix: the service runs under that command (valgrind keeps the pid, so the CPU
+  // per observation is still the service's, under the tool).
+  std::string program = f.positioning;
+  if (!f.service_prefix.empty()) {
+    std::stringstream words(f.service_prefix);
+    std::vector<std::string> prefix{std::istream_iterator<std::string>(words),
+                                    std::istream_iterator<std::string>()};
+    program =
+        prefix.front().find('/') == std::string::npos ? FindOnPath(prefix.front()) : prefix.front();
+    prefix.push_back(f.positioning);
+    service_args.insert(service_args.begin(), prefix.begin() + 1, prefix.end());
+  }
+  ChildProcess positioning(program, service_args, dir.File("positioning.log"));
   if (!positioning.started()) {
     std::cerr << "bus_bench: " << positioning.spawn_error() << "\n";
     return kExitFailed;
