@@ -127,6 +127,16 @@ class Writer {
   Entity entity_;
 };
 
+/// What a reader lost inside DDS so far (totals since it was created): `lost` samples it will
+/// never receive (SAMPLE_LOST: a writer dropped them before this reader acknowledged them, or a
+/// best-effort gap), `rejected` samples it refused (SAMPLE_REJECTED: a resource limit; a reliable
+/// writer sends them again). A KEEP_LAST history that overwrote an unread sample of an instance
+/// counts in neither: a service sees that as a gap in the tracker's sequence.
+struct ReaderLosses {
+  std::uint64_t lost = 0;
+  std::uint64_t rejected = 0;
+};
+
 /// A received sample with its DDS sample info (instance state, source timestamp, ...). When
 /// info.valid_data is false the sample only carries the key of an instance whose state changed
 /// (disposed / no writers).
@@ -214,6 +224,19 @@ class Reader {
     return out;
   }
 
+  /// SAMPLE_LOST and SAMPLE_REJECTED totals of this reader (ReaderLosses).
+  Result<ReaderLosses> Losses() const {
+    dds_sample_lost_status_t lost{};
+    if (dds_return_t rc = dds_get_sample_lost_status(handle(), &lost); rc < 0) {
+      return FromDds(rc, "dds_get_sample_lost_status");
+    }
+    dds_sample_rejected_status_t rejected{};
+    if (dds_return_t rc = dds_get_sample_rejected_status(handle(), &rejected); rc < 0) {
+      return FromDds(rc, "dds_get_sample_rejected_status");
+    }
+    return ReaderLosses{lost.total_count, rejected.total_count};
+  }
+
   Result<uint32_t> MatchedWriters() const { return detail::MatchedCount(handle(), false); }
   /// Waits until at least `count` writers are matched (kUnavailable on timeout).
   Status WaitForWriters(uint32_t count, std::chrono::nanoseconds timeout) const {
@@ -234,8 +257,10 @@ class Reader {
       buffer_.resize(max);  // value-initialised: all zero, no heap members yet
       infos_.resize(max);
       pointers_.resize(max);
+      // Only when the buffer moved: filling `max` pointers on every take cost ~3,000
+      // instructions per take, as much as the take itself at one sample per take (callgrind).
+      for (std::size_t i = 0; i < buffer_.size(); ++i) pointers_[i] = &buffer_[i];
     }
-    for (uint32_t i = 0; i < max; ++i) pointers_[i] = &buffer_[i];
     const dds_return_t rc = take ? dds_take(handle(), pointers_.data(), infos_.data(), max, max)
                                  : dds_read(handle(), pointers_.data(), infos_.data(), max, max);
     if (rc < 0) return FromDds(rc, take ? "dds_take" : "dds_read");

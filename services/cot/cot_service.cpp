@@ -63,7 +63,7 @@ Result<std::unique_ptr<CotService>> CotService::Create(const CotConfig& config,
                         bus::Participant::Create(static_cast<dds_domainid_t>(config.domain)));
   LDST_ASSIGN_OR_RETURN(auto position_topic, bus::Topic<ldst_TargetPosition>::Create(participant));
   LDST_ASSIGN_OR_RETURN(auto observation_topic, bus::Topic<ldst_Observation>::Create(participant));
-  // Live readers (volatile, keep-last kLiveDepth per tracker): CoT is the live picture; a
+  // Live readers (volatile, keep-last LiveDepth() per tracker): CoT is the live picture; a
   // restart of this process sends nothing of its own outage.
   LDST_ASSIGN_OR_RETURN(auto positions,
                         bus::Reader<ldst_TargetPosition>::Create(participant, position_topic));

@@ -1,6 +1,6 @@
 #pragma once
 // ldst-cot: Cursor-on-Target out. Subscribes ldst/TargetPosition and ldst/Observation (live
-// readers: volatile, keep-last kLiveDepth per tracker, common/bus/qos.hpp) and sends
+// readers: volatile, keep-last LiveDepth() per tracker, common/bus/qos.hpp) and sends
 //   - every target position as a CoT event (uid ldst.<site>.<tracker>.<target>, type
 //     target_type, how m-c), and
 //   - each tracker's own position, the observer pose an Observation carries (uid

@@ -61,6 +61,8 @@ PositioningService::PositioningService(const PositioningConfig& config, service:
   counters_.Get("restart_missed");
   take_batches_ = &counters_.Get("take_batches");
   replay_skipped_ = &counters_.Get("replay_skipped");
+  observations_lost_in_dds_ = &counters_.Get("observations_lost_in_dds");
+  observations_rejected_by_reader_ = &counters_.Get("observations_rejected_by_reader");
 }
 
 PositioningService::~PositioningService() = default;
@@ -167,6 +169,7 @@ Status PositioningService::Run() {
     matched_writers_.Note(*woke, logger_);
     if (Status s = DrainCalibrations(); !s.ok()) return s;
     if (Status s = DrainObservations(); !s.ok()) return s;
+    NoteReaderLosses();
     if (Status s = bus_->status->MaybePublish(service::ProcessState::kRunning, ""); !s.ok()) {
       logger_->Warn("status_publish_failed", {{"reason", s.ToString()}});
     }
@@ -355,6 +358,15 @@ void PositioningService::NoteMissed(const RestartMarks::Mark& mark, std::uint64_
                  {"reason",
                   "not in the replay window after the restart (outage longer than "
                   "LDST_REPLAY_WINDOW_S), or rejected or lost upstream before it"}});
+}
+
+void PositioningService::NoteReaderLosses() {
+  // Totals, so that a lost ProcessStatus loses nothing; where a loss happened (bus_bench):
+  // here = in DDS, a sequence gap without these = the reader's keep-last history overwrote it.
+  if (Result<bus::ReaderLosses> losses = bus_->observations.Losses(); losses.ok()) {
+    observations_lost_in_dds_->store(losses->lost, std::memory_order_relaxed);
+    observations_rejected_by_reader_->store(losses->rejected, std::memory_order_relaxed);
+  }
 }
 
 void PositioningService::LogRejection(const ldst_Observation& observation, const Status& why) {

@@ -16,7 +16,8 @@ set_tests_properties(core_bench_smoke PROPERTIES LABELS integration TIMEOUT 120)
 if(TARGET ldst-positioning)
   include(${PROJECT_SOURCE_DIR}/tests/support/bus_test_env.cmake)
   add_executable(bus_bench bus_bench.cpp)
-  target_link_libraries(bus_bench PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags GTest::gtest)
+  target_link_libraries(bus_bench PRIVATE ldst_messages ldst_sim ldst_bus ldst_flags GTest::gtest
+                                          fmt::fmt)
   ldst_test_paths(bus_bench
     kBusLoopbackUri "file://${LDST_BUS_LOOPBACK_XML}"
     kPositioning "$<TARGET_FILE:ldst-positioning>")

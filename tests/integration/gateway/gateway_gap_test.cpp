@@ -75,7 +75,7 @@ TEST_F(GatewayGap, AnOutageLongerThanTheReplayWindowIsRecordedAsAGap) {
       Eventually([&] { return poll() >= 40 && Tracker().target_positions_stored() >= 40; }, 20s));
   StopGatewayProcess(SIGKILL);
   const std::size_t before_kill = poll();
-  // Poll throughout: this reader is live (keep-last kLiveDepth), it must not fall behind.
+  // Poll throughout: this reader is live (keep-last LiveDepth()), it must not fall behind.
   for (auto until = std::chrono::steady_clock::now() + 5s;
        std::chrono::steady_clock::now() < until;)
     std::this_thread::sleep_for(50ms), poll();

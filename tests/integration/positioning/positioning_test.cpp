@@ -76,7 +76,7 @@ class PositioningTest : public ::testing::Test {
   }
 
   /// Publishes in chunks of 50 and waits for each chunk's positions before the next, so the
-  /// live keep-last history of this reader (kTargetPositions, kLiveDepth per tracker) can never
+  /// live keep-last history of this reader (kTargetPositions, LiveDepth() per tracker) can never
   /// overflow.
   /// `include_references`: reference sightings are positioned too.
   void Publish(const std::vector<ldst_Observation>& samples, bool include_references = false) {
