@@ -1,6 +1,8 @@
 #include "sim/network_scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 
 #include <fmt/format.h>
@@ -140,6 +142,181 @@ Result<NetworkScenario> NetworkFamilyScenario(const NetworkFamily& family, std::
     s.points.push_back({fmt::format("R{}", r + 1), origin.GeodeticFromEnu(enu), true, 0.0});
   }
   return s;
+}
+
+bool UntaggedSession::IsValid(std::string* error) const {
+  auto fail = [error](std::string text) {
+    if (error) *error = std::move(text);
+    return false;
+  };
+  if (trackers < 2 || trackers > 3) return fail("trackers must be 2..3");
+  if (groups < 0 || targets_per_group < 1 || moving < 0) return fail("groups, moving must be >= 0");
+  if (groups * targets_per_group + moving < 1) return fail("no targets");
+  if (!(spacing_m >= 1.0 && spacing_m <= 500.0)) return fail("spacing_m must be 1..500");
+  if (surveyed < 0 || surveyed > 4) return fail("surveyed must be 0..4");
+  if (scans < 2) return fail("scans must be >= 2");
+  if (!(scan_s > 0.0)) return fail("scan_s must be > 0");
+  if (!(clutter_fraction >= 0.0 && clutter_fraction < 0.5))
+    return fail("clutter_fraction must be in [0, 0.5)");
+  return true;
+}
+
+Result<UntaggedRun> SimulateUntaggedSession(const UntaggedSession& session, std::uint64_t seed) {
+  std::string error;
+  if (!session.IsValid(&error)) return InvalidArgument("untagged session: " + error);
+  NetworkFamily family;
+  family.trackers = session.trackers;
+  family.targets = 0;
+  family.surveyed = session.surveyed;
+  Result<NetworkScenario> base = NetworkFamilyScenario(family, seed);
+  if (!base.ok()) return base.status();
+  UntaggedRun out;
+  NetworkScenario& s = out.scenario;
+  s = std::move(base).value();
+  s.name = fmt::format("untagged: {} trackers, {}x{} targets {} m apart, {} moving, {} surveyed",
+                       session.trackers, session.groups, session.targets_per_group,
+                       session.spacing_m, session.moving, session.surveyed);
+  s.sightings_per_point = session.scans;
+  s.sighting_interval_s = session.scan_s;
+  std::mt19937_64 rng(seed ^ 0x756e746167676564ULL);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  for (NetworkTrackerSim& t : s.trackers) {
+    for (Param p : {Param::kPsiE, Param::kPsiU, Param::kAlpha, Param::kGamma})
+      t.errors(Index(p)) = (unit(rng) < 0.5 ? -1.0 : 1.0) * uniform(0.1, 0.3) * kDeg;
+  }
+  const geo::LocalEnu origin(kOrigin);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const NetworkTrackerSim& t : s.trackers)
+    centroid += origin.EnuFromGeodetic(t.observer) / static_cast<double>(s.trackers.size());
+  // Static targets: ENU at the origin.
+  std::vector<Eigen::Vector3d> statics;
+  std::vector<Eigen::Vector3d> centres;
+  const int side = static_cast<int>(std::ceil(std::sqrt(session.targets_per_group)));
+  for (int g = 0; g < session.groups; ++g) {
+    Eigen::Vector3d centre;
+    for (int attempt = 0; attempt < 1000; ++attempt) {
+      const double az = uniform(0.0, 360.0) * kDeg, d = uniform(600.0, 1800.0);
+      centre = centroid + Eigen::Vector3d(d * std::sin(az), d * std::cos(az), uniform(0.0, 40.0));
+      if (std::all_of(centres.begin(), centres.end(), [&](const Eigen::Vector3d& c) {
+            return (c - centre).head<2>().norm() >= 300.0 + 2.0 * side * session.spacing_m;
+          }))
+        break;
+    }
+    centres.push_back(centre);
+    for (int k = 0; k < session.targets_per_group; ++k)
+      statics.push_back(centre + session.spacing_m * Eigen::Vector3d(k % side, k / side, 0.0));
+  }
+  for (std::size_t j = 0; j < statics.size(); ++j)
+    s.points.push_back(
+        {fmt::format("S{:02d}", j + 1), origin.GeodeticFromEnu(statics[j]), false, 0.0});
+  // Moving targets, kept clear of every other target over the run.
+  const double run_s = session.scans * session.scan_s;
+  const double clear_m = std::max(session.spacing_m, 50.0);
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> movers;  // start, velocity (ENU)
+  auto position = [](const std::pair<Eigen::Vector3d, Eigen::Vector3d>& m, double t) {
+    return Eigen::Vector3d(m.first + m.second * t);
+  };
+  for (int j = 0; j < session.moving; ++j) {
+    std::pair<Eigen::Vector3d, Eigen::Vector3d> mover;
+    for (int attempt = 0; attempt < 1000; ++attempt) {
+      const double az = uniform(0.0, 360.0) * kDeg, d = uniform(600.0, 1800.0);
+      const double heading = uniform(0.0, 360.0) * kDeg, speed = uniform(2.0, 8.0);
+      mover = {centroid + Eigen::Vector3d(d * std::sin(az), d * std::cos(az), uniform(0.0, 40.0)),
+               Eigen::Vector3d(speed * std::sin(heading), speed * std::cos(heading), 0.0)};
+      bool clear = true;
+      for (double t = 0.0; t <= run_s && clear; t += 0.5 * session.scan_s) {
+        const Eigen::Vector3d p = position(mover, t);
+        for (const Eigen::Vector3d& q : statics) clear = clear && (p - q).norm() >= clear_m;
+        for (const auto& other : movers)
+          clear = clear && (p - position(other, t)).norm() >= clear_m;
+      }
+      if (clear) break;
+    }
+    movers.push_back(mover);
+    NetworkPointSim point{fmt::format("M{:02d}", j + 1), origin.GeodeticFromEnu(mover.first), false,
+                          0.0};
+    // PointPositionAt moves in the ENU frame at the point's own position: the origin's ENU
+    // velocity is close to it (within 0.03 deg of rotation at 2 km).
+    point.velocity_enu_mps = mover.second;
+    s.points.push_back(std::move(point));
+  }
+  for (const NetworkPointSim& p : s.points)
+    if (p.surveyed) out.run.references.push_back({p.id, p.position, p.survey_sigma_m});
+  // Sightings, scan by scan.
+  NoiseSource noise(seed);
+  const double clutter_p = session.clutter_fraction / (1.0 - session.clutter_fraction);
+  int clutter_count = 0;
+  std::vector<std::size_t> order(s.points.size());
+  std::vector<std::size_t> by_time;
+  auto sight = [&](const NetworkTrackerSim& tracker, double stamp_s, const geo::Geodetic& at,
+                   const std::string& truth_id, bool reference) -> Status {
+    SightingInput input;
+    input.stamp_s = stamp_s;
+    input.tracker_id = tracker.tracker_id;
+    input.observer = TrackerPositionAt(tracker, stamp_s);
+    input.errors = tracker.errors;
+    input.noise = tracker.noise;
+    input.offset_enu_m = geo::LocalEnu(input.observer).EnuFromGeodetic(at);
+    Observation o;
+    TruthRow truth;
+    if (Status made = SimulateSighting(input, noise, &o, &truth); !made.ok()) return made;
+    if (reference) {
+      o.reference_id = truth_id;
+      truth.reference_id = truth_id;
+    } else {
+      truth.target_id = truth_id;
+    }
+    out.run.observations.push_back(std::move(o));
+    out.run.truth.push_back(std::move(truth));
+    return Status::Ok();
+  };
+  const double slot_s = session.scan_s / static_cast<double>(s.points.size() + 1);
+  for (int k = 0; k < session.scans; ++k) {
+    for (std::size_t t = 0; t < s.trackers.size(); ++t) {
+      const NetworkTrackerSim& tracker = s.trackers[t];
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      std::shuffle(order.begin(), order.end(), rng);
+      for (std::size_t slot = 0; slot < order.size(); ++slot) {
+        const NetworkPointSim& point = s.points[order[slot]];
+        const double stamp_s = k * session.scan_s + (static_cast<double>(slot) + 0.5) * slot_s +
+                               0.003 * static_cast<double>(t);
+        if (Status st =
+                sight(tracker, stamp_s, PointPositionAt(point, stamp_s), point.id, point.surveyed);
+            !st.ok())
+          return st;
+        if (point.surveyed || !(unit(rng) < clutter_p)) continue;
+        // Clutter: 5-300 m from a random target, seen by this tracker once.
+        const std::size_t near =
+            static_cast<std::size_t>(unit(rng) * static_cast<double>(statics.size())) %
+            std::max<std::size_t>(statics.size(), 1);
+        const Eigen::Vector3d anchor =
+            statics.empty() ? position(movers[0], stamp_s) : statics[near];
+        const double az = uniform(0.0, 360.0) * kDeg, r = uniform(5.0, 300.0);
+        const Eigen::Vector3d c = anchor + Eigen::Vector3d(r * std::sin(az), r * std::cos(az),
+                                                           uniform(-anchor.z(), 40.0));
+        const double c_stamp_s = k * session.scan_s + uniform(0.0, session.scan_s);
+        if (Status st = sight(tracker, c_stamp_s, origin.GeodeticFromEnu(c),
+                              fmt::format("clutter-{}", ++clutter_count), false);
+            !st.ok())
+          return st;
+      }
+    }
+  }
+  // Time order, truth alongside.
+  by_time.resize(out.run.observations.size());
+  std::iota(by_time.begin(), by_time.end(), std::size_t{0});
+  std::stable_sort(by_time.begin(), by_time.end(), [&](std::size_t a, std::size_t b) {
+    return out.run.observations[a].stamp_s < out.run.observations[b].stamp_s;
+  });
+  SimulatedRun sorted;
+  sorted.references = std::move(out.run.references);
+  for (std::size_t i : by_time) {
+    sorted.observations.push_back(std::move(out.run.observations[i]));
+    sorted.truth.push_back(std::move(out.run.truth[i]));
+  }
+  out.run = std::move(sorted);
+  return out;
 }
 
 }  // namespace ldst::sim

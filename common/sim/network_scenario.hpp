@@ -71,6 +71,39 @@ struct NetworkFamily {
 };
 Result<NetworkScenario> NetworkFamilyScenario(const NetworkFamily& family, std::uint64_t seed);
 
+/// An untagged session (issue 24, docs/model.md section 12.5): targets of opportunity nobody
+/// tagged. `trackers` (2 or 3) at the family's places (NetworkFamilyScenario), each with its own
+/// errors (psi_e, psi_u, alpha, gamma, each 0.1-0.3 deg with a random sign) and LDS linearity
+/// sign; `groups` groups of `targets_per_group` static targets on a square grid spacing_m apart
+/// (one height per group, 0-40 m; group centres 0.6-1.8 km from the trackers' centroid, at
+/// least 300 m apart), `moving` targets at 2-8 m/s on straight horizontal lines (kept at least
+/// max(spacing_m, 50 m) from every other target over the run), `surveyed` reference points
+/// (sighted with reference_id, as the family's). Every `scan_s` each tracker sights every point
+/// once, in its own random order; with probability clutter_fraction / (1 - clutter_fraction)
+/// per target sighting it also sights clutter: a point no other tracker sees, 5-300 m from a
+/// random target, at a random time of the scan. Target and clutter sightings carry no
+/// target_id; truth[i].target_id names the target, or "clutter-N".
+struct UntaggedSession {
+  int trackers = 3;
+  int groups = 4;
+  int targets_per_group = 4;
+  double spacing_m = 20.0;
+  int moving = 2;
+  int surveyed = 2;
+  int scans = 6;
+  double scan_s = 4.0;
+  double clutter_fraction = 0.05;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// The session's scenario (trackers and points; sightings_per_point = scans) and its run.
+struct UntaggedRun {
+  NetworkScenario scenario;
+  SimulatedRun run;  ///< time ordered; truth[i] belongs to observations[i]
+};
+Result<UntaggedRun> SimulateUntaggedSession(const UntaggedSession& session, std::uint64_t seed);
+
 /// The tracker's true antenna position at time t_s (it moves along velocity_enu_mps).
 geo::Geodetic TrackerPositionAt(const NetworkTrackerSim& tracker, double t_s);
 /// The point's true position at time t_s (it moves along velocity_enu_mps).

@@ -93,3 +93,16 @@ if(TARGET ldst-positioning AND TARGET ldst-gateway)
   set_tests_properties(load_bench_burst_short PROPERTIES LABELS integration TIMEOUT 90
                        ENVIRONMENT "CYCLONEDDS_URI=file://${LDST_BUS_LOOPBACK_XML}")
 endif()
+
+# association_bench (issue 24): targets of opportunity over seeded untagged sessions;
+# correctness, per-run counts, parameter RMS against the tagged solve, NEES. Run by hand:
+#   ./association_bench [--runs 100] [--spacings 10,20,50,100,200]
+add_executable(association_bench association_bench.cpp
+                                 ${PROJECT_SOURCE_DIR}/tests/unit/estimation/untagged_case.cpp)
+target_include_directories(association_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/estimation)
+target_link_libraries(association_bench PRIVATE ldst_estimation ldst_sim fmt::fmt)
+ldst_target_warnings(association_bench)
+# Smoke run: the harness builds and runs (2 runs; the goals are judged by the unit test and by
+# hand at 100 runs, not here).
+add_test(NAME association_bench_smoke COMMAND association_bench --runs 2 --spacings 20 --check 0)
+set_tests_properties(association_bench_smoke PROPERTIES LABELS integration TIMEOUT 120)
