@@ -34,6 +34,30 @@ AssociationCalibration CalibrationForAssociation(const NetworkTrackerSpec& spec,
   return c;
 }
 
+namespace {
+
+// Sightings whose fellow sightings (those given the same target; none when not associated)
+// differ between two associations: the target ids themselves may be renumbered.
+int Changed(const std::vector<std::string>& before, const std::vector<std::string>& after) {
+  auto groups = [](const std::vector<std::string>& target_of) {
+    std::map<std::string, std::vector<std::size_t>> members;
+    for (std::size_t i = 0; i < target_of.size(); ++i)
+      if (!target_of[i].empty()) members[target_of[i]].push_back(i);
+    return members;
+  };
+  const auto a = groups(before), b = groups(after);
+  static const std::vector<std::size_t> kNone;
+  int changed = 0;
+  for (std::size_t i = 0; i < before.size() && i < after.size(); ++i) {
+    const auto& fa = before[i].empty() ? kNone : a.at(before[i]);
+    const auto& fb = after[i].empty() ? kNone : b.at(after[i]);
+    if (fa != fb || before[i].empty() != after[i].empty()) ++changed;
+  }
+  return changed;
+}
+
+}  // namespace
+
 UntaggedNetworkSolution EstimateUntaggedNetwork(const NetworkProblem& problem,
                                                 const NetworkOptions& options,
                                                 const AssociationOptions& association,
@@ -58,9 +82,8 @@ UntaggedNetworkSolution EstimateUntaggedNetwork(const NetworkProblem& problem,
     AssociationRound r;
     r.stats = a.stats;
     if (round > 1) {
-      for (std::size_t i = 0; i < a.target_of.size(); ++i)
-        if (a.target_of[i] != out.association.target_of[i]) ++r.changed;
-      if (r.changed == 0) {
+      r.changed = Changed(out.association.target_of, a.target_of);
+      if (r.changed == 0 && a.target_of == out.association.target_of) {
         r.solve = out.solution.status;
         out.rounds.push_back(std::move(r));
         break;  // the last solve already used this association

@@ -4,7 +4,8 @@
 // with every tracker at its prior mean and the uncalibrated gates; each later round
 // re-associates with the last solve's calibrations (values, and covariances with the held
 // directions removed: the gates shrink as the calibration improves) and solves again. It stops
-// when an association repeats the previous one, or after max_rounds solves.
+// when an association repeats the previous one (the same targets with the same ids: the ids
+// follow from the targets), or after max_rounds solves.
 
 #include <string>
 #include <vector>
@@ -16,8 +17,10 @@ namespace ldst {
 
 struct AssociationRound {
   AssociationStats stats;
-  int changed = 0;  ///< sightings whose target differs from the previous round's (round 1: 0)
-  Status solve;     ///< the network solve's status after this association
+  /// Sightings whose fellow sightings (same target) differ from the previous round's (round 1:
+  /// 0); target ids alone may be renumbered.
+  int changed = 0;
+  Status solve;  ///< the network solve's status after this association
 };
 
 struct UntaggedNetworkSolution {

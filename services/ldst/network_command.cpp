@@ -16,6 +16,7 @@
 #include "io/file_io.hpp"
 #include "io/json.hpp"
 #include "io/sightings_csv.hpp"
+#include "network_untagged.hpp"
 #include "report/calibration_json.hpp"
 #include "sim/network_scenario.hpp"
 
@@ -124,7 +125,9 @@ int RunCalibrateNetwork(const std::vector<std::string>& args, std::ostream& out,
       "points (reference_id). A target marked with --cv-target moves at constant velocity:\n"
       "its position at the mean stamp of its sightings and its velocity are estimated, and\n"
       "targets.csv gains stamp_s, vel_e_mps, vel_n_mps, vel_u_mps (ENU at the target) and\n"
-      "their sigmas (empty for the static targets).",
+      "their sigmas (empty for the static targets). Untagged sightings (empty target_id, no\n"
+      "reference_id) are associated across trackers first; DIR/associations.csv says which\n"
+      "target each row became, or that it was left out as clutter.",
       "ldst calibrate --network");
   Configure(*flags);
   flags->add_flag("--network", f.network, "calibrate the network (required for this form)");
@@ -144,7 +147,7 @@ int RunCalibrateNetwork(const std::vector<std::string>& args, std::ostream& out,
                ? kExitUsage
                : kExitFailed;
   }
-  const NetworkSolution solution = EstimateNetwork(*problem);
+  const NetworkSolution solution = SolveCalibrateNetwork(*problem, f.out_dir, out);
   out << solution.Report();
   if (!solution.status.ok()) {
     err << "ldst calibrate --network: " << solution.status.ToString() << "\n";
@@ -179,6 +182,8 @@ Result<sim::SimulatedRun> SimulateNetworkScenario(const std::string& name, std::
       return false;
     }
   };
+  if (name.rfind("network:untagged:", 0) == 0)
+    return SimulateUntaggedScenario(name, seed, description);
   if (parts.size() < 3 || parts[0] != "network" || !number(1, &family.trackers) ||
       !number(2, &family.targets) ||
       (parts.size() > 3 && parts[3] != "moving" && !number(3, &family.surveyed)))

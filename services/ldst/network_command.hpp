@@ -9,7 +9,8 @@
 // --calibration`), DIR/targets.csv (target_id,lat_deg,lon_deg,height_m,ecef_x_m,ecef_y_m,
 // ecef_z_m,sigma_e_m,sigma_n_m,sigma_u_m; common targets only, sigmas 1-sigma along the
 // target's local East, North, Up) and DIR/report.txt (observability with the gauge named,
-// per-tracker summaries, outliers, targets that constrain nothing).
+// per-tracker summaries, outliers, targets that constrain nothing). Untagged sightings are
+// associated first and DIR/associations.csv written (network_untagged.hpp, issue 24).
 
 #include <cstdint>
 #include <ostream>
@@ -25,7 +26,8 @@ namespace ldst::cli {
 int RunCalibrateNetwork(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 /// "network:T:N[:S][:moving]": T trackers (1-3), N common targets, S surveyed points
-/// (sim/network_scenario.hpp). InvalidArgument naming the part for anything else.
+/// (sim/network_scenario.hpp), or "network:untagged:SPACING_M" (network_untagged.hpp).
+/// InvalidArgument naming the part for anything else.
 Result<sim::SimulatedRun> SimulateNetworkScenario(const std::string& name, std::uint64_t seed,
                                                   std::string* description);
 

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -343,4 +344,54 @@ TEST_F(LdstCli, NetworkCalibrationEstimatesAConstantVelocityTarget) {
                             " --cv-target T99 --out " + Path("cvbad"));
   EXPECT_NE(typo.exit_code, 0);
   EXPECT_NE(typo.err.find("T99"), std::string::npos) << typo.err;
+}
+
+// Targets of opportunity (issue 24): an untagged session calibrates through `ldst calibrate
+// --network`; associations.csv, checked row by row against truth.csv, is right.
+TEST_F(LdstCli, NetworkCalibrationAssociatesUntaggedSightings) {
+  const Outcome sim = Ldst("simulate --scenario network:untagged:20 --seed 3 --out " + Path("u"));
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const auto observations = ldst::io::CsvReader::ReadFile(Path("u/observations.csv")).value();
+  for (const auto& row : observations.rows())
+    ASSERT_TRUE(row.GetString("target_id").value().empty());  // nothing tagged
+  const Outcome cal = Ldst("calibrate --network --observations " + Path("u/observations.csv") +
+                           " --references " + Path("u/references.csv") + " --out " + Path("ucal"));
+  ASSERT_EQ(cal.exit_code, 0) << cal.out << cal.err;
+  EXPECT_NE(cal.out.find("round 1: association: "), std::string::npos) << cal.out;
+  EXPECT_NE(cal.out.find("rejected as clutter"), std::string::npos);
+  for (const char* tracker : {"trk-a", "trk-b", "trk-c"})
+    EXPECT_TRUE(fs::exists(Path(std::string("ucal/calibrations/") + tracker + ".json")));
+  const auto associations = ldst::io::CsvReader::ReadFile(Path("ucal/associations.csv")).value();
+  const auto truth = ldst::io::CsvReader::ReadFile(Path("u/truth.csv")).value();
+  ASSERT_EQ(associations.rows().size(), truth.rows().size());
+  std::map<std::string, std::map<std::string, int>> truths_of;
+  int clutter = 0, clutter_left_out = 0, associated = 0;
+  for (std::size_t i = 0; i < truth.rows().size(); ++i) {
+    const std::string true_id = truth.rows()[i].GetString("target_id").value();
+    const std::string status = associations.rows()[i].GetString("status").value();
+    if (true_id.empty()) {
+      EXPECT_EQ(status, "tagged");  // a reference sighting
+      continue;
+    }
+    const bool is_clutter = true_id.rfind("clutter-", 0) == 0;
+    clutter += is_clutter ? 1 : 0;
+    if (status == "clutter") clutter_left_out += is_clutter ? 1 : 0;
+    if (status != "associated") continue;
+    ++associated;
+    ++truths_of[associations.rows()[i].GetString("target_id").value()][true_id];
+  }
+  int correct = 0;
+  for (const auto& [target, truths] : truths_of) {
+    int most = 0;
+    for (const auto& [true_id, count] : truths) most = std::max(most, count);
+    correct += most;
+  }
+  EXPECT_EQ(truths_of.size(), 18u);  // 16 static targets and 2 moving ones
+  EXPECT_GE(correct, 0.99 * associated) << correct << " of " << associated;
+  EXPECT_GT(clutter, 0);
+  EXPECT_GE(clutter_left_out, 0.9 * clutter) << clutter_left_out << " of " << clutter;
+  const std::string targets = ldst::io::ReadTextFile(Path("ucal/targets.csv")).value();
+  EXPECT_NE(targets.find("vel_e_mps"), std::string::npos);  // the movers as tracks
+
+  EXPECT_EQ(Ldst("simulate --scenario network:untagged:x --out " + Path("v")).exit_code, 2);
 }
