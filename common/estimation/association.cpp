@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 
@@ -82,8 +83,12 @@ double Chi2(const Eigen::Vector3d& d, const Eigen::Matrix3d& c) {
 
 // Within one tracker: its points (time ordered) into tracks, by epoch.
 std::vector<std::vector<int>> LinkTracks(const std::vector<Point>& points,
-                                         const std::vector<int>& mine,
+                                         const std::vector<int>& mine, double origin_s,
                                          const AssociationOptions& o) {
+  auto epoch_of = [&](int m) {
+    return static_cast<long>(
+        std::floor((points[static_cast<std::size_t>(m)].t_s - origin_s) / o.epoch_s));
+  };
   struct Track {
     std::vector<int> members;
     long last_epoch = 0;
@@ -92,13 +97,9 @@ std::vector<std::vector<int>> LinkTracks(const std::vector<Point>& points,
   std::vector<Track> tracks;
   std::size_t k = 0;
   while (k < mine.size()) {
-    const long epoch =
-        static_cast<long>(std::floor(points[static_cast<std::size_t>(mine[k])].t_s / o.epoch_s));
+    const long epoch = epoch_of(mine[k]);
     std::vector<int> now;
-    while (k < mine.size() &&
-           static_cast<long>(
-               std::floor(points[static_cast<std::size_t>(mine[k])].t_s / o.epoch_s)) == epoch)
-      now.push_back(mine[k++]);
+    while (k < mine.size() && epoch_of(mine[k]) == epoch) now.push_back(mine[k++]);
     std::vector<int> live;
     for (std::size_t t = 0; t < tracks.size(); ++t)
       if (epoch - tracks[t].last_epoch <= o.max_gap_epochs) live.push_back(static_cast<int>(t));
@@ -230,14 +231,17 @@ AssociationResult AssociateSightings(
     points.push_back(std::move(p));
   }
 
-  // 2. Tracks within each tracker.
+  // 2. Tracks within each tracker; epochs count from just before the first sighting.
+  double origin_s = std::numeric_limits<double>::infinity();
+  for (const Point& p : points) origin_s = std::min(origin_s, p.t_s);
+  origin_s -= 0.01 * o.epoch_s;
   std::vector<std::vector<TrackRef>> tracks_of;  // per tracker, tracker_id order
   for (auto& [tracker, mine] : of_tracker) {
     std::stable_sort(mine.begin(), mine.end(), [&](int a, int b) {
       return points[static_cast<std::size_t>(a)].t_s < points[static_cast<std::size_t>(b)].t_s;
     });
     std::vector<TrackRef> tracks;
-    for (std::vector<int>& members : LinkTracks(points, mine, o)) {
+    for (std::vector<int>& members : LinkTracks(points, mine, origin_s, o)) {
       TrackRef t;
       t.tracker = static_cast<int>(tracks_of.size());
       t.fit = FitPoints(points, members, 0.5 * o.epoch_s);

@@ -6,13 +6,15 @@
 // 1. Locate: each untagged sighting is located with its tracker's current calibration (values)
 //    and two ECEF covariances: its sensor noise, and the calibration's share (Jacobian x
 //    calibration covariance x Jacobian^T), fully correlated over that tracker's sightings.
-// 2. Tracks within a tracker: epoch e = floor(stamp_s / epoch_s) (a scan: a tracker sights a
-//    target at most once per epoch). At each epoch the tracker's live tracks (continued within
-//    max_gap_epochs) are predicted to each sighting's stamp (straight-line least-squares fit
-//    of their sightings; a track without a velocity yet gets speed_sigma_mps per axis of motion
-//    allowance) and matched to that epoch's sightings by a linear assignment (assignment.hpp)
-//    over the pairs inside link_gate_chi2 (sensor noise only: the calibration bias is common to
-//    one tracker's sightings); an unmatched sighting starts a track.
+// 2. Tracks within a tracker: epoch e = floor((stamp_s - t_0) / epoch_s), t_0 = the first
+//    untagged sighting's stamp - epoch_s / 100 (epoch_s: the scan period; a tracker sights a
+//    target at most once per epoch; a second sighting of it in one epoch starts a track). At each
+//    epoch the tracker's live tracks (continued within max_gap_epochs) are predicted to each
+//    sighting's stamp (straight-line least-squares fit of their sightings; a track without a
+//    velocity yet gets speed_sigma_mps per axis of motion allowance) and matched to that epoch's
+//    sightings by a linear assignment (assignment.hpp) over the pairs inside link_gate_chi2 (sensor
+//    noise only: the calibration bias is common to one tracker's sightings); an unmatched sighting
+//    starts a track.
 // 3. Tracks across trackers (sequential 2-D assignment, a greedy equivalent of S-D assignment):
 //    the first tracker's tracks (trackers in tracker_id order) seed the clusters; each further
 //    tracker's tracks are matched to all clusters so far by one linear assignment; an unmatched

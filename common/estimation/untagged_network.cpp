@@ -1,5 +1,6 @@
 #include "estimation/untagged_network.hpp"
 
+#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -68,6 +69,11 @@ UntaggedNetworkSolution EstimateUntaggedNetwork(const NetworkProblem& problem,
     out.solution.status =
         InvalidArgument("association: " + (max_rounds < 1 ? "max_rounds must be >= 1" : error));
     out.solution.message = out.solution.status.message();
+    return out;
+  }
+  if (std::none_of(problem.sightings.begin(), problem.sightings.end(), IsUntagged)) {
+    out.solution = EstimateNetwork(problem, options);
+    out.problem = problem;
     return out;
   }
   std::map<std::string, AssociationCalibration> calibrations;

@@ -42,7 +42,8 @@ ParamMatrix HeldDirectionsRemoved(const NetworkTrackerSpec& spec, const Estimati
 AssociationCalibration CalibrationForAssociation(const NetworkTrackerSpec& spec,
                                                  const EstimationSummary& summary);
 
-/// Solves `problem` (tagged sightings as they are; untagged ones associated). InvalidArgument in
+/// Solves `problem` (tagged sightings as they are; untagged ones associated). Without untagged
+/// sightings: one EstimateNetwork, no rounds, association.target_of empty. InvalidArgument in
 /// solution.status for invalid association options; otherwise as EstimateNetwork.
 UntaggedNetworkSolution EstimateUntaggedNetwork(const NetworkProblem& problem,
                                                 const NetworkOptions& options = {},

@@ -52,7 +52,8 @@ Observation ObservationFromIdl(const ldst_Observation& idl) {
   if (std::string ref = FromFixed(idl.reference_id); !ref.empty()) o.reference_id = std::move(ref);
   if (std::string target = FromFixed(idl.target_id); !target.empty())
     o.target_id = std::move(target);
-  o.common_target = (idl.flags & ldst_OBS_COMMON_TARGET) != 0 && o.target_id.has_value();
+  // With an empty target_id: an untagged common-target sighting (to be associated, issue 24).
+  o.common_target = (idl.flags & ldst_OBS_COMMON_TARGET) != 0 && !o.reference_id.has_value();
   o.sigma = {idl.sigma_position_m, idl.sigma_heading_rad, idl.sigma_pitch_rad, idl.sigma_roll_rad,
              idl.sigma_range_m};
   return o;
@@ -103,7 +104,7 @@ Status ObservationToIdl(const Observation& o, std::uint64_t sequence, ldst_Obser
   idl->sigma_roll_rad = o.sigma.roll_rad;
   idl->sigma_range_m = o.sigma.range_m;
   idl->sequence = sequence;
-  if (o.common_target && o.target_id) idl->flags |= ldst_OBS_COMMON_TARGET;
+  if (o.common_target && !o.reference_id) idl->flags |= ldst_OBS_COMMON_TARGET;
   return Status::Ok();
 }
 

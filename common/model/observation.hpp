@@ -42,7 +42,8 @@ struct Observation {
   std::optional<std::string> target_id;     ///< set for target sightings, when known
   /// target_id names a common target (LDS tag tgt=, a simulated common target): one that other
   /// trackers, or this one from elsewhere, sight too (network calibration). On the bus it is
-  /// the Observation flag OBS_COMMON_TARGET.
+  /// the Observation flag OBS_COMMON_TARGET. Set without a target_id: an untagged sighting of
+  /// a common target (a target of opportunity), associated by the software (issue 24).
   bool common_target = false;
   SightingSigmas sigma;  ///< its noise
 };

@@ -226,6 +226,19 @@ void CalibrationService::FinishNetworkRun(const RunSpec& spec,
   }
   for (const NetworkTargetEstimate& t : outcome->targets) reply.targets.push_back(TargetToIdl(t));
   counters_.Increment("runs_ok");
+  if (!outcome->association.empty()) {
+    const AssociationStats& last = outcome->association.back().stats;
+    counters_.Increment("network_sightings_associated",
+                        static_cast<std::uint64_t>(last.associated));
+    counters_.Increment("network_sightings_clutter", static_cast<std::uint64_t>(last.clutter));
+    logger_->Info("network_association",
+                  {{"request_id", spec.request_id},
+                   {"rounds", static_cast<double>(outcome->association.size())},
+                   {"pairs_gated", static_cast<double>(last.pairs_gated)},
+                   {"associated", static_cast<double>(last.associated)},
+                   {"clutter", static_cast<double>(last.clutter)},
+                   {"targets", static_cast<double>(last.targets)}});
+  }
   logger_->Info("network_run_done", {{"request_id", spec.request_id},
                                      {"trackers", static_cast<double>(outcome->trackers.size())},
                                      {"targets", static_cast<double>(outcome->targets.size())},

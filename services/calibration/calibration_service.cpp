@@ -74,7 +74,8 @@ CalibrationService::CalibrationService(const CalibrationConfig& config, service:
         "sequence_gaps", "catalog_updates", "requests", "requests_repeated", "runs_ok",
         "runs_failed", "calibrations_published", "calibrations_republished", "continuous_updates",
         "continuous_rejected", "store_errors", "common_target_sightings_received",
-        "common_target_sightings_stored"}) {
+        "common_target_sightings_stored", "network_sightings_associated",
+        "network_sightings_clutter"}) {
     counters_.Get(name);
   }
 }
@@ -279,8 +280,8 @@ Status CalibrationService::DrainObservations() {
       if (const std::string_view tracker = bus::ViewFixed(idl.tracker_id); !tracker.empty())
         bus_->observation_trackers.Note(tracker);
       const bool reference = !bus::ViewFixed(idl.reference_id).empty();
-      const bool common_target = !reference && (idl.flags & ldst_OBS_COMMON_TARGET) != 0 &&
-                                 !bus::ViewFixed(idl.target_id).empty();
+      // An empty target_id: untagged (a target of opportunity), associated by a network run.
+      const bool common_target = !reference && (idl.flags & ldst_OBS_COMMON_TARGET) != 0;
       if (reference) counters_.Increment("sightings_received");
       if (common_target) counters_.Increment("common_target_sightings_received");
       StoredSighting s;

@@ -23,6 +23,27 @@ Status CheckEveryTrackerSighted(const RunSpec& spec, const std::vector<Observati
   return Status::Ok();
 }
 
+io::JsonValue AssociationJson(const std::vector<AssociationRound>& rounds) {
+  io::JsonValue all = io::JsonValue::Array{};
+  for (const AssociationRound& r : rounds) {
+    const AssociationStats& s = r.stats;
+    io::JsonValue one = io::JsonValue::Object{};
+    for (const auto& [name, value] : {std::pair<const char*, int>{"untagged", s.untagged},
+                                      {"invalid", s.invalid},
+                                      {"tracks", s.tracks},
+                                      {"candidate_pairs", s.candidate_pairs},
+                                      {"pairs_gated", s.pairs_gated},
+                                      {"targets", s.targets},
+                                      {"moving_targets", s.moving_targets},
+                                      {"associated", s.associated},
+                                      {"clutter", s.clutter},
+                                      {"changed", r.changed}})
+      one.Set(name, static_cast<std::int64_t>(value));
+    all.Push(std::move(one));
+  }
+  return all;
+}
+
 Status Unusable(const std::string& what, const NetworkSolution& solution) {
   return FailedPrecondition(
       fmt::format("{}; no tracker was calibrated; network report:\n{}", what, solution.Report()));
@@ -46,7 +67,8 @@ Result<NetworkOutcome> EstimateNetworkRun(const RunSpec& spec,
   problem.references = references;
   NetworkOptions options;
   options.loss = spec.loss;
-  const NetworkSolution solution = EstimateNetwork(problem, options);
+  const UntaggedNetworkSolution solved = EstimateUntaggedNetwork(problem, options);
+  const NetworkSolution& solution = solved.solution;
   if (!solution.status.ok()) {
     if (solution.status.code() == StatusCode::kInvalidArgument)
       return InvalidArgument("params: " + solution.status.message());
@@ -56,6 +78,7 @@ Result<NetworkOutcome> EstimateNetworkRun(const RunSpec& spec,
     return Unusable("unobservable: the sightings determine no parameter direction", solution);
   NetworkOutcome outcome;
   outcome.sightings_used = sightings.size();
+  outcome.association = solved.rounds;
   for (const NetworkTrackerSolution& t : solution.trackers) {
     if (!t.summary.IsSolutionUsable())
       return Unusable(fmt::format("tracker \"{}\": no usable estimate ({})", t.tracker_id,
@@ -92,6 +115,7 @@ io::JsonValue NetworkResultJson(const NetworkOutcome& outcome,
     trackers.Set(t.calibration.tracker_id, std::move(report));
   }
   json.Set("trackers", std::move(trackers));
+  if (!outcome.association.empty()) json.Set("association", AssociationJson(outcome.association));
   return json;
 }
 

@@ -12,6 +12,7 @@
 #include "calibration_run.hpp"
 #include "estimation/network_estimator.hpp"
 #include "estimation/summary.hpp"
+#include "estimation/untagged_network.hpp"
 #include "io/json.hpp"
 #include "model/observation.hpp"
 #include "model/parameters.hpp"
@@ -32,10 +33,14 @@ struct NetworkOutcome {
   std::string report;                          ///< NetworkSolution::Report()
   std::vector<std::string> undetermined;       ///< the held directions in words
   std::size_t sightings_used = 0;              ///< sightings handed to the estimator
+  /// Untagged sightings among them (issue 24): one entry per association round (see
+  /// estimation/untagged_network.hpp); empty when every sighting was tagged.
+  std::vector<AssociationRound> association;
 };
 
 /// Estimates the network of spec.network_trackers from `sightings` (common-target sightings
-/// with target_id, reference sightings with reference_id, of those trackers) and the catalog.
+/// with target_id, untagged ones without (associated first: EstimateUntaggedNetwork), reference
+/// sightings with reference_id, of those trackers) and the catalog.
 /// FailedPrecondition naming the tracker when one has no sighting, and with the network report
 /// when the estimator fails, determines nothing, or leaves a tracker with no usable estimate.
 Result<NetworkOutcome> EstimateNetworkRun(const RunSpec& spec,
@@ -43,7 +48,9 @@ Result<NetworkOutcome> EstimateNetworkRun(const RunSpec& spec,
                                           const std::vector<ReferencePoint>& references);
 
 /// The reply's result JSON of a successful run: {"report", "undetermined", "trackers":
-/// {tracker_id: cal.json "report" plus "version"}}; versions[i] belongs to outcome.trackers[i].
+/// {tracker_id: cal.json "report" plus "version"}}, and with untagged sightings "association":
+/// one object per round {untagged, invalid, tracks, candidate_pairs, pairs_gated, targets,
+/// moving_targets, associated, clutter, changed}; versions[i] belongs to outcome.trackers[i].
 io::JsonValue NetworkResultJson(const NetworkOutcome& outcome,
                                 const std::vector<std::int64_t>& versions);
 

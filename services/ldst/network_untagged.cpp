@@ -1,6 +1,5 @@
 #include "network_untagged.hpp"
 
-#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -34,9 +33,8 @@ Status WriteAssociationsCsv(const std::string& path, const NetworkProblem& probl
 
 NetworkSolution SolveCalibrateNetwork(const NetworkProblem& problem, const std::string& out_dir,
                                       std::ostream& out) {
-  if (std::none_of(problem.sightings.begin(), problem.sightings.end(), IsUntagged))
-    return EstimateNetwork(problem);
   const UntaggedNetworkSolution solved = EstimateUntaggedNetwork(problem);
+  if (solved.rounds.empty()) return solved.solution;  // nothing untagged
   for (std::size_t k = 0; k < solved.rounds.size(); ++k)
     out << fmt::format("round {}: {}; {} changed\n", k + 1, solved.rounds[k].stats.ToString(),
                        solved.rounds[k].changed);

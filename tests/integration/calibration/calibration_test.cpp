@@ -13,9 +13,11 @@
 #include "estimation/network_estimator.hpp"
 #include "estimation/paper_estimator.hpp"
 #include "estimation/sighting.hpp"
+#include "estimation/untagged_network.hpp"
 #include "io/json.hpp"
 #include "messages/messages.hpp"
 #include "service_harness.hpp"
+#include "sim/association_score.hpp"
 #include "sim/network_scenario.hpp"
 #include "sim/simulator.hpp"
 #include "sqlite/sqlite.hpp"
@@ -745,6 +747,93 @@ TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {
         dir.File("db.log"));
     EXPECT_EQ(bad.ExitCode(), 1);
     EXPECT_NE(bad.Log().find("startup_failed"), std::string::npos) << bad.Log();
+  }
+}
+
+// Targets of opportunity (issue 24): an untagged session (OBS_COMMON_TARGET without a
+// target_id) through the service: stored, then a NETWORK window run associates the sightings
+// and calibrates every tracker; the reply's result says what the association did per round, the
+// counters count it, and the estimate is EstimateUntaggedNetwork's offline on the same
+// sightings.
+TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
+  StartService();
+  sim::UntaggedSession session;
+  session.surveyed = 0;  // no catalog: the common rotation is held at its prior
+  auto run = sim::SimulateUntaggedSession(session, 4);
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  std::map<std::string, std::uint64_t> sequence;
+  std::vector<Observation> sent;
+  for (Observation o : run->run.observations) {
+    ASSERT_FALSE(o.target_id.has_value());
+    o.common_target = true;  // untagged: the flag without a target_id
+    ldst_Observation idl;
+    const std::int64_t stamp_ns = kSessionStartNs + std::llround(o.stamp_s * 1e9);
+    ASSERT_TRUE(msg::ObservationToIdl(o, ++sequence[o.tracker_id], &idl, stamp_ns).ok());
+    ASSERT_NE(idl.flags & ldst_OBS_COMMON_TARGET, 0u);
+    ASSERT_TRUE(observations_->writer.Write(idl).ok());
+    o.stamp_s = static_cast<double>(stamp_ns) * 1e-9;  // as the store gives it back
+    sent.push_back(o);
+  }
+  ASSERT_TRUE(observations_->writer.WaitForAcks(kMaxWait).ok());
+  ASSERT_TRUE(
+      WaitUntil([&] { return Counter("common_target_sightings_stored") == sent.size(); }, 5000ms))
+      << service_->Log();
+  EXPECT_EQ(StoreInteger("SELECT count(*) FROM common_target_sightings WHERE target_id = ''"),
+            static_cast<std::int64_t>(sent.size()));
+
+  bus::Owned<ldst_CalibrationRequest> request;
+  ASSERT_TRUE(bus::CopyToFixed(request.request_id, Unique("net-untagged")).ok());
+  ASSERT_TRUE(bus::CopyToFixed(request.model, "tilt").ok());
+  ASSERT_TRUE(bus::AssignDds(request.params, "").ok());
+  request.kind = ldst_CALIBRATION_REQUEST_NETWORK;
+  request.window_start_ns = kSessionStartNs;
+  request.window_end_ns = kSessionStartNs + 1'000'000'000'000LL;
+  const std::vector<std::string> trackers = {"trk-a", "trk-b", "trk-c"};
+  request.tracker_ids._buffer = dds_sequence_ldst_Id_allocbuf(trackers.size());
+  request.tracker_ids._length = request.tracker_ids._maximum =
+      static_cast<std::uint32_t>(trackers.size());
+  request.tracker_ids._release = true;
+  for (std::size_t i = 0; i < trackers.size(); ++i)
+    ASSERT_TRUE(bus::CopyToFixed(request.tracker_ids._buffer[i], trackers[i]).ok());
+  ASSERT_TRUE(requests_->writer.Write(request).ok());
+  const Reply ok = Final("net-untagged", 20000ms);
+  ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Log();
+  Result<io::JsonValue> result = io::ParseJson(ok.result);
+  ASSERT_TRUE(result.ok()) << ok.result;
+  const io::JsonValue* rounds = result->Find("association");
+  ASSERT_NE(rounds, nullptr) << ok.result;
+  const std::string text = io::WriteJson(*rounds, 0);
+  for (const char* key : {"pairs_gated", "associated", "clutter", "changed"})
+    EXPECT_NE(text.find(key), std::string::npos) << text;
+
+  // Offline on the same sightings (the service's order: tracker by tracker, by time).
+  NetworkProblem problem;
+  for (const std::string& t : trackers) {
+    NetworkTrackerSpec spec;
+    spec.tracker_id = t;
+    problem.trackers.push_back(spec);
+    for (const Observation& o : sent)
+      if (o.tracker_id == t) problem.sightings.push_back(o);
+  }
+  const UntaggedNetworkSolution offline = EstimateUntaggedNetwork(problem);
+  ASSERT_TRUE(offline.solution.IsSolutionUsable()) << offline.Report();
+  const AssociationStats& last = offline.rounds.back().stats;
+  EXPECT_GT(last.associated, 0);
+  EXPECT_GT(last.clutter, 0);
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        return Counter("network_sightings_associated") ==
+                   static_cast<std::uint64_t>(last.associated) &&
+               Counter("network_sightings_clutter") == static_cast<std::uint64_t>(last.clutter);
+      },
+      5000ms))
+      << last.ToString() << "\n"
+      << service_->Log();
+  for (std::size_t k = 0; k < trackers.size(); ++k) {
+    const auto published = Published(1, trackers[k]);
+    ASSERT_TRUE(published.has_value()) << trackers[k];
+    ExpectSameParameters(published->calibration.values,
+                         offline.solution.trackers[k].summary.estimate, 1e-9);
   }
 }
 
