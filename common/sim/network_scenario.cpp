@@ -26,6 +26,22 @@ constexpr double kReferences[4][3] = {
 
 }  // namespace
 
+namespace {
+
+// What one sighting of the point at `at` by `tracker` at stamp_s is made from.
+SightingInput InputOf(const NetworkTrackerSim& tracker, double stamp_s, const geo::Geodetic& at) {
+  SightingInput input;
+  input.stamp_s = stamp_s;
+  input.tracker_id = tracker.tracker_id;
+  input.observer = TrackerPositionAt(tracker, stamp_s);
+  input.errors = tracker.errors;
+  input.noise = tracker.noise;
+  input.offset_enu_m = geo::LocalEnu(input.observer).EnuFromGeodetic(at);
+  return input;
+}
+
+}  // namespace
+
 bool NetworkScenario::IsValid(std::string* error) const {
   auto fail = [error](std::string text) {
     if (error) *error = std::move(text);
@@ -75,14 +91,7 @@ Result<SimulatedRun> SimulateNetwork(const NetworkScenario& scenario, std::uint6
       const NetworkTrackerSim& tracker = scenario.trackers[t];
       const double stamp_s =
           static_cast<double>(k + 1) * scenario.sighting_interval_s + 0.01 * static_cast<double>(t);
-      SightingInput input;
-      input.stamp_s = stamp_s;
-      input.tracker_id = tracker.tracker_id;
-      input.observer = TrackerPositionAt(tracker, stamp_s);
-      input.errors = tracker.errors;
-      input.noise = tracker.noise;
-      input.offset_enu_m =
-          geo::LocalEnu(input.observer).EnuFromGeodetic(PointPositionAt(point, stamp_s));
+      const SightingInput input = InputOf(tracker, stamp_s, PointPositionAt(point, stamp_s));
       Observation o;
       TruthRow truth;
       if (Status made = SimulateSighting(input, noise, &o, &truth); !made.ok()) return made;
@@ -251,13 +260,7 @@ Result<UntaggedRun> SimulateUntaggedSession(const UntaggedSession& session, std:
   std::vector<std::size_t> by_time;
   auto sight = [&](const NetworkTrackerSim& tracker, double stamp_s, const geo::Geodetic& at,
                    const std::string& truth_id, bool reference) -> Status {
-    SightingInput input;
-    input.stamp_s = stamp_s;
-    input.tracker_id = tracker.tracker_id;
-    input.observer = TrackerPositionAt(tracker, stamp_s);
-    input.errors = tracker.errors;
-    input.noise = tracker.noise;
-    input.offset_enu_m = geo::LocalEnu(input.observer).EnuFromGeodetic(at);
+    const SightingInput input = InputOf(tracker, stamp_s, at);
     Observation o;
     TruthRow truth;
     if (Status made = SimulateSighting(input, noise, &o, &truth); !made.ok()) return made;

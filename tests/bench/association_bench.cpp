@@ -112,14 +112,17 @@ int main(int argc, char** argv) {
         t.clutter / t.runs, double(t.rounds) / t.runs, rms_tagged, rms_untagged, ratio, nees_tagged,
         nees_untagged, 1.0 - half, 1.0 + half);
     const double goal = spacing >= 20.0 ? 0.99 : 0.95;
-    const bool met = t.score.Precision() >= goal && ratio <= 1.1 && t.unusable == 0 &&
-                     std::abs(nees_untagged - 1.0) <= half;
-    if (!met) {
+    std::string failed;
+    if (t.score.Precision() < goal) failed += fmt::format(" precision < {:.2f};", goal);
+    if (!(ratio <= 1.1)) failed += " RMS ratio > 1.1;";
+    if (t.unusable > 0) failed += fmt::format(" {} runs unusable;", t.unusable);
+    // The NEES is the estimator's; the association's share shows as untagged against tagged.
+    if (!(std::abs(nees_untagged - 1.0) <= half))
+      failed += fmt::format(" untagged NEES/dof out of band (tagged {:.3f}: {} band);", nees_tagged,
+                            std::abs(nees_tagged - 1.0) <= half ? "in" : "also out of");
+    if (!failed.empty()) {
       all_met = false;
-      std::printf(
-          "  goal NOT met at %.0f m: precision >= %.2f, RMS ratio <= 1.1, NEES/dof in "
-          "band, every run usable (%d unusable)\n",
-          spacing, goal, t.unusable);
+      std::printf("  goal NOT met at %.0f m:%s\n", spacing, failed.c_str());
     }
   }
   std::printf("%s\n", all_met ? "all goals met" : "some goals not met");
