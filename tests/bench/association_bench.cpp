@@ -2,7 +2,8 @@
 // (sim::SimulateUntaggedSession: 3 trackers with 0.1-0.3 deg errors, 4 groups of 4 static
 // targets spacing_m apart, 2 moving targets, 2 surveyed points, 5 % clutter, 6 scans). For
 // every spacing: the association's correctness against the truth, the per-run counts (pairs
-// gated, sightings associated, rejected as clutter), the tracker parameter RMS of the untagged
+// gated, sightings associated, rejected as clutter; the precision and recall of the first,
+// uncalibrated round alone beside the final ones), the tracker parameter RMS of the untagged
 // solve against the tagged one on the same sightings, and NEES / dof of both with the band a
 // correct covariance gives at that many samples. Checks the goals and exits 1 if one fails.
 //
@@ -22,7 +23,7 @@
 namespace {
 
 struct Totals {
-  ldst::sim::AssociationScore score;
+  ldst::sim::AssociationScore score, first_round;  // first_round: the uncalibrated round alone
   int runs = 0, unusable = 0, rounds = 0;
   double gated = 0, candidates = 0, associated = 0, clutter = 0;
   double tagged_sq = 0, untagged_sq = 0;
@@ -62,7 +63,8 @@ int main(int argc, char** argv) {
   }
   bool all_met = true;
   std::printf(
-      "spacing_m runs | precision recall clutter_rejected splits | per run: candidates gated "
+      "spacing_m runs | round-1 precision recall | precision recall clutter_rejected splits | per "
+      "run: candidates gated "
       "associated clutter rounds | RMS_deg tagged untagged ratio | NEES/dof tagged untagged "
       "band\n");
   for (double spacing : spacings) {
@@ -78,6 +80,9 @@ int main(int argc, char** argv) {
       }
       ++t.runs;
       t.score += c->score;
+      ldst::Result<ldst::testing::UntaggedCase> one =
+          ldst::testing::RunUntaggedCase(session, seed0 + static_cast<std::uint64_t>(r), {}, 1);
+      if (one.ok()) t.first_round += one->score;
       t.rounds += static_cast<int>(c->rounds.size());
       const ldst::AssociationStats& last = c->rounds.back().stats;
       t.candidates += last.candidate_pairs;
@@ -105,12 +110,13 @@ int main(int argc, char** argv) {
     // independent: the trackers of one run correlate, so the true band is wider).
     const double half = 1.96 * std::sqrt(2.0 / std::max(1, t.dof * t.untagged_nees_n));
     std::printf(
-        "%9.0f %4d | %9.4f %6.4f %16.4f %6d | %18.1f %5.1f %10.1f %7.1f %6.2f | %15.4f %8.4f "
+        "%9.0f %4d | %17.4f %6.4f | %9.4f %6.4f %16.4f %6d | %18.1f %5.1f %10.1f %7.1f %6.2f | "
+        "%15.4f %8.4f "
         "%5.3f | %16.3f %9.3f [%.3f, %.3f]\n",
-        spacing, t.runs, t.score.Precision(), t.score.Recall(), t.score.ClutterRejection(),
-        t.score.split_targets, t.candidates / t.runs, t.gated / t.runs, t.associated / t.runs,
-        t.clutter / t.runs, double(t.rounds) / t.runs, rms_tagged, rms_untagged, ratio, nees_tagged,
-        nees_untagged, 1.0 - half, 1.0 + half);
+        spacing, t.runs, t.first_round.Precision(), t.first_round.Recall(), t.score.Precision(),
+        t.score.Recall(), t.score.ClutterRejection(), t.score.split_targets, t.candidates / t.runs,
+        t.gated / t.runs, t.associated / t.runs, t.clutter / t.runs, double(t.rounds) / t.runs,
+        rms_tagged, rms_untagged, ratio, nees_tagged, nees_untagged, 1.0 - half, 1.0 + half);
     const double goal = spacing >= 20.0 ? 0.99 : 0.95;
     std::string failed;
     if (t.score.Precision() < goal) failed += fmt::format(" precision < {:.2f};", goal);

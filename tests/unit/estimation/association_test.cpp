@@ -18,13 +18,14 @@ struct Aggregate {
   int unusable = 0;
 };
 
-Aggregate RunSeeds(double spacing_m, int seeds, const AssociationOptions& options = {}) {
+Aggregate RunSeeds(double spacing_m, int seeds, const AssociationOptions& options = {},
+                   int max_rounds = 4) {
   sim::UntaggedSession session;
   session.spacing_m = spacing_m;
   Aggregate a;
   for (int seed = 1; seed <= seeds; ++seed) {
     Result<testing::UntaggedCase> c =
-        testing::RunUntaggedCase(session, static_cast<std::uint64_t>(seed), options);
+        testing::RunUntaggedCase(session, static_cast<std::uint64_t>(seed), options, max_rounds);
     EXPECT_TRUE(c.ok()) << c.status().ToString();
     if (!c.ok()) continue;
     a.score += c->score;
@@ -67,6 +68,15 @@ TEST(Association, UntaggedSessionsMeetTheGoalsAt20m) {
 
 TEST(Association, UntaggedSessionsMeetTheGoalsAt10m) {
   EXPECT_TRUE(MeetsGoals(RunSeeds(10.0, 20), 10.0));
+}
+
+// The first round alone, with the uncalibrated gates (5-7 m per axis against targets 20 m
+// apart), is already nearly right: the assignment, not the gate, picks the pairs (a greedy
+// first-gated match in its place gives 0.90 here; the later rounds would hide that).
+TEST(Association, TheUncalibratedRoundIsNearlyRightAt20m) {
+  const Aggregate a = RunSeeds(20.0, 20, {}, 1);
+  EXPECT_GE(a.score.Precision(), 0.98);
+  EXPECT_GE(a.score.Recall(), 0.97);
 }
 
 // A broken associator fails the same check: gates a hundred times too narrow (the calibration

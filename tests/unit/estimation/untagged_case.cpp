@@ -44,7 +44,7 @@ SolveFigures Figures(const NetworkSolution& solution, const NetworkProblem& prob
 }  // namespace
 
 Result<UntaggedCase> RunUntaggedCase(const sim::UntaggedSession& session, std::uint64_t seed,
-                                     const AssociationOptions& association) {
+                                     const AssociationOptions& association, int max_rounds) {
   Result<sim::UntaggedRun> made = sim::SimulateUntaggedSession(session, seed);
   if (!made.ok()) return made.status();
   const sim::UntaggedRun& run = *made;
@@ -76,7 +76,8 @@ Result<UntaggedCase> RunUntaggedCase(const sim::UntaggedSession& session, std::u
   tagged.constant_velocity_targets = movers;
   UntaggedCase out;
   out.tagged = Figures(EstimateNetwork(tagged), tagged, run.scenario);
-  const UntaggedNetworkSolution solved = EstimateUntaggedNetwork(untagged, {}, association);
+  const UntaggedNetworkSolution solved =
+      EstimateUntaggedNetwork(untagged, {}, association, max_rounds);
   out.untagged = Figures(solved.solution, untagged, run.scenario);
   out.rounds = solved.rounds;
   out.score = sim::ScoreAssociation(run.run, solved.association.target_of);

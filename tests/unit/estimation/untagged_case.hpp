@@ -32,8 +32,10 @@ struct UntaggedCase {
   SolveFigures tagged, untagged;
 };
 
-/// Runs one case. The trackers' LDS linearity bound is passed to both solves.
+/// Runs one case. The trackers' LDS linearity bound is passed to both solves; max_rounds as
+/// EstimateUntaggedNetwork's (1: the association with the uncalibrated gates only).
 Result<UntaggedCase> RunUntaggedCase(const sim::UntaggedSession& session, std::uint64_t seed,
-                                     const AssociationOptions& association = {});
+                                     const AssociationOptions& association = {},
+                                     int max_rounds = 4);
 
 }  // namespace ldst::testing
