@@ -130,8 +130,8 @@ int RunSimulate(const std::vector<std::string>& args, std::ostream& out, std::os
   std::string scenario_name = "paper:12", dir = "out/simulate";
   long seed = 1;
   flags->add_option("--scenario", scenario_name,
-                    "paper:1 .. paper:13, network:TRACKERS:TARGETS[:SURVEYED][:moving], or a "
-                    "scenario JSON file");
+                    "paper:1 .. paper:13, network:TRACKERS:TARGETS[:SURVEYED][:moving], "
+                    "network:untagged:SPACING_M (targets of opportunity), or a scenario JSON file");
   flags->add_option("--seed", seed, "random seed; the same seed gives the same files");
   flags->add_option("--out", dir, "output folder");
   if (std::optional<int> code = Parse(*flags, args, out, err)) return *code;

@@ -188,7 +188,9 @@ Result<sim::SimulatedRun> SimulateNetworkScenario(const std::string& name, std::
       !number(2, &family.targets) ||
       (parts.size() > 3 && parts[3] != "moving" && !number(3, &family.surveyed)))
     return InvalidArgument(
-        "--scenario: expected network:TRACKERS:TARGETS[:SURVEYED][:moving], got " + name);
+        "--scenario: expected network:TRACKERS:TARGETS[:SURVEYED][:moving] or "
+        "network:untagged:SPACING_M, got " +
+        name);
   family.moving_tracker = parts.back() == "moving";
   Result<sim::NetworkScenario> scenario = sim::NetworkFamilyScenario(family, seed);
   if (!scenario.ok()) return InvalidArgument("--scenario: " + scenario.status().message());
