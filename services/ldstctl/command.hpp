@@ -102,6 +102,7 @@ void AddCalibrationCommands(Commands& commands);
 void AddPositionCommands(Commands& commands);
 void AddHealthCommands(Commands& commands);
 void AddAuditCommands(Commands& commands);
+void AddGapCommands(Commands& commands);
 
 /// Prints "ldstctl: <message>" and returns kExitUsage.
 int UsageError(Session& s, const Status& status);
@@ -218,6 +219,25 @@ int ListAndPrint(Session& s, const Request& request, const Paging& paging, Metho
   if (!status.ok()) return ReportGrpcError(s.env.err, status);
   PrintList(s, response, items(response), response.next_page_token(), cells);
   return kExitOk;
+}
+
+/// The "list" verb of a collection under trackers/{tracker} (ListCalibrationRuns,
+/// ListPositionGaps): --tracker (default "-", every tracker) and the paging flags; it lists every
+/// page asked for and prints it (ListAndPrint).
+template <typename Request, typename Response, typename Method, typename ItemsFn, typename CellsFn>
+CLI::App* AddTrackerListVerb(Commands& commands, CLI::App* group, const std::string& summary,
+                             const std::string& description, Method method, ItemsFn items,
+                             CellsFn cells) {
+  auto tracker = std::make_shared<std::string>("-");
+  auto paging = std::make_shared<Paging>();
+  CLI::App* list = commands.Verb(group, "list", summary, description, [=](Session& s) {
+    Request request;
+    request.set_parent(TrackerName(*tracker));
+    return ListAndPrint<Response>(s, request, *paging, method, items, cells);
+  });
+  list->add_option("--tracker", *tracker, "tracker id or name; - = every tracker (default)");
+  AddPagingFlags(*list, paging.get());
+  return list;
 }
 
 }  // namespace ldst::ctl

@@ -35,6 +35,7 @@ void Build(CLI::App& app, Commands& commands) {
   AddPositionCommands(commands);
   AddHealthCommands(commands);
   AddAuditCommands(commands);
+  AddGapCommands(commands);
   AddNetworkRunCommands(commands);
   app.footer("commands:\n" + commands.Listing() + kFlagsAndExitCodes);
 }

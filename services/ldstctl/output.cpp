@@ -131,6 +131,17 @@ std::vector<Cell> AuditRecordCells(const v1::AuditRecord& r) {
           {"status_message", r.status_message()}};
 }
 
+std::vector<Cell> PositionGapCells(const v1::PositionGap& g) {
+  return {
+      {"tracker", g.tracker()},
+      {"start_time", TimeText(g.start_time())},
+      {"end_time", TimeText(g.end_time())},
+      {"last_stored_observation_sequence", std::to_string(g.last_stored_observation_sequence())},
+      {"next_observation_sequence", std::to_string(g.next_observation_sequence())},
+      {"lost_observation_sequence", std::to_string(g.lost_observation_sequence())},
+      {"detect_time", TimeText(g.detect_time()), false}};
+}
+
 std::vector<Cell> ReferencePointCells(const v1::ReferencePoint& p) {
   return {{"reference_id", LastSegment(p.name())},   {"lat_deg", Fixed(p.lat_deg(), 9)},
           {"lon_deg", Fixed(p.lon_deg(), 9)},        {"height_m", Fixed(p.height_m(), 4)},

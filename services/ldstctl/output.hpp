@@ -20,6 +20,8 @@
 //                      calibration_version,flags,observation_sequence
 //   audit records:     name,time,identity,identity_source,role,method,resource,status_code,
 //                      status_message
+//   position gaps:     tracker,start_time,end_time,last_stored_observation_sequence,
+//                      next_observation_sequence,lost_observation_sequence,detect_time
 // Times are RFC 3339 UTC; stamp_ns is the same instant in ns since the Unix epoch.
 
 #include <string>
@@ -51,6 +53,7 @@ std::vector<Cell> NetworkRunCells(const v1::NetworkCalibrationRun& run);
 std::vector<Cell> CalibrationCells(const v1::Calibration& calibration);
 std::vector<Cell> TargetPositionCells(const v1::TargetPosition& position);
 std::vector<Cell> AuditRecordCells(const v1::AuditRecord& record);
+std::vector<Cell> PositionGapCells(const v1::PositionGap& gap);
 
 /// Rows ready to print: the columns and, per resource, one text per column.
 struct Rows {

@@ -171,19 +171,10 @@ void AddRunCommands(Commands& commands) {
                             [get](Session& s) { return RunsGet(s, *get); }),
               get.get());
 
-  auto tracker = std::make_shared<std::string>("-");
-  auto paging = std::make_shared<Paging>();
-  CLI::App* list = commands.Verb(
-      group, "list", "list calibration runs",
-      "Lists calibration runs of a tracker (or of every tracker).", [tracker, paging](Session& s) {
-        v1::ListCalibrationRunsRequest request;
-        request.set_parent(TrackerName(*tracker));
-        return ListAndPrint<v1::ListCalibrationRunsResponse>(
-            s, request, *paging, &Stub::ListCalibrationRuns,
-            [](const auto& r) -> const auto& { return r.calibration_runs(); }, CalibrationRunCells);
-      });
-  list->add_option("--tracker", *tracker, "tracker id or name; - = every tracker");
-  AddPagingFlags(*list, paging.get());
+  AddTrackerListVerb<v1::ListCalibrationRunsRequest, v1::ListCalibrationRunsResponse>(
+      commands, group, "list calibration runs",
+      "Lists calibration runs of a tracker (or of every tracker).", &Stub::ListCalibrationRuns,
+      [](const auto& r) -> const auto& { return r.calibration_runs(); }, CalibrationRunCells);
 
   auto watch = std::make_shared<RunFlags>();
   CLI::App* watch_verb =

@@ -53,7 +53,8 @@ endif()
 
 # The replay window overrun end to end (site window LDST_REPLAY_WINDOW_S=1 at 4 Hz): a 5 s
 # gateway outage leaves a gap record, listed by ListPositionGaps and counted; prints
-# "gap_figures: published=... stored=... missing=... gaps=...".
+# "gap_figures: published=... stored=... missing=... gaps=..."; `ldstctl gaps list` prints the
+# same records.
 if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
   ldst_add_test(gateway_gap_test LABEL integration SOURCES gateway_gap_test.cpp
     DEPS ldst_proto ldst_bus ldst_messages ldst_sim TIMEOUT 120)
@@ -61,8 +62,9 @@ if(TARGET ldst-calibration AND TARGET ldst-positioning AND TARGET ldst-ingest)
     kGateway "$<TARGET_FILE:ldst-gateway>"
     kCalibration "$<TARGET_FILE:ldst-calibration>"
     kPositioning "$<TARGET_FILE:ldst-positioning>"
-    kIngest "$<TARGET_FILE:ldst-ingest>")
-  add_dependencies(gateway_gap_test ldst-gateway ldst-positioning ldst-ingest)
+    kIngest "$<TARGET_FILE:ldst-ingest>"
+    kLdstctl "$<TARGET_FILE:ldstctl>")
+  add_dependencies(gateway_gap_test ldst-gateway ldst-positioning ldst-ingest ldstctl)
   ldst_bus_test_env(gateway_gap_test)
 endif()
 

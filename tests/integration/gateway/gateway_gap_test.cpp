@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <set>
+#include <sstream>
 
 #include "gateway_flow_fixture.hpp"
 #include "test_paths.hpp"
@@ -136,6 +137,36 @@ TEST_F(GatewayGap, AnOutageLongerThanTheReplayWindowIsRecordedAsAGap) {
   }
   // What was not lost is stored once: stored = published - missing.
   EXPECT_EQ(stored.size() + missing.size(), published.size());
+
+  // The operator's view of the same records: `ldstctl gaps list`, one CSV row per gap, oldest
+  // first, with the sequences of ListPositionGaps.
+  auto ctl = ChildProcess::Start(test_paths::kLdstctl,
+                                 {"gaps", "list", "--tracker", "tracker-1", "--all", "--format",
+                                  "csv", "--server", "127.0.0.1:" + std::to_string(gateway_.port)},
+                                 dir_ / "ldstctl-gaps", false);
+  ASSERT_NE(ctl, nullptr);
+  ASSERT_EQ(ctl->Wait(20s), 0) << ctl->Stderr();
+  std::istringstream csv(ctl->Stdout());
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header,
+            "tracker,start_time,end_time,last_stored_observation_sequence,"
+            "next_observation_sequence,lost_observation_sequence,detect_time");
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(csv, line);) {
+    std::vector<std::string> fields;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
+    rows.push_back(fields);
+  }
+  ASSERT_EQ(rows.size(), gaps.size()) << ctl->Stdout();
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), 7u) << ctl->Stdout();
+    EXPECT_EQ(rows[i][0], "trackers/tracker-1");
+    EXPECT_EQ(rows[i][3], std::to_string(gaps[i].last_stored_observation_sequence()));
+    EXPECT_EQ(rows[i][4], std::to_string(gaps[i].next_observation_sequence()));
+    EXPECT_EQ(rows[i][5], std::to_string(gaps[i].lost_observation_sequence()));
+  }
 }
 
 }  // namespace

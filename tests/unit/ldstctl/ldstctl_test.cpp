@@ -127,6 +127,22 @@ TEST(LdstctlOutput, PositionCsvHasStableColumnsAndFullPrecision) {
       << csv;
 }
 
+TEST(LdstctlOutput, GapCsvHasStableColumns) {
+  v1::PositionGap gap;
+  gap.set_tracker("trackers/t1");
+  gap.mutable_start_time()->set_seconds(1700000000);
+  gap.mutable_end_time()->set_seconds(1700000005);
+  gap.set_last_stored_observation_sequence(40);
+  gap.set_next_observation_sequence(61);
+  gap.set_lost_observation_sequence(60);
+  gap.mutable_detect_time()->set_seconds(1700000008);
+  EXPECT_EQ(RenderCsv(MakeRows({PositionGapCells(gap)}, PositionGapCells({}), false)),
+            "tracker,start_time,end_time,last_stored_observation_sequence,"
+            "next_observation_sequence,lost_observation_sequence,detect_time\n"
+            "trackers/t1,2023-11-14T22:13:20Z,2023-11-14T22:13:25Z,40,61,60,"
+            "2023-11-14T22:13:28Z\n");
+}
+
 TEST(LdstctlOutput, GeoJsonPointIsLonLatHeight) {
   const v1::TargetPosition p = SomePosition();
   Result<io::JsonValue> json = io::ParseJson(PositionsGeoJson({&p}));
@@ -224,7 +240,7 @@ TEST(LdstctlCli, HelpForEveryCommand) {
   std::string out, err;
   EXPECT_EQ(RunCli({"--help"}, &out, &err), 0);
   for (const char* group :
-       {"trackers", "reference-points", "runs", "calibrations", "positions", "health"})
+       {"trackers", "reference-points", "runs", "calibrations", "positions", "health", "gaps"})
     EXPECT_NE(out.find(std::string("  ") + group + " "), std::string::npos) << group;
   for (const auto& [group, verb] :
        std::vector<std::pair<std::string, std::string>>{{"trackers", "list"},
@@ -242,7 +258,8 @@ TEST(LdstctlCli, HelpForEveryCommand) {
                                                         {"calibrations", "activate"},
                                                         {"positions", "query"},
                                                         {"positions", "stream"},
-                                                        {"health", "check"}}) {
+                                                        {"health", "check"},
+                                                        {"gaps", "list"}}) {
     EXPECT_EQ(RunCli({group, verb, "--help"}, &out, &err), 0) << group << " " << verb;
     EXPECT_NE(out.find("usage: ldstctl " + group + " " + verb), std::string::npos) << out;
     EXPECT_NE(out.find("--server"), std::string::npos) << group << " " << verb;
