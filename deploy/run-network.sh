@@ -262,7 +262,10 @@ ldst_log "truth: $(cat "${logs}/simulate.log")"
 # ---- the services -------------------------------------------------------------------------------
 common=(--domain "${domain}" --log-level info)
 mapfile -t cfg < <(config_args positioning)
-start positioning "${positioning_bin}" "${cfg[@]}" "${common[@]}"
+# --include-references 1: reference sightings are positioned and published too (target_id
+# empty), so the web page plots each reference point's residuals before the calibration and
+# after it; the error figures below are of the target positions only.
+start positioning "${positioning_bin}" "${cfg[@]}" "${common[@]}" --include-references 1
 mapfile -t cfg < <(config_args calibration)
 start calibration "${calibration_bin}" "${cfg[@]}" "${common[@]}" --db "${out_dir}/db/calibration.db"
 mapfile -t cfg < <(config_args gateway)
@@ -319,7 +322,10 @@ sleep 1.5  # positioning -> gateway drain
 # queries end far in the future, not at "now" (the API's default end).
 query=(positions query --tracker "${tracker}" --all --page-size 1000 --end now+24h --deadline 30s)
 ctl "${query[@]}" --format csv >"${out_dir}/positions-session1.csv"
-ldst_log "session 1: $(($(wc -l <"${out_dir}/positions-session1.csv") - 1)) positions stored"
+count_rows() {  # count_rows CSV: "N target positions, M reference sightings" (target_id: column 4)
+  awk -F, 'NR > 1 { if ($4 == "") r++; else t++ } END { printf "%d target positions, %d reference sightings", t, r }' "$1"
+}
+ldst_log "session 1: $(count_rows "${out_dir}/positions-session1.csv") stored"
 
 # ---- session 2: a calibration run while the tracker plays ---------------------------------------
 ldst_log "session 2 (calibration run collecting ${collect} reference sightings): about ${session_seconds} s"
@@ -376,8 +382,9 @@ def errors(rows):
     return out
 
 
-before_rows = [r for r in csv.DictReader(open(before_path)) if r["calibration"] == ""]
-after_rows = [r for r in csv.DictReader(open(all_path)) if r["calibration"] == calibration]
+# Target positions only: reference sightings (target_id empty) are for the web page's residuals.
+before_rows = [r for r in csv.DictReader(open(before_path)) if r["target_id"] and r["calibration"] == ""]
+after_rows = [r for r in csv.DictReader(open(all_path)) if r["target_id"] and r["calibration"] == calibration]
 before, after = errors(before_rows), errors(after_rows)
 if not before or not after:
     sys.exit(f"no positions near 1 km to compare (before: {len(before_rows)} rows, after: "

@@ -5,11 +5,14 @@ Runs the script (real processes on loopback, the gRPC API through ldstctl) with 
 (deploy/config/scenario-paper12-short.json: the paper's condition 12 in 40 s), in a process group
 of its own so that a hang is cut off (SIGTERM to the group, then SIGKILL) within --timeout.
 Passes when the script exits 0, prints an after-calibration error at ~1 km for every target, each
-below 2 m, and each below its before-calibration error. Prints "1 passed, 0 failed" or
+below 2 m, and each below its before-calibration error, and when it stored reference sightings
+both without and with the run's calibration (the web page's residuals before and after). Prints "1 passed, 0 failed" or
 "FAIL: ..." (exit 1).
 """
 
 import argparse
+import csv
+import json
 import os
 import re
 import signal
@@ -75,6 +78,18 @@ def main():
         if not errors["after"] < errors["before"]:
             fail(f"target {target}: calibration did not reduce the error at 1 km ({errors})")
         print(f"{target}: error at 1 km {errors['before']:.3f} m before, {errors['after']:.3f} m after")
+    # The web page's reference residuals (services/gateway/web/page/app.js, drawResiduals): its
+    # "before" are the stored reference sightings (target_id empty) without a calibration, its
+    # "after" those with the run's calibration. Both must be there.
+    with open(os.path.join(out_dir, "run.json")) as f:
+        calibration = json.load(f)["calibration"]
+    with open(os.path.join(out_dir, "positions-all.csv")) as f:
+        references = [r for r in csv.DictReader(f) if not r["target_id"]]
+    before = sum(1 for r in references if not r["calibration"])
+    after = sum(1 for r in references if r["calibration"] == calibration)
+    print(f"reference sightings stored: {before} before the calibration, {after} with {calibration}")
+    if before == 0 or after == 0:
+        fail(f"the web page's reference residuals would show before {before} · after {after}")
     # The script stops what it started: nothing of this run may be left.
     leftover = subprocess.run(["pgrep", "-f", out_dir], capture_output=True, text=True).stdout.split()
     if leftover:

@@ -19,7 +19,8 @@ chromedriver through python3-selenium (headless; chromium trusts exactly the tes
     query) for the same observation_sequence;
   * a calibration run started from the page (button, confirmation dialog) reaches SUCCEEDED, its
     progress bar takes at least two values before 1, the tracker's calibration version grows and
-    the target markers turn "current calibration";
+    the target markers turn "current calibration", and every reference point's residual plot
+    counts sightings both before the calibration and after it;
   * the browser console has no errors; a screenshot goes to --out-dir (web-view.png);
   * 1 kHz: a second tracker plays a 1000 Hz scenario; the page must take the positions in
     (at least 500/s), spend under half its time in its handlers, and draw at most 5 times a
@@ -32,6 +33,7 @@ import base64
 import hashlib
 import json
 import os
+import re
 import ssl
 import subprocess
 import sys
@@ -271,6 +273,23 @@ def check_run(driver, network):
         "coloured 'current calibration'")
 
 
+def check_residuals(driver, network):
+    """Each reference point's residual plot shows its sightings before the calibration and after
+    it (positions of reference sightings, positioning's include_references): both counts > 0."""
+    read = ("return [...document.querySelectorAll('#residuals text')].map((t) => t.textContent)"
+            ".filter((t) => t.startsWith('before '))")
+
+    def both():
+        labels = driver.execute_script(read)
+        counts = [re.match(r"before (\d+) · after (\d+)", t) for t in labels]
+        if labels and all(m and int(m[1]) > 0 and int(m[2]) > 0 for m in counts):
+            return labels
+        return None
+    labels = wait_for("sightings before and after the calibration in every residual plot", both,
+                      20, network)
+    log(f"residual plots: {'; '.join(labels)}")
+
+
 def check_tls_and_ticket(driver):
     """The page came over HTTPS and opened its feed with a ticket, never a token in a URL."""
     protocol, secure = driver.execute_script("return [location.protocol, window.isSecureContext]")
@@ -378,7 +397,8 @@ def main():
             f"reference points, {count(driver, '.target-marker')} target marker(s)")
         check_popup(driver, args, server, base, network)
         check_run(driver, network)
-        time.sleep(1.0)  # the residual plot and error-vs-range picture take the run's data
+        check_residuals(driver, network)
+        time.sleep(1.0)  # the error-vs-range picture takes the run's data
         shot = os.path.join(args.out_dir, "web-view.png")
         driver.save_screenshot(shot)
         log(f"screenshot: {shot}")
