@@ -5,7 +5,7 @@ target_include_directories(ldst_cot_event PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 ldst_add_library(ldst_cot
   SOURCES cot_config.cpp cot_outputs.cpp cot_service.cpp
-  DEPS ldst_cot_event ldst_service ldst_messages ldst_bus)
+  DEPS ldst_cot_event ldst_service ldst_messages ldst_bus ldst_io)
 
 add_executable(ldst-cot main.cpp)
 target_link_libraries(ldst-cot PRIVATE ldst_cot ldst_flags)

@@ -24,11 +24,6 @@ sockaddr_in AddressOf(const std::string& host, std::int64_t port) {
   return a;
 }
 
-std::chrono::steady_clock::duration Seconds(double s) {
-  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(s));
-}
-
 }  // namespace
 
 Status CheckIpv4(const std::string& host, const std::string& where) {
@@ -84,7 +79,7 @@ TcpOutput::TcpOutput(const TcpEndpoint& endpoint, service::Counters* counters,
       counters_(counters),
       logger_(logger),
       description_(fmt::format("tcp {}:{}", endpoint.host, endpoint.port)),
-      backoff_(Seconds(endpoint.reconnect_initial_s)) {
+      backoff_(endpoint.reconnect_initial_s, endpoint.reconnect_max_s) {
   counters_->Get("cot_tcp_connects");
   counters_->Get("cot_tcp_disconnects");
   counters_->Get("cot_tcp_connect_failures");
@@ -116,25 +111,23 @@ void TcpOutput::Fail(SteadyTime now, const std::string& why) {
   const bool was_connected = state_ == State::kConnected;
   Close();
   state_ = State::kIdle;
-  retry_at_ = now + backoff_;
-  const double retry_s = std::chrono::duration<double>(backoff_).count();
+  // The first failure of a streak at warn, the retries after it at debug.
+  const bool first = backoff_.at_initial();
+  const double retry_s = io::ReconnectBackoff::Seconds(backoff_.Failed(now));
   if (was_connected) {
     counters_->Increment("cot_tcp_disconnects");
     logger_->Warn("tcp_disconnected",
                   {{"endpoint", description_}, {"reason", why}, {"retry_s", retry_s}});
   } else {
     counters_->Increment("cot_tcp_connect_failures");
-    // The first failure of a streak at warn, the retries after it at debug.
-    const bool first = backoff_ == Seconds(endpoint_.reconnect_initial_s);
     logger_->Log(first ? service::LogLevel::kWarn : service::LogLevel::kDebug, "tcp_connect_failed",
                  {{"endpoint", description_}, {"reason", why}, {"retry_s", retry_s}});
   }
-  backoff_ = std::min(backoff_ * 2, Seconds(endpoint_.reconnect_max_s));
 }
 
 void TcpOutput::Service(SteadyTime now) {
   if (state_ == State::kIdle) {
-    if (now >= retry_at_) StartConnect(now);
+    if (now >= backoff_.retry_at()) StartConnect(now);
     if (state_ != State::kConnecting) return;
   }
   pollfd p{fd_, static_cast<short>(state_ == State::kConnecting ? POLLOUT : POLLIN), 0};
@@ -145,7 +138,7 @@ void TcpOutput::Service(SteadyTime now) {
     ::getsockopt(fd_, SOL_SOCKET, SO_ERROR, &error, &length);
     if (error != 0) return Fail(now, std::string("connect: ") + std::strerror(error));
     state_ = State::kConnected;
-    backoff_ = Seconds(endpoint_.reconnect_initial_s);
+    backoff_.Reached();
     counters_->Increment("cot_tcp_connects");
     logger_->Info("tcp_connected", {{"endpoint", description_}});
     return;

@@ -6,12 +6,11 @@
 //
 // TCP: connects in the background; a failed attempt or a lost connection is retried after a
 // delay that starts at reconnect_initial_s and doubles per failure up to reconnect_max_s (reset
-// by a successful connect). (ldst-ingest's TCP client backs off the same way, in
-// services/ingest/transport.cpp: it is not in common/, and it reads where this writes, so it is
-// not shared.) An event sent while the connection is down, or that does not fit the connection's
-// send buffer (kMaxPendingBytes not yet taken by the kernel), is dropped and counted
-// (cot_tcp_dropped): CoT is a live picture, a late event is worth less than the next one. On a
-// new connection the stream starts with a whole event.
+// by a successful connect): io::ReconnectBackoff (common/io/reconnect_backoff.hpp), which
+// ldst-ingest's TCP and serial inputs use too. An event sent while the connection is down, or that
+// does not fit the connection's send buffer (kMaxPendingBytes not yet taken by the kernel), is
+// dropped and counted (cot_tcp_dropped): CoT is a live picture, a late event is worth less than the
+// next one. On a new connection the stream starts with a whole event.
 
 #include <chrono>
 #include <cstdint>
@@ -20,6 +19,7 @@
 #include <string_view>
 
 #include "base/result.hpp"
+#include "io/reconnect_backoff.hpp"
 #include "service/counters.hpp"
 #include "service/log.hpp"
 
@@ -93,8 +93,7 @@ class TcpOutput {
   std::string description_;
   State state_ = State::kIdle;
   int fd_ = -1;
-  SteadyTime retry_at_{};
-  std::chrono::steady_clock::duration backoff_;
+  io::ReconnectBackoff backoff_;
   std::string pending_;
 };
 

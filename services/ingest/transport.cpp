@@ -15,6 +15,8 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include "io/reconnect_backoff.hpp"
+
 namespace ldst::ingest {
 namespace {
 
@@ -116,7 +118,7 @@ class TcpClientTransport final : public ByteTransport {
   TcpClientTransport(const TransportConfig& config, TransportEvents events)
       : config_(config),
         events_(std::move(events)),
-        backoff_(Seconds(config.reconnect_initial_s)) {}
+        backoff_(config.reconnect_initial_s, config.reconnect_max_s) {}
   ~TcpClientTransport() override { CloseFd(&fd_); }
 
   Status Resolve() {
@@ -142,7 +144,7 @@ class TcpClientTransport final : public ByteTransport {
   void Service(SteadyTime now, const ChunkHandler& on_chunk) override {
     switch (state_) {
       case State::kWaiting:
-        if (now >= retry_at_) StartConnect(now);
+        if (now >= backoff_.retry_at()) StartConnect(now);
         return;
       case State::kConnecting: {
         pollfd p{fd_, POLLOUT, 0};
@@ -179,7 +181,7 @@ class TcpClientTransport final : public ByteTransport {
     }
   }
   SteadyTime wake_time() const override {
-    if (state_ == State::kWaiting) return retry_at_;
+    if (state_ == State::kWaiting) return backoff_.retry_at();
     if (state_ == State::kConnecting) return connect_deadline_;
     return SteadyTime::max();
   }
@@ -213,24 +215,22 @@ class TcpClientTransport final : public ByteTransport {
   }
   void Connected() {
     state_ = State::kConnected;
-    backoff_ = Seconds(config_.reconnect_initial_s);
+    backoff_.Reached();
     Emit(events_, "tcp_connected", description(), config_.port, false);
   }
   // A connection attempt failed: retry after the backoff, which then doubles.
   void Fail(SteadyTime now, const std::string& why) {
     CloseFd(&fd_);
     state_ = State::kWaiting;
-    retry_at_ = now + backoff_;
+    const double retry_s = io::ReconnectBackoff::Seconds(backoff_.Failed(now));
     Emit(events_, "tcp_connect_failed",
-         description() + ": " + why + "; retrying in " +
-             std::to_string(std::chrono::duration<double>(backoff_).count()) + " s",
+         description() + ": " + why + "; retrying in " + std::to_string(retry_s) + " s",
          config_.port, true);
-    backoff_ = std::min(backoff_ * 2, Seconds(config_.reconnect_max_s));
   }
   void Disconnected(SteadyTime now, const std::string& why) {
     CloseFd(&fd_);
     state_ = State::kWaiting;
-    retry_at_ = now + backoff_;
+    backoff_.Lost(now);
     Emit(events_, "tcp_disconnected", description() + ": " + why, config_.port, true);
   }
 
@@ -239,8 +239,7 @@ class TcpClientTransport final : public ByteTransport {
   sockaddr_in address_{};
   int fd_ = -1;
   State state_ = State::kWaiting;
-  Clock::duration backoff_;
-  SteadyTime retry_at_{};
+  io::ReconnectBackoff backoff_;
   SteadyTime connect_deadline_{};
   char buffer_[kReadBuffer]{};
 };
@@ -251,7 +250,7 @@ class SerialTransport final : public ByteTransport {
   SerialTransport(const TransportConfig& config, TransportEvents events)
       : config_(config),
         events_(std::move(events)),
-        backoff_(Seconds(config.reconnect_initial_s)) {}
+        backoff_(config.reconnect_initial_s, config.reconnect_max_s) {}
   ~SerialTransport() override { CloseFd(&fd_); }
 
   /// First open; a device that is missing is retried, one that is not a terminal is an error.
@@ -265,7 +264,7 @@ class SerialTransport final : public ByteTransport {
   short poll_events() const override { return POLLIN; }
   void Service(SteadyTime now, const ChunkHandler& on_chunk) override {
     if (fd_ < 0) {
-      if (now >= retry_at_) TryOpen(now);
+      if (now >= backoff_.retry_at()) TryOpen(now);
       if (fd_ < 0) return;
     }
     for (int i = 0; i < kMaxReadsPerService; ++i) {
@@ -288,7 +287,9 @@ class SerialTransport final : public ByteTransport {
       return;
     }
   }
-  SteadyTime wake_time() const override { return fd_ < 0 ? retry_at_ : SteadyTime::max(); }
+  SteadyTime wake_time() const override {
+    return fd_ < 0 ? backoff_.retry_at() : SteadyTime::max();
+  }
   bool finished() const override { return false; }
   bool connected() const override { return fd_ >= 0; }
   std::string description() const override {
@@ -348,29 +349,25 @@ class SerialTransport final : public ByteTransport {
       Retry(now, why);
       return InvalidArgument(why);
     }
-    backoff_ = Seconds(config_.reconnect_initial_s);
+    backoff_.Reached();
     Emit(events_, "serial_opened", description(), 0, false);
     return Status::Ok();
   }
   void Retry(SteadyTime now, const std::string& why) {
-    retry_at_ = now + backoff_;
-    Emit(events_, "serial_unavailable",
-         why + "; retrying in " + std::to_string(std::chrono::duration<double>(backoff_).count()) +
-             " s",
-         0, true);
-    backoff_ = std::min(backoff_ * 2, Seconds(config_.reconnect_max_s));
+    const double retry_s = io::ReconnectBackoff::Seconds(backoff_.Failed(now));
+    Emit(events_, "serial_unavailable", why + "; retrying in " + std::to_string(retry_s) + " s", 0,
+         true);
   }
   void Lost(SteadyTime now, const std::string& why) {
     CloseFd(&fd_);
     Emit(events_, "serial_lost", config_.device + ": " + why, 0, true);
-    retry_at_ = now + backoff_;
+    backoff_.Lost(now);
   }
 
   TransportConfig config_;
   TransportEvents events_;
   int fd_ = -1;
-  Clock::duration backoff_;
-  SteadyTime retry_at_{};
+  io::ReconnectBackoff backoff_;
   char buffer_[kReadBuffer]{};
 };
 
