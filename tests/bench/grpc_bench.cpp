@@ -259,9 +259,9 @@ void BenchCalibration(v1::TrackerApi::Stub& api, bus::Participant& participant, 
   ldst::testing::ChildProcess* calibration = nullptr;
   auto process =
       ldst::testing::ChildProcess::Start(test_paths::kCalibration,
-                                        {"--domain", std::to_string(domain), "--db",
-                                         (dir / "calibration.db").string(), "--log-level", "warn"},
-                                        dir / "calibration", false);
+                                         {"--domain", std::to_string(domain), "--db",
+                                          (dir / "calibration.db").string(), "--log-level", "warn"},
+                                         dir / "calibration", false);
   calibration = process.get();
   if (calibration == nullptr) return;
 

@@ -44,6 +44,7 @@
 #include "cli/command_line.hpp"
 #include "ldst/v1/ldst.grpc.pb.h"
 #include "messages/messages.hpp"
+#include "proc_status.hpp"
 #include "service_harness.hpp"
 #include "test_paths.hpp"
 
@@ -61,24 +62,8 @@ std::int64_t SteadyNs() {
       .count();
 }
 
-/// VmRSS (kB) and open file descriptors of a process.
-struct ProcSample {
-  long rss_kb = -1;
-  long fds = -1;
-};
-ProcSample ReadProc(pid_t pid) {
-  ProcSample s;
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("VmRSS:", 0) == 0) s.rss_kb = std::stol(line.substr(6));
-  if (DIR* dir = ::opendir(("/proc/" + std::to_string(pid) + "/fd").c_str())) {
-    s.fds = 0;
-    while (const dirent* e = ::readdir(dir))
-      if (e->d_name[0] != '.') ++s.fds;
-    ::closedir(dir);
-  }
-  return s;
-}
+using ldst::testing::ProcStatus;
+using ldst::testing::ReadProcStatus;
 
 double Percentile(std::vector<double> values, double p) {
   if (values.empty()) return NAN;
@@ -334,16 +319,16 @@ class ProcSampler {
     thread_.join();
   }
   /// Now, and the peak VmRSS since the last ResetPeak, per service (0 positioning, 1 gateway).
-  ProcSample Now(int i) const { return ReadProc(pids_[i]); }
+  ProcStatus Now(int i) const { return ReadProcStatus(pids_[i]); }
   long Peak(int i) const { return peak_[i].load(); }
   void ResetPeak() {
-    for (int i = 0; i < 2; ++i) peak_[i] = ReadProc(pids_[i]).rss_kb;
+    for (int i = 0; i < 2; ++i) peak_[i] = ReadProcStatus(pids_[i]).rss_kb;
   }
 
  private:
   void Sample() {
     for (int i = 0; i < 2; ++i) {
-      const long rss = ReadProc(pids_[i]).rss_kb;
+      const long rss = ReadProcStatus(pids_[i]).rss_kb;
       long seen = peak_[i].load();
       while (rss > seen && !peak_[i].compare_exchange_weak(seen, rss)) {
       }
@@ -373,8 +358,8 @@ struct Accounts {
       if (!holds) ++silent;
     };
     std::printf("queues (published %" PRIu64 " observations):\n", published);
-    line("bench Observation writer (the ingest writer)", "replay window/tracker, 100 ms", write_errors,
-         "write errors (and positioning's sequence_gaps)", true);
+    line("bench Observation writer (the ingest writer)", "replay window/tracker, 100 ms",
+         write_errors, "write errors (and positioning's sequence_gaps)", true);
     line("positioning Observation reader history", "keep last 1000/tracker", obs_gaps,
          "positioning sequence_gaps", published == obs_in + obs_gaps);
     line("bench TargetPosition reader history", "keep last 1000/tracker",
@@ -488,7 +473,7 @@ int RunBurst(const Flags& f, Pipeline& pipe, Services& services) {
       std::this_thread::sleep_for(100us);
     }
   });
-  ProcSample before[2], after[2];
+  ProcStatus before[2], after[2];
   long peak[2] = {0, 0};
   const std::int64_t origin = SteadyNs();
   std::int64_t burst_start = 0, burst_end = 0;
@@ -572,9 +557,9 @@ int RunSoak(const Flags& f, Pipeline& pipe, Services& services) {
     }
   });
   const pid_t pids[2] = {services.positioning->pid(), services.gateway->pid()};
-  std::vector<std::pair<ProcSample, ProcSample>> samples;
+  std::vector<std::pair<ProcStatus, ProcStatus>> samples;
   auto sample = [&](double t) {
-    samples.push_back({ReadProc(pids[0]), ReadProc(pids[1])});
+    samples.push_back({ReadProcStatus(pids[0]), ReadProcStatus(pids[1])});
     const auto& [p, g] = samples.back();
     std::printf(
         "soak t=%6.0f s  positioning VmRSS %7ld kB fds %4ld | gateway VmRSS %7ld kB fds %4ld | "

@@ -148,9 +148,8 @@ class ChildProcess {
   }
 
   /// The first line of Stderr() containing `text`, waiting up to `timeout`.
-  std::optional<std::string> WaitForLog(const std::string& text,
-                                        std::chrono::milliseconds timeout = std::chrono::seconds(
-                                            20)) const {
+  std::optional<std::string> WaitForLog(
+      const std::string& text, std::chrono::milliseconds timeout = std::chrono::seconds(20)) const {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
       std::istringstream lines(Stderr());
@@ -203,7 +202,7 @@ class ChildProcess {
     const int flags = O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | (append ? 0 : O_TRUNC);
     int out_pipe[2] = {-1, -1};
     const int err_fd = ::open(err_path_.c_str(), flags, 0644);
-    const int out_fd = pipe_stdout ? -1
+    const int out_fd = pipe_stdout              ? -1
                        : out_path_ == err_path_ ? err_fd
                                                 : ::open(out_path_.c_str(), flags, 0644);
     const int null_fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);

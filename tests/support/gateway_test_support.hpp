@@ -31,8 +31,8 @@
 #include "bus/bus.hpp"
 #include "bus_test_env.hpp"
 #include "child_process.hpp"
-#include "temp_dir.hpp"
 #include "ldst/v1/ldst.grpc.pb.h"
+#include "temp_dir.hpp"
 #include "test_domain.hpp"
 #include "test_paths.hpp"
 

@@ -24,19 +24,7 @@ using nmea::testing::LogDir;
 using nmea::testing::ReadFile;
 using nmea::testing::Tpv;
 
-inline std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(start, end - start);
-    while (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(std::move(line));
-    start = end + 1;
-  }
-  return lines;
-}
+using nmea::testing::Lines;
 
 /// Milliseconds of the UTC day, the key gpsd and we share.
 inline std::int64_t DayMs(double time_of_day_s) { return std::llround(time_of_day_s * 1000.0); }

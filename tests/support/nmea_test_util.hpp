@@ -12,11 +12,27 @@
 #include <string_view>
 #include <type_traits>
 #include <variant>
+#include <vector>
 
 #include "nmea/sentences.hpp"
 #include "test_paths.hpp"
 
 namespace ldst::nmea::testing {
+
+/// The lines of `text`, without their "\n" or "\r\n".
+inline std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    while (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(std::move(line));
+    start = end + 1;
+  }
+  return lines;
+}
 
 /// The real logs (tests/data/nmea, gpsd's corpus): $LDST_SOURCE_DIR/tests/data/nmea (set by
 /// ctest), else the source tree this test was compiled from.

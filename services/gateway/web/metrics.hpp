@@ -3,7 +3,8 @@
 // from the running gateway): a snapshot of the gateway's numbers in, Prometheus metric families
 // (web/prometheus_text.hpp) out. Pure: no sockets, no clocks, no locks.
 //
-// Families (services/gateway/README.md "The web view", deploy/README.md "Monitoring" list them for users):
+// Families (services/gateway/README.md "The web view", deploy/README.md "Monitoring" list them for
+// users):
 //   every process on the bus, from its latest ProcessStatus (labels kind, process_id, tracker):
 //     ldst_process_state{state}                    gauge, 1 for the state it reports, 0 for the
 //                                                  others (running, degraded, stopping; a

@@ -73,7 +73,7 @@ class BusE2eTest : public ::testing::Test {
     for (auto& [name, process] : services_) {
       if (process->running()) {
         EXPECT_EQ(process->Stop(), 0) << name << " did not exit 0 on SIGTERM\n"
-                                           << process->Stderr();
+                                      << process->Stderr();
       }
     }
     services_.clear();

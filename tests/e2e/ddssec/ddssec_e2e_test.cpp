@@ -68,7 +68,7 @@ class DdsSecurityTest : public ::testing::Test {
   static void SetUpTestSuite() {
     pki_ = new TempDir();
     const std::string command = "bash " + kSourceDir + "/deploy/security/make-pki.sh " +
-                                pki_->path() + " --tracker " + kTracker + " --tracker " +
+                                pki_->path().string() + " --tracker " + kTracker + " --tracker " +
                                 kTracker2 + " --days 2 > " + pki_->File("make-pki.log") + " 2>&1";
     pki_made_ = std::system(command.c_str()) == 0;
     ::setenv("LDST_DDS_PKI", pki_->path().c_str(), 1);
@@ -153,7 +153,7 @@ class DdsSecurityTest : public ::testing::Test {
   /// every topic, signed (with the governance) by a permissions CA the intruder made itself.
   std::string ForgedPki() {
     const std::string rogue = dir_.File("rogue"), forged = dir_.File("forged");
-    const std::string real = pki_->path();
+    const std::string real = pki_->path().string();
     const std::string command =
         "set -e; bash " + kSourceDir + "/deploy/security/make-pki.sh " + rogue +
         " --days 2 >/dev/null; mkdir -p " + forged + "/probe; cp " + real + "/identity_ca.pem " +
@@ -393,7 +393,7 @@ TEST_F(DdsSecurityTest, AnIngestIdentityPublishesOnlyForItsTracker) {
 
 TEST_F(DdsSecurityTest, ATrackerJoinsWithOneNewIdentityRenewsAndIsWithdrawn) {
   const std::string admin = dir_.File("admin");  // the machine that holds the CA keys
-  ASSERT_EQ(std::system(("cp -a " + pki_->path() + " " + admin).c_str()), 0);
+  ASSERT_EQ(std::system(("cp -a " + pki_->path().string() + " " + admin).c_str()), 0);
   const std::string group = " --group $(id -gn)";
   const std::string host_a = dir_.File("host-a"), host_c = dir_.File("host-c");
   ASSERT_TRUE(

@@ -67,7 +67,7 @@ Clock::duration TerminateWithinTwoSeconds(ChildProcess& probe, int signo = SIGTE
   const auto took = Clock::now() - t0;
   EXPECT_TRUE(code.has_value()) << "probe still running " << kStopBound.count()
                                 << " ms after signal " << signo;
-  if (code) EXPECT_EQ(*code, 0) << "exit code (128 + signal if killed by one)";
+  EXPECT_EQ(code.value_or(-1), 0) << "exit code (128 + signal if killed by one)";
   return took;
 }
 
@@ -94,7 +94,8 @@ TEST(BusTwoProcess, ObservationsForTwoTrackersAllArriveUnmixed) {
 
   const auto t0 = Clock::now();
   const ldst::testing::TempDir dir;
-  const auto probe_process = StartProbe(dir, {"observations", name, std::to_string(kPerTracker), trackers[0], trackers[1]});
+  const auto probe_process = StartProbe(
+      dir, {"observations", name, std::to_string(kPerTracker), trackers[0], trackers[1]});
   ASSERT_TRUE(probe_process);
   ChildProcess& probe = *probe_process;
 

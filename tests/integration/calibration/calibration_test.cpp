@@ -64,7 +64,7 @@ class CalibrationTest : public ::testing::Test {
   void TearDown() override {
     if (service_) {
       EXPECT_EQ(service_->Stop(), 0) << "ldst-calibration did not exit 0 on SIGTERM\n"
-                                          << service_->Stderr();
+                                     << service_->Stderr();
       service_.reset();
     }
   }
@@ -721,7 +721,8 @@ TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {
     ChildProcess bad(test_paths::kCalibration, {"--config", dir.File("typo.json")},
                      dir.File("typo.log"));
     EXPECT_EQ(bad.Wait(), 2);
-    EXPECT_NE(bad.Stderr().find("calibration.continuous.enabeld: unknown member"), std::string::npos)
+    EXPECT_NE(bad.Stderr().find("calibration.continuous.enabeld: unknown member"),
+              std::string::npos)
         << bad.Stderr();
   }
   WriteFile(dir.File("model.json"), R"({"continuous": {"enabled": true, "model": "wobble"}})");

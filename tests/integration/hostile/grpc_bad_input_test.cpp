@@ -19,26 +19,16 @@
 #include <fmt/format.h>
 
 #include "gateway_test_support.hpp"
+#include "proc_status.hpp"
 #include "sanitizer_slowdown.hpp"
 #include "test_paths.hpp"
 
 namespace ldst::gateway_test {
 namespace {
 
-/// VmRSS (kB) and Threads of a process, from /proc/<pid>/status.
-struct ProcStatus {
-  long rss_kb = -1;
-  long threads = -1;
-};
-ProcStatus ReadProcStatus(pid_t pid) {
-  ProcStatus s;
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("VmRSS:", 0) == 0) s.rss_kb = std::stol(line.substr(6));
-    if (line.rfind("Threads:", 0) == 0) s.threads = std::stol(line.substr(8));
-  }
-  return s;
-}
+using ldst::testing::ProcStatus;
+using ldst::testing::ReadProcStatus;
+
 void PrintProc(const char* what, const ProcStatus& before, const ProcStatus& after) {
   std::cout << fmt::format("grpc_bad_input: {}: VmRSS {} kB -> {} kB, threads {} -> {}\n", what,
                            before.rss_kb, after.rss_kb, before.threads, after.threads);

@@ -255,7 +255,8 @@ TEST_F(HostilePeerTest, RejectsCountsAndLogsEveryHostileSampleAndNothingDownstre
   ASSERT_TRUE(positions_->WaitForCount(4)) << positioning_->Stderr();
   ASSERT_TRUE(WaitCounter("calibration", "sightings_stored", 2)) << calibration_->Stderr();
   ASSERT_TRUE(WaitCounter("positioning", "observations_in", 4 + hostile)) << positioning_->Stderr();
-  ASSERT_TRUE(WaitCounter("calibration", "observations_seen", 4 + hostile)) << calibration_->Stderr();
+  ASSERT_TRUE(WaitCounter("calibration", "observations_seen", 4 + hostile))
+      << calibration_->Stderr();
   ASSERT_TRUE(WaitCounter("gateway", "observations_seen", 4 + hostile)) << gateway_->Stderr();
   std::this_thread::sleep_for(500ms);  // anything wrongly accepted would show by now
   statuses_->Poll();
@@ -365,8 +366,9 @@ TEST(HostilePeerConfig, BadObservationsMembersExitTwoNamingTheMember) {
       if (service.has_db) args.insert(args.end(), {"--db", dir.File("x.db")});
       ChildProcess p(service.binary, args, dir.File("bad-" + std::to_string(n) + ".log"));
       EXPECT_EQ(p.Wait(), 2) << service.kind << " " << b.json << "\n" << p.Stderr();
-      EXPECT_NE(p.Stderr().find(b.member), std::string::npos) << service.kind << " " << b.json << "\n"
-                                                           << p.Stderr();
+      EXPECT_NE(p.Stderr().find(b.member), std::string::npos)
+          << service.kind << " " << b.json << "\n"
+          << p.Stderr();
     }
   }
 }

@@ -56,9 +56,9 @@ TEST(IngestIntegration, SimAtMaxSpeedPublishesTheWholePaperSessionInOrder) {
   const std::int64_t start_ns = 1'765'000'000'000'000'000;
   {
     ChildProcess simulate(test_paths::kLdst,
-                   {"simulate", "--scenario", "paper:12", "--seed", std::to_string(seed), "--out",
-                    dir.File("sim")},
-                   dir, "simulate");
+                          {"simulate", "--scenario", "paper:12", "--seed", std::to_string(seed),
+                           "--out", dir.File("sim")},
+                          dir, "simulate");
     ASSERT_EQ(simulate.WaitExit(20s), 0) << simulate.Stderr();
   }
   io::ReadReport report;
@@ -81,11 +81,11 @@ TEST(IngestIntegration, SimAtMaxSpeedPublishesTheWholePaperSessionInOrder) {
 
   const auto t0 = Clock::now();
   ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--source", "sim", "--speed", "max", "--exit-when-done", "--seed",
-                           std::to_string(seed), "--tracker", "it-sim", "--publish-references",
-                           "--session-start-ns", std::to_string(start_ns), "--process-id",
-                           ProcessId("sim")}),
-               dir, "ingest");
+                      IngestArgs({"--source", "sim", "--speed", "max", "--exit-when-done", "--seed",
+                                  std::to_string(seed), "--tracker", "it-sim",
+                                  "--publish-references", "--session-start-ns",
+                                  std::to_string(start_ns), "--process-id", ProcessId("sim")}),
+                      dir, "ingest");
   const bool all = PollUntil(
       kWait,
       [&] {
@@ -184,9 +184,10 @@ TEST(IngestIntegration, SimAtMaxSpeedPublishesTheWholePaperSessionInOrder) {
 TEST(IngestIntegration, ReplayOfARecordedSessionCsvPublishesItsRows) {
   TempDir dir;
   {
-    ChildProcess simulate(test_paths::kLdst,
-                   {"simulate", "--scenario", "paper:1", "--seed", "2", "--out", dir.File("rec")},
-                   dir, "simulate");
+    ChildProcess simulate(
+        test_paths::kLdst,
+        {"simulate", "--scenario", "paper:1", "--seed", "2", "--out", dir.File("rec")}, dir,
+        "simulate");
     ASSERT_EQ(simulate.WaitExit(20s), 0) << simulate.Stderr();
   }
   const auto csv =
@@ -196,11 +197,12 @@ TEST(IngestIntegration, ReplayOfARecordedSessionCsvPublishesItsRows) {
   ASSERT_TRUE(participant.ok());
   Collector<ldst_Observation> observations(*participant);
   const std::int64_t start_ns = 1'700'000'000'000'000'000;
-  ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--source", "replay", "--replay", dir.File("rec/observations.csv"),
-                           "--speed", "max", "--exit-when-done", "--tracker", "replayed",
-                           "--session-start-ns", std::to_string(start_ns)}),
-               dir, "ingest");
+  ChildProcess ingest(
+      test_paths::kIngest,
+      IngestArgs({"--source", "replay", "--replay", dir.File("rec/observations.csv"), "--speed",
+                  "max", "--exit-when-done", "--tracker", "replayed", "--session-start-ns",
+                  std::to_string(start_ns)}),
+      dir, "ingest");
   std::optional<int> code;
   PollUntil(
       kWait, [&] { return (code = ingest.WaitExit(0ms)).has_value(); }, observations);
@@ -284,7 +286,8 @@ TEST(IngestIntegration, NmeaLogFilesGivePosesEqualToGpsdAndCountNoFix) {
   StatusWatch status(*participant, ProcessId("nmea"));
   const auto t0 = Clock::now();
   ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--config", config, "--process-id", ProcessId("nmea")}), dir, "ingest");
+                      IngestArgs({"--config", config, "--process-id", ProcessId("nmea")}), dir,
+                      "ingest");
   const std::optional<int> code = [&] {
     std::optional<int> c;
     PollUntil(
@@ -345,7 +348,8 @@ TEST(IngestIntegration, NmeaOverUdpGivesTheSamePosesAndSigtermExitsZero) {
   Collector<ldst_PoseSample> poses(*participant);
   StatusWatch status(*participant, ProcessId("udp"));
   ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--config", config, "--process-id", ProcessId("udp")}), dir, "ingest");
+                      IngestArgs({"--config", config, "--process-id", ProcessId("udp")}), dir,
+                      "ingest");
   const auto listening = ingest.WaitForLog("\"udp_listening\"", kWait);
   ASSERT_TRUE(listening.has_value()) << ingest.Stderr();
   const std::optional<long> port = JsonInt(*listening, "port");
@@ -411,7 +415,8 @@ TEST(IngestIntegration, LdsLinesOverTcpAndPtySerialAreReceivedAndMalformedCounte
   Collector<ldst_RangeSample> ranges(*participant);
   StatusWatch status(*participant, ProcessId("lds"));
   ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--config", config, "--process-id", ProcessId("lds")}), dir, "ingest");
+                      IngestArgs({"--config", config, "--process-id", ProcessId("lds")}), dir,
+                      "ingest");
   ASSERT_TRUE(server.Accept(kWait)) << "no TCP connection from the ingest\n" << ingest.Stderr();
   ASSERT_TRUE(ingest.WaitForLog("\"serial_opened\"", kWait).has_value()) << ingest.Stderr();
   ASSERT_TRUE(WaitForIngestReaders(ingest, {"range_readers"}, kWait)) << ingest.Stderr();
@@ -493,7 +498,8 @@ TEST(IngestIntegration, LiveNmeaAndLdsGiveObservationsWithInterpolatedPoses) {
   Collector<ldst_PoseSample> poses(*participant);
   StatusWatch status(*participant, ProcessId("live"));
   ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--config", config, "--process-id", ProcessId("live")}), dir, "ingest");
+                      IngestArgs({"--config", config, "--process-id", ProcessId("live")}), dir,
+                      "ingest");
   const auto listening = ingest.WaitForLog("\"udp_listening\"", kWait);
   ASSERT_TRUE(listening.has_value()) << ingest.Stderr();
   ASSERT_TRUE(server.Accept(kWait)) << ingest.Stderr();
@@ -581,7 +587,8 @@ TEST(IngestIntegration, BadConfigExitsTwoNamingTheMember) {
   EXPECT_EQ(bad_flag.WaitExit(kWait), 2);
   EXPECT_NE(bad_flag.Stderr().find("--speed"), std::string::npos) << bad_flag.Stderr();
 
-  ChildProcess unknown_flag(test_paths::kIngest, IngestArgs({"--trackr", "x"}), dir, "unknown_flag");
+  ChildProcess unknown_flag(test_paths::kIngest, IngestArgs({"--trackr", "x"}), dir,
+                            "unknown_flag");
   EXPECT_EQ(unknown_flag.WaitExit(kWait), 2);
   EXPECT_NE(unknown_flag.Stderr().find("--trackr"), std::string::npos) << unknown_flag.Stderr();
 
@@ -598,9 +605,9 @@ TEST(IngestIntegration, SigtermDuringARealtimeSessionExitsZeroWithinTwoSeconds) 
   Collector<ldst_Observation> observations(*participant);
   StatusWatch status(*participant, ProcessId("sigterm"));
   ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--tracker", "rt", "--source", "sim", "--scenario", "paper:12",
-                           "--process-id", ProcessId("sigterm")}),
-               dir, "ingest");
+                      IngestArgs({"--tracker", "rt", "--source", "sim", "--scenario", "paper:12",
+                                  "--process-id", ProcessId("sigterm")}),
+                      dir, "ingest");
   // Realtime: 12 sightings per second. Wait for a few, then stop it.
   ASSERT_TRUE(PollUntil(
       kWait, [&] { return observations.samples().size() >= 5; }, observations))

@@ -63,10 +63,11 @@ TEST(IngestRangefinder, TruPulseAndLaserAceStreamsGiveThePositionsOfTheSameLdsRa
   Collector<ldst_Observation> observations(*participant);
   Collector<ldst_TargetPosition> positions(*participant);
   StatusWatch status(*participant, ProcessId("rf"));
-  ChildProcess positioning(test_paths::kPositioning, {"--domain", std::to_string(TestDomain())}, dir,
-                    "positioning");
+  ChildProcess positioning(test_paths::kPositioning, {"--domain", std::to_string(TestDomain())},
+                           dir, "positioning");
   ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--config", config, "--process-id", ProcessId("rf")}), dir, "ingest");
+                      IngestArgs({"--config", config, "--process-id", ProcessId("rf")}), dir,
+                      "ingest");
   ASSERT_TRUE(WaitForIngestReaders(ingest, {"observation_readers"}, kWait)) << ingest.Stderr();
   ASSERT_TRUE(positions.WaitForWriter(kWait)) << positioning.Stderr();
 

@@ -48,9 +48,9 @@ void Record(LiveSession* s) {
   Collector<ldst_Observation> observations(*participant);
   Collector<ldst_PoseSample> poses(*participant);
   ChildProcess ingest(test_paths::kIngest,
-               IngestArgs({"--config", config, "--record", s->recording, "--process-id",
-                           ProcessId("record")}),
-               s->dir, "ingest");
+                      IngestArgs({"--config", config, "--record", s->recording, "--process-id",
+                                  ProcessId("record")}),
+                      s->dir, "ingest");
   const auto listening = ingest.WaitForLog("\"udp_listening\"", kWait);
   ASSERT_TRUE(listening.has_value()) << ingest.Stderr();
   ASSERT_TRUE(server.Accept(kWait)) << ingest.Stderr();
@@ -129,9 +129,9 @@ TEST(IngestRecording, ALiveSessionReplayedFromItsRecordingGivesByteIdenticalObse
   Collector<ldst_Observation> replayed(*participant);
   StatusWatch status(*participant, ProcessId("replay"));
   ChildProcess replay(test_paths::kIngest,
-               IngestArgs({"--source", "recorded", "--recording", live.recording, "--speed", "max",
-                           "--exit-when-done", "--process-id", ProcessId("replay")}),
-               live.dir, "replay");
+                      IngestArgs({"--source", "recorded", "--recording", live.recording, "--speed",
+                                  "max", "--exit-when-done", "--process-id", ProcessId("replay")}),
+                      live.dir, "replay");
   PollUntil(
       kWait, [&] { return replayed.samples().size() >= live.observations.size(); }, replayed);
   EXPECT_EQ(replay.WaitExit(kWait), 0) << replay.Stderr();
@@ -149,8 +149,9 @@ TEST(IngestRecording, LdstObservationsTurnsTheRecordingIntoTheLiveSightings) {
   const LiveSession& live = Session();
   ASSERT_TRUE(live.failure.empty()) << live.failure;
   const std::string csv = live.dir.File("observations.csv");
-  ChildProcess ldst(test_paths::kLdst, {"observations", "--recording", live.recording, "--out", csv},
-             live.dir, "ldst");
+  ChildProcess ldst(test_paths::kLdst,
+                    {"observations", "--recording", live.recording, "--out", csv}, live.dir,
+                    "ldst");
   ASSERT_EQ(ldst.WaitExit(kWait), 0) << ldst.Stderr();
   Result<std::vector<Observation>> rows = io::ReadObservationsCsv(csv, {}, nullptr);
   ASSERT_TRUE(rows.ok()) << rows.status().message();
@@ -176,8 +177,8 @@ TEST(IngestRecording, LdstObservationsTurnsTheRecordingIntoTheLiveSightings) {
   EXPECT_EQ(usage.WaitExit(kWait), 2);
   EXPECT_NE(usage.Stderr().find("--recording"), std::string::npos) << usage.Stderr();
   ChildProcess missing(test_paths::kLdst,
-                {"observations", "--recording", live.dir.File("nothing"), "--out", csv}, live.dir,
-                "missing");
+                       {"observations", "--recording", live.dir.File("nothing"), "--out", csv},
+                       live.dir, "missing");
   EXPECT_EQ(missing.WaitExit(kWait), 1);
   EXPECT_NE(missing.Stderr().find("manifest.json"), std::string::npos) << missing.Stderr();
 }

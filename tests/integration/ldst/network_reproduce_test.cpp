@@ -12,11 +12,11 @@
 
 #include <gtest/gtest.h>
 
-#include "xml_check.hpp"
 #include "io/file_io.hpp"
 #include "io/json.hpp"
 #include "network_reproduce_runs.hpp"
 #include "reproduce_nees.hpp"
+#include "xml_check.hpp"
 
 namespace {
 

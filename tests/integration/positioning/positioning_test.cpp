@@ -34,7 +34,7 @@ class PositioningTest : public ::testing::Test {
   void TearDown() override {
     if (service_) {
       EXPECT_EQ(service_->Stop(), 0) << "ldst-positioning did not exit 0 on SIGTERM\n"
-                                          << service_->Stderr();
+                                     << service_->Stderr();
       service_.reset();
     }
   }
@@ -429,7 +429,8 @@ TEST(PositioningProcess, HelpBadFlagsBadConfigAndSigterm) {
     ChildProcess bad(test_paths::kPositioning, {"--config", dir.File("type.json")},
                      dir.File("type.log"));
     EXPECT_EQ(bad.Wait(), 2);
-    EXPECT_NE(bad.Stderr().find("positioning.include_references"), std::string::npos) << bad.Stderr();
+    EXPECT_NE(bad.Stderr().find("positioning.include_references"), std::string::npos)
+        << bad.Stderr();
   }
   WriteFile(dir.File("range.json"), R"({"take_batch": 0})");
   {

@@ -1,11 +1,12 @@
 // Choosing and running an estimator (estimation/estimator_choice.hpp), and
 // EstimationSummary::IsSolutionUsable.
+#include "estimation/estimator_choice.hpp"
+
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "estimation/estimator_choice.hpp"
 #include "model/param_set.hpp"
 #include "sim/simulator.hpp"
 

@@ -1,10 +1,10 @@
 // Parameter sets (model/param_set.hpp): names, +/- edits of a base set, and their errors.
+#include "model/param_set.hpp"
+
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
-
-#include "model/param_set.hpp"
 
 namespace ldst {
 namespace {

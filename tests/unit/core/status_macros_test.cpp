@@ -1,9 +1,9 @@
 // The early-return macros (base/status_macros.hpp).
+#include "base/status_macros.hpp"
+
 #include <optional>
 
 #include <gtest/gtest.h>
-
-#include "base/status_macros.hpp"
 
 namespace ldst {
 namespace {

@@ -34,19 +34,7 @@ using testing::RawTimeOfDay;
 using testing::ReadFile;
 using testing::Tpv;
 
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(start, end - start);
-    while (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(std::move(line));
-    start = end + 1;
-  }
-  return lines;
-}
+using testing::Lines;
 
 struct ParsedLog {
   std::vector<Sentence> sentences;          // in order
