@@ -30,6 +30,7 @@
 // tracker parameter (one tracker, one place) is reported in `unconstraining_targets`, not an
 // error; its position is still estimated.
 
+#include <cmath>
 #include <map>
 #include <optional>
 #include <set>
@@ -47,16 +48,8 @@
 
 namespace ldst {
 
-/// One tracker of the network: its id, model, parameter set and prior.
-struct NetworkTrackerSpec {
-  std::string tracker_id;
-  AttitudeModel model = AttitudeModel::kTilt;
-  /// empty: DefaultParams(model) and range_scale (the LDS's scale, which carries its linearity;
-  /// held at the prior and named by the observability report where the geometry does not
-  /// determine it). range_bias_m only when listed.
-  std::vector<Param> params;
-  ParamVector prior_mean = ParamVector::Zero();   ///< also the start point
-  ParamVector prior_sigma = DefaultPriorSigma();  ///< scales, and the prior (always applied)
+/// A tracker's LDS as the network estimator needs it (sensor settings, from its data sheet).
+struct LdsLinearity {
   /// The LDS's linearity bound (data sheet, a fraction: 0.0015 = 0.15 %): a range error of up to
   /// range_linearity * range on readings beyond linearity_threshold_m, the same fraction for
   /// every sighting of this tracker (systematic, not noise). 0: none stated; every sigma is
@@ -74,6 +67,32 @@ struct NetworkTrackerSpec {
   /// The LDS's white range noise (data sheet, m, 1 sigma) beyond the linearity threshold, for a
   /// tracker that estimates range_scale; 0: not stated.
   double range_noise_sigma_m = 0.0;
+
+  /// InvalidArgument "<where>range_linearity: ..." unless range_linearity is in [0, 1) and the
+  /// other two are finite and >= 0. Inline: the services' config readers use it without the
+  /// estimation library.
+  Status Check(const std::string& where) const {
+    if (!(range_linearity >= 0.0 && range_linearity < 1.0))
+      return InvalidArgument(where + "range_linearity: must be in [0, 1) (a fraction: 0.0015)");
+    if (!(linearity_threshold_m >= 0.0) || !std::isfinite(linearity_threshold_m))
+      return InvalidArgument(where + "linearity_threshold_m: must be finite and >= 0");
+    if (!(range_noise_sigma_m >= 0.0) || !std::isfinite(range_noise_sigma_m))
+      return InvalidArgument(where + "range_noise_sigma_m: must be finite and >= 0");
+    return Status::Ok();
+  }
+};
+
+/// One tracker of the network: its id, model, parameter set and prior.
+struct NetworkTrackerSpec {
+  std::string tracker_id;
+  AttitudeModel model = AttitudeModel::kTilt;
+  /// empty: DefaultParams(model) and range_scale (the LDS's scale, which carries its linearity;
+  /// held at the prior and named by the observability report where the geometry does not
+  /// determine it). range_bias_m only when listed.
+  std::vector<Param> params;
+  ParamVector prior_mean = ParamVector::Zero();   ///< also the start point
+  ParamVector prior_sigma = DefaultPriorSigma();  ///< scales, and the prior (always applied)
+  LdsLinearity lds;  ///< its LDS's linearity bound and white noise (sensor settings)
 };
 
 /// The data: trackers, sightings (Observation.tracker_id names the tracker; target_id a common

@@ -31,15 +31,7 @@ Status AddTrackers(const NetworkProblem& problem, Layout* layout) {
     }
     if (!spec.prior_mean.allFinite())
       return InvalidArgument(fmt::format("tracker {}: prior_mean must be finite", spec.tracker_id));
-    if (!(spec.range_linearity >= 0.0 && spec.range_linearity < 1.0))
-      return InvalidArgument(
-          fmt::format("tracker {}: range_linearity must be in [0, 1)", spec.tracker_id));
-    if (!(spec.linearity_threshold_m >= 0.0) || !std::isfinite(spec.linearity_threshold_m))
-      return InvalidArgument(fmt::format(
-          "tracker {}: linearity_threshold_m must be finite and >= 0", spec.tracker_id));
-    if (!(spec.range_noise_sigma_m >= 0.0) || !std::isfinite(spec.range_noise_sigma_m))
-      return InvalidArgument(
-          fmt::format("tracker {}: range_noise_sigma_m must be finite and >= 0", spec.tracker_id));
+    if (Status s = spec.lds.Check(fmt::format("tracker {}: ", spec.tracker_id)); !s.ok()) return s;
     block.offset = layout->parameters;
     block.scale.resize(static_cast<Eigen::Index>(block.spec.params.size()));
     for (std::size_t c = 0; c < block.spec.params.size(); ++c) {

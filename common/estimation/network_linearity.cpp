@@ -34,8 +34,8 @@ bool EstimatesRangeScale(const TrackerBlock& tracker) {
 
 LinearityShare LinearityOf(const TrackerBlock& tracker, const Observation& o) {
   LinearityShare share;
-  const double linearity = tracker.spec.range_linearity;
-  if (!(linearity > 0.0) || !(o.range_m > tracker.spec.linearity_threshold_m)) return share;
+  const double linearity = tracker.spec.lds.range_linearity;
+  if (!(linearity > 0.0) || !(o.range_m > tracker.spec.lds.linearity_threshold_m)) return share;
   share.bias_m = linearity * o.range_m;
   // The reading is (1 +- l) times the true range: a sigma hypot(noise, l d) stated on the true
   // range d can be l * bias_m below l * reading.
@@ -46,9 +46,9 @@ LinearityShare LinearityOf(const TrackerBlock& tracker, const Observation& o) {
 
 double WeightingRangeSigmaM(const TrackerBlock& tracker, const Observation& o) {
   const LinearityShare share = LinearityOf(tracker, o);
-  if (!share.estimated || share.bias_m == 0.0 || !(tracker.spec.range_noise_sigma_m > 0.0))
+  if (!share.estimated || share.bias_m == 0.0 || !(tracker.spec.lds.range_noise_sigma_m > 0.0))
     return o.sigma.range_m;
-  return std::min(tracker.spec.range_noise_sigma_m, o.sigma.range_m);
+  return std::min(tracker.spec.lds.range_noise_sigma_m, o.sigma.range_m);
 }
 
 std::vector<std::string> LinearityWarnings(const Layout& layout) {
@@ -71,8 +71,8 @@ std::vector<std::string> LinearityWarnings(const Layout& layout) {
         "tracker {}: {} of its {} sighting(s) beyond {:g} m state a range sigma below its LDS "
         "linearity bound {:g} x range (e.g. {:.4g} m at {:.1f} m): the linearity is added to "
         "them as one shared bias, on top of the stated sigma taken as white",
-        tracker.spec.tracker_id, left_out, beyond, tracker.spec.linearity_threshold_m,
-        tracker.spec.range_linearity, example->sigma.range_m, example->range_m));
+        tracker.spec.tracker_id, left_out, beyond, tracker.spec.lds.linearity_threshold_m,
+        tracker.spec.lds.range_linearity, example->sigma.range_m, example->range_m));
   }
   return out;
 }

@@ -130,7 +130,7 @@ std::vector<NetworkGauge> NameGauge(const Layout& layout, const State& state,
                                     const Eigen::MatrixXd& null_basis,
                                     const Eigen::MatrixXd& reduced_information);
 
-/// A sighting's LDS linearity (NetworkTrackerSpec::range_linearity, network_linearity.cpp).
+/// A sighting's LDS linearity (NetworkTrackerSpec::lds, network_linearity.cpp).
 struct LinearityShare {
   double bias_m = 0.0;           ///< range_linearity * range at 1 sigma; 0 when none applies
   bool in_stated_sigma = false;  ///< the stated range sigma includes it (sigma >= bias_m (1-2l))
@@ -143,7 +143,7 @@ double WeightingRangeSigmaM(const TrackerBlock& tracker, const Observation& o);
 /// Per tracker whose stated sigmas leave its (not estimated) linearity out: one warning.
 std::vector<std::string> LinearityWarnings(const Layout& layout);
 
-/// What the trackers' LDS linearity biases (NetworkTrackerSpec::range_linearity) change in the
+/// What the trackers' LDS linearity biases (NetworkTrackerSpec::lds) change in the
 /// covariances: the fit whitened each sighting's share as white noise, but one tracker's
 /// sightings share one bias fraction. cov_a is added to the trackers' covariance (scaled
 /// coordinates, P x P); cov_x[j] (d x d, as V_j) to target j's beyond what flows through cov_a

@@ -30,6 +30,13 @@ Status ReadCalibrationConfig(const io::JsonValue& json, CalibrationConfig* confi
   }
   if (Status s = service::ReadScreenConfig(reader, "calibration", &config->observations); !s.ok())
     return s;
+  if (const io::JsonValue* lds = reader.Child("lds")) {
+    service::ConfigReader l(*lds, "calibration.lds");
+    l.Number("range_linearity", &config->lds.range_linearity)
+        .Number("linearity_threshold_m", &config->lds.linearity_threshold_m)
+        .Number("range_noise_sigma_m", &config->lds.range_noise_sigma_m);
+    if (Status s = l.Finish(); !s.ok()) return s;
+  }
   return reader.Finish();
 }
 
@@ -64,6 +71,7 @@ Status ValidateCalibrationConfig(const CalibrationConfig& c) {
   }
   if (c.continuous.publish_every < 1)
     return InvalidArgument("calibration.continuous.publish_every: must be >= 1");
+  if (Status s = c.lds.Check("calibration.lds."); !s.ok()) return s;
   return service::ValidateScreenConfig(c.observations, "calibration");
 }
 
@@ -92,6 +100,13 @@ const char* CalibrationConfigHelp() {
           "      \"publish_every\": 50            applied updates between published calibrations\n"
           "    },\n") +
       service::ScreenConfigHelp() +
+      "    \"lds\": {                         every tracker's LDS (data sheet), for network "
+      "runs\n"
+      "      \"range_linearity\": 0.0015,     linearity bound, a fraction of the range\n"
+      "      \"linearity_threshold_m\": 300,  beyond this range\n"
+      "      \"range_noise_sigma_m\": 0.005   white noise, weights ranges when range_scale "
+      "is estimated\n"
+      "    }\n"
       "  }\n"
       "request params (CalibrationRequest.params, JSON, every member optional):\n"
       "  {\"params\": [\"+range_bias_m\"], \"estimator\": \"auto|paper|batch|recursive\",\n"

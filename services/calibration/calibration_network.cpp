@@ -186,7 +186,7 @@ void CalibrationService::FinishNetworkRun(const RunSpec& spec,
       spec.request_id,
       FinalReply{0, fmt::format("estimating over {} sightings", sightings.size()), "", "", {}, {}},
       &progress);
-  Result<NetworkOutcome> outcome = EstimateNetworkRun(spec, sightings, Catalog());
+  Result<NetworkOutcome> outcome = EstimateNetworkRun(spec, sightings, Catalog(), config_.lds);
   const double took_ms = std::chrono::duration<double, std::milli>(Clock::now() - started).count();
   if (!outcome.ok()) {
     counters_.Increment("runs_failed");
@@ -226,6 +226,8 @@ void CalibrationService::FinishNetworkRun(const RunSpec& spec,
   }
   for (const NetworkTargetEstimate& t : outcome->targets) reply.targets.push_back(TargetToIdl(t));
   counters_.Increment("runs_ok");
+  for (const std::string& w : outcome->warnings)
+    logger_->Warn("network_run_warning", {{"request_id", spec.request_id}, {"warning", w}});
   logger_->Info("network_run_done", {{"request_id", spec.request_id},
                                      {"trackers", static_cast<double>(outcome->trackers.size())},
                                      {"targets", static_cast<double>(outcome->targets.size())},

@@ -42,6 +42,7 @@
 #include "base/result.hpp"
 #include "calibration_run.hpp"
 #include "calibration_store.hpp"
+#include "estimation/network_estimator.hpp"
 #include "io/json.hpp"
 #include "messages/observation_screen.hpp"
 #include "service/counters.hpp"
@@ -64,7 +65,9 @@ struct ContinuousConfig {
 ///    "status_period_ms": 1000, "max_window_sightings": 100000,
 ///    "continuous": {"enabled": false, "model": "tilt", "params": [], "random_walk_psd": 0,
 ///                   "publish_every": 50},
-///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096}}
+///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096},
+///    "lds": {"range_linearity": 0.0015, "linearity_threshold_m": 300,
+///            "range_noise_sigma_m": 0.005}}
 struct CalibrationConfig {
   std::int64_t domain = 0;
   std::string log_level = "info";
@@ -77,6 +80,9 @@ struct CalibrationConfig {
   std::int64_t max_window_sightings = 100000;  ///< window runs use at most this many
   ContinuousConfig continuous;
   msg::ScreenOptions observations;  ///< allow-list and clock limit (service/screen_config.hpp)
+  /// The trackers' LDS (data sheet) for network runs: linearity bound, its threshold, white
+  /// noise (estimation/network_estimator.hpp LdsLinearity); the simulator's LDS by default.
+  LdsLinearity lds{0.0015, 300.0, 0.005};
 };
 
 Status ReadCalibrationConfig(const io::JsonValue& json, CalibrationConfig* config);

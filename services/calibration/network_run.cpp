@@ -32,14 +32,16 @@ Status Unusable(const std::string& what, const NetworkSolution& solution) {
 
 Result<NetworkOutcome> EstimateNetworkRun(const RunSpec& spec,
                                           const std::vector<Observation>& sightings,
-                                          const std::vector<ReferencePoint>& references) {
+                                          const std::vector<ReferencePoint>& references,
+                                          const LdsLinearity& lds) {
   if (Status s = CheckEveryTrackerSighted(spec, sightings); !s.ok()) return s;
   NetworkProblem problem;
   for (const std::string& tracker : spec.network_trackers) {
     NetworkTrackerSpec t;
     t.tracker_id = tracker;
     t.model = spec.model;
-    t.params = spec.params;
+    if (spec.params_given) t.params = spec.params;  // else the network default
+    t.lds = lds;
     problem.trackers.push_back(std::move(t));
   }
   problem.sightings = sightings;
@@ -73,6 +75,7 @@ Result<NetworkOutcome> EstimateNetworkRun(const RunSpec& spec,
   outcome.report = solution.Report();
   for (const NetworkGauge& g : solution.observability.undetermined)
     outcome.undetermined.push_back(g.description);
+  outcome.warnings = solution.warnings;
   return outcome;
 }
 
@@ -83,6 +86,9 @@ io::JsonValue NetworkResultJson(const NetworkOutcome& outcome,
   io::JsonValue undetermined = io::JsonValue::Array{};
   for (const std::string& u : outcome.undetermined) undetermined.Push(u);
   json.Set("undetermined", std::move(undetermined));
+  io::JsonValue warnings = io::JsonValue::Array{};
+  for (const std::string& w : outcome.warnings) warnings.Push(w);
+  json.Set("warnings", std::move(warnings));
   io::JsonValue trackers = io::JsonValue::Object{};
   for (std::size_t i = 0; i < outcome.trackers.size(); ++i) {
     const NetworkTrackerOutcome& t = outcome.trackers[i];

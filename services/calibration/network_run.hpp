@@ -31,6 +31,7 @@ struct NetworkOutcome {
   std::vector<NetworkTargetEstimate> targets;  ///< common targets (not reference points)
   std::string report;                          ///< NetworkSolution::Report()
   std::vector<std::string> undetermined;       ///< the held directions in words
+  std::vector<std::string> warnings;           ///< NetworkSolution::warnings
   std::size_t sightings_used = 0;              ///< sightings handed to the estimator
 };
 
@@ -38,11 +39,15 @@ struct NetworkOutcome {
 /// with target_id, reference sightings with reference_id, of those trackers) and the catalog.
 /// FailedPrecondition naming the tracker when one has no sighting, and with the network report
 /// when the estimator fails, determines nothing, or leaves a tracker with no usable estimate.
+/// Every tracker's LDS is `lds` (CalibrationConfig::lds); without params in the request
+/// (RunSpec::params_given false) each tracker estimates the network default set (the model's
+/// and its range scale).
 Result<NetworkOutcome> EstimateNetworkRun(const RunSpec& spec,
                                           const std::vector<Observation>& sightings,
-                                          const std::vector<ReferencePoint>& references);
+                                          const std::vector<ReferencePoint>& references,
+                                          const LdsLinearity& lds);
 
-/// The reply's result JSON of a successful run: {"report", "undetermined", "trackers":
+/// The reply's result JSON of a successful run: {"report", "undetermined", "warnings", "trackers":
 /// {tracker_id: cal.json "report" plus "version"}}; versions[i] belongs to outcome.trackers[i].
 io::JsonValue NetworkResultJson(const NetworkOutcome& outcome,
                                 const std::vector<std::int64_t>& versions);

@@ -26,6 +26,8 @@ struct NetworkFlags {
   bool network = false;
   std::string observations_path, references_path, model_name = "tilt", out_dir;
   std::vector<std::string> cv_targets;
+  // The trackers' LDS (sensor settings): the simulator's by default (sim/scenario.hpp NoiseSpec).
+  LdsLinearity lds{0.0015, 300.0, 0.005};
 };
 
 // With constant-velocity targets the file gains their reference stamp and velocity (ENU at the
@@ -85,6 +87,7 @@ Status WriteOutputs(const NetworkFlags& f, const NetworkSolution& solution, std:
 Result<NetworkProblem> LoadProblem(const NetworkFlags& f, std::ostream& err) {
   const std::optional<AttitudeModel> model = AttitudeModelFromName(f.model_name);
   if (!model) return InvalidArgument("--model must be paper, tilt or euler");
+  if (Status s = f.lds.Check("--lds: "); !s.ok()) return s;
   NetworkProblem problem;
   io::ReadReport report;
   Result<std::vector<Observation>> observations =
@@ -107,6 +110,7 @@ Result<NetworkProblem> LoadProblem(const NetworkFlags& f, std::ostream& err) {
       NetworkTrackerSpec spec;
       spec.tracker_id = o.tracker_id;
       spec.model = *model;
+      spec.lds = f.lds;
       problem.trackers.push_back(spec);
     }
   }
@@ -134,13 +138,20 @@ int RunCalibrateNetwork(const std::vector<std::string>& args, std::ostream& out,
   flags->add_option("--out", f.out_dir, "output folder")->required();
   flags->add_option("--cv-target", f.cv_targets,
                     "a target_id that moves at constant velocity (repeatable)");
+  flags->add_option("--lds-range-linearity", f.lds.range_linearity,
+                    "every tracker's LDS linearity bound, a fraction of the range (data sheet)");
+  flags->add_option("--lds-linearity-threshold-m", f.lds.linearity_threshold_m,
+                    "range (m) beyond which the linearity bound applies");
+  flags->add_option("--lds-range-noise-sigma-m", f.lds.range_noise_sigma_m,
+                    "the LDS's white range noise (m), weighting when range_scale is estimated");
   if (std::optional<int> code = Parse(*flags, args, out, err)) return *code;
 
   Result<NetworkProblem> problem = LoadProblem(f, err);
   if (!problem.ok()) {
     err << "ldst calibrate --network: " << problem.status().message() << "\n";
     return problem.status().code() == StatusCode::kInvalidArgument &&
-                   problem.status().message().rfind("--model", 0) == 0
+                   (problem.status().message().rfind("--model", 0) == 0 ||
+                    problem.status().message().rfind("--lds", 0) == 0)
                ? kExitUsage
                : kExitFailed;
   }

@@ -4,7 +4,12 @@
 // surveyed points (reference_id, --references), and `ldst simulate --scenario network:...`.
 //
 //   ldst calibrate --network --observations FILE [--references FILE] [--model tilt|paper|euler]
-//                  --out DIR
+//                  [--lds-range-linearity F] [--lds-linearity-threshold-m M]
+//                  [--lds-range-noise-sigma-m S] --out DIR
+// Every tracker estimates the model's set and its range scale; its LDS's linearity bound and
+// noise (defaults 0.0015, 300 m, 0.005 m: the simulator's LDS) go to the estimator
+// (NetworkTrackerSpec::lds); a sighting sigma that leaves the bound out is a warning in the
+// report.
 // writes DIR/calibrations/<tracker_id>.json (cal.json, readable by `ldst position
 // --calibration`), DIR/targets.csv (target_id,lat_deg,lon_deg,height_m,ecef_x_m,ecef_y_m,
 // ecef_z_m,sigma_e_m,sigma_n_m,sigma_u_m; common targets only, sigmas 1-sigma along the

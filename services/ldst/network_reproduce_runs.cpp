@@ -39,13 +39,12 @@ Result<NetworkRun> SolveNetworkFamily(const sim::NetworkFamily& family, std::uin
   if (!run.ok()) return run.status();
   NetworkProblem problem;
   for (const sim::NetworkTrackerSim& t : scenario->trackers) {
-    NetworkTrackerSpec spec{
-        t.tracker_id, AttitudeModel::kPaper,
-        range_scale ? std::vector<Param>{} : DefaultParams(AttitudeModel::kPaper),
-        ParamVector::Zero(), DefaultPriorSigma()};
-    spec.range_linearity = std::abs(t.noise.range_linearity);  // the bound
-    spec.linearity_threshold_m = t.noise.linearity_threshold_m;
-    spec.range_noise_sigma_m = t.noise.range_sigma_m;
+    NetworkTrackerSpec spec;
+    spec.tracker_id = t.tracker_id;
+    spec.model = AttitudeModel::kPaper;
+    if (!range_scale) spec.params = DefaultParams(AttitudeModel::kPaper);
+    spec.lds = {std::abs(t.noise.range_linearity),  // the bound
+                t.noise.linearity_threshold_m, t.noise.range_sigma_m};
     problem.trackers.push_back(std::move(spec));
   }
   problem.sightings = run->observations;

@@ -27,7 +27,7 @@ struct PlantedFaults {
 
 /// A scenario of the family, simulated and solved per tracker with the paper model and, with
 /// `range_scale`, each tracker's range scale (the network default; its LDS linearity bound
-/// passed to the estimator as NetworkTrackerSpec::range_linearity either way).
+/// passed to the estimator as NetworkTrackerSpec::lds either way).
 struct NetworkRun {
   sim::NetworkScenario scenario;
   sim::SimulatedRun run;

@@ -670,6 +670,7 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
     NetworkTrackerSpec spec;
     spec.tracker_id = t;
     spec.model = AttitudeModel::kTilt;
+    spec.lds = {0.0015, 300.0, 0.005};  // the service's default CalibrationConfig::lds
     problem.trackers.push_back(spec);
   }
   problem.sightings = run->observations;

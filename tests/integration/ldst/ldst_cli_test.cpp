@@ -278,7 +278,9 @@ TEST_F(LdstCli, NetworkCalibrationWritesEveryTrackerTheTargetsAndTheReport) {
   const auto table = ldst::io::CsvReader::ReadFile(Path("netcal/targets.csv")).value();
   EXPECT_EQ(table.rows().size(), 20u);
   const std::string report = ldst::io::ReadTextFile(Path("netcal/report.txt")).value();
-  EXPECT_NE(report.find("observability: rank 9 of 9"), std::string::npos) << report;
+  // psi_e, psi_u, alpha and the range scale (which carries the LDS linearity) per tracker.
+  EXPECT_NE(report.find("observability: rank 12 of 12"), std::string::npos) << report;
+  EXPECT_EQ(report.find("warning:"), std::string::npos) << report;
   EXPECT_NE(report.find("targets that constrain nothing"), std::string::npos);
 
   // Each calibration is read by `ldst position` and shrinks its tracker's error.
@@ -309,6 +311,12 @@ TEST_F(LdstCli, NetworkCalibrationWritesEveryTrackerTheTargetsAndTheReport) {
                 .exit_code,
             2);
   EXPECT_EQ(Ldst("simulate --scenario network:x:10 --out " + Path("y")).exit_code, 2);
+  // The LDS setting is checked: a linearity bound of 200 % is a usage error naming it.
+  const Outcome bad_lds =
+      Ldst("calibrate --network --observations " + Path("net2/observations.csv") +
+           " --lds-range-linearity 2 --out " + Path("x"));
+  EXPECT_EQ(bad_lds.exit_code, 2);
+  EXPECT_NE(bad_lds.err.find("range_linearity"), std::string::npos) << bad_lds.err;
 }
 
 TEST_F(LdstCli, NetworkCalibrationEstimatesAConstantVelocityTarget) {

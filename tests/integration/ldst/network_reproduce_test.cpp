@@ -127,9 +127,12 @@ TEST_F(NetworkReproduce, LinearityBoundMakesTargetNeesConsistent) {
     ASSERT_TRUE(r.ok()) << r.status().message();
     ldst::NetworkProblem problem;
     for (const auto& t : r->scenario.trackers)
-      problem.trackers.push_back({t.tracker_id, ldst::AttitudeModel::kPaper,
+      problem.trackers.push_back({t.tracker_id,
+                                  ldst::AttitudeModel::kPaper,
                                   ldst::DefaultParams(ldst::AttitudeModel::kPaper),
-                                  ldst::ParamVector::Zero(), ldst::DefaultPriorSigma()});
+                                  ldst::ParamVector::Zero(),
+                                  ldst::DefaultPriorSigma(),
+                                  {}});
     problem.sightings = r->run.observations;
     ldst::cli::NetworkRun plain = *r;
     plain.solution = ldst::EstimateNetwork(problem);

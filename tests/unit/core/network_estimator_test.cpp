@@ -37,8 +37,8 @@ Case MakeCase(const sim::NetworkFamily& family, AttitudeModel model, std::uint64
     spec.tracker_id = t.tracker_id;
     spec.model = model;
     spec.params = params;
-    spec.range_linearity = std::abs(t.noise.range_linearity);
-    spec.linearity_threshold_m = t.noise.linearity_threshold_m;
+    spec.lds.range_linearity = std::abs(t.noise.range_linearity);
+    spec.lds.linearity_threshold_m = t.noise.linearity_threshold_m;
     c.problem.trackers.push_back(spec);
   }
   c.problem.sightings = c.run.observations;
@@ -235,7 +235,7 @@ TEST(NetworkEstimator, BadInputIsAnErrorNamingIt) {
   EXPECT_EQ(EstimateNetwork(none).status.code(), StatusCode::kFailedPrecondition);
 
   NetworkProblem bad_linearity = c.problem;
-  bad_linearity.trackers[1].range_linearity = -0.001;
+  bad_linearity.trackers[1].lds.range_linearity = -0.001;
   s = EstimateNetwork(bad_linearity);
   EXPECT_EQ(s.status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(s.status.message().find("trk-b: range_linearity"), std::string::npos)
