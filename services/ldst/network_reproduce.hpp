@@ -4,7 +4,7 @@
 // docs/model.md 11.7): Monte Carlo runs of the network scenario family
 // (sim/network_scenario.hpp), N per case (default 100), M for the NEES (default 1000), and in DIR
 //   network_summary.md    tables, the checks PASS/FAIL, the figures referenced
-//   network_summary.json  the same numbers and checks (format ldst.network_reproduce.v1)
+//   network_summary.json  the same numbers and checks (format ldst.network_reproduce.v2)
 //   network_*.svg         the figures (network_reproduce_figures.hpp)
 // Cases: error at 1 km per tracker, total and calibration-only, before and after network
 // calibration (3 trackers, 20 common targets, no surveyed point; paper model, and with each

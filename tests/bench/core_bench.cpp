@@ -326,7 +326,7 @@ void TimeNetwork(benchmark::State& state, std::size_t cv_every) {
   const sim::SimulatedRun run = Take(sim::SimulateNetwork(scenario, kSeed), "network run");
   for (const sim::NetworkTrackerSim& t : scenario.trackers)
     problem.trackers.push_back(
-        {t.tracker_id, AttitudeModel::kPaper, {}, ParamVector::Zero(), DefaultPriorSigma()});
+        {t.tracker_id, AttitudeModel::kPaper, {}, ParamVector::Zero(), DefaultPriorSigma(), {}});
   problem.sightings = run.observations;
   for (auto _ : state) {
     NetworkSolution solution = EstimateNetwork(problem);

@@ -192,6 +192,24 @@ TEST(NetworkEstimator, AMisTaggedSightingIsAnOutlier) {
   EXPECT_GE(b.outliers, 1);
 }
 
+// The held directions are those of the inliers: two static trackers and one surveyed point have
+// no gauge, but when every sighting of the point is an outlier (its catalog position is 300 m
+// off) the refit has two trackers alone, and the common rotation about their baseline is held
+// and named again (before issue 24 the basis came from the start, with the point, and the
+// rotation was "determined" by the prior alone).
+TEST(NetworkEstimator, TheGaugeIsRecomputedOnTheInliersAfterOutliers) {
+  Case c = MakeCase({2, 15, 1, false, 5}, AttitudeModel::kPaper, 23);
+  const NetworkSolution with_point = EstimateNetwork(c.problem);
+  ASSERT_TRUE(with_point.IsSolutionUsable());
+  EXPECT_TRUE(with_point.observability.undetermined.empty()) << with_point.Report();
+  ASSERT_EQ(c.problem.references.size(), 1u);
+  c.problem.references[0].position.height_m += 300.0;
+  const NetworkSolution s = EstimateNetwork(c.problem);
+  ASSERT_TRUE(s.IsSolutionUsable()) << s.Report();
+  EXPECT_EQ(s.outliers.size(), 10u) << s.Report();  // 5 sightings of R1 by each tracker
+  EXPECT_TRUE(HasGauge(s, "common rotation about the baseline trk-a\u2013trk-b")) << s.Report();
+}
+
 TEST(NetworkEstimator, AMovingTargetGetsOnePositionPerEpoch) {
   Case c = MakeCase({3, 10, 0, false, 4}, AttitudeModel::kPaper, 23);
   // T01 and T02 become one target jumping between their places: static, it cannot fit.
