@@ -108,13 +108,14 @@ double StepNorm(const State& a, const State& b) {
 
 // How a Levenberg-Marquardt stage ended.
 enum class Stop {
-  kConverged,  ///< an accepted step shorter than the tolerance, or a rejected one at low damping
+  kConverged,  ///< a step (accepted or rejected) shorter than the tolerance at low damping
   kIterationLimit,
   kStalled,  ///< no descent at any damping tried while the step was still above the tolerance
 };
 
-// A rejected step shorter than the tolerance means "at the minimum to rounding" only while the
-// damping is low: under heavy damping every step is short, whether or not the state is optimal.
+// A step shorter than the tolerance (accepted, or rejected: "at the minimum to rounding") means
+// convergence only while the damping is low: under heavy damping every step is short, whether
+// or not the state is optimal.
 constexpr double kLowDamping = 1e-3;
 
 // Levenberg-Marquardt in the determined subspace; robust weights (when loss != kNone) are
@@ -140,9 +141,10 @@ Stop Solve(const Layout& layout, const NetworkOptions& options, const Eigen::Mat
       if (CostAt(layout, next, weights, &next_chi2) <= cost) {
         *state = std::move(next);
         chi2.swap(next_chi2);
+        const bool low_damping = lambda <= kLowDamping;
         lambda = std::max(lambda / 10.0, 1e-12);
         accepted = true;
-        if (step < tolerance) return Stop::kConverged;
+        if (step < tolerance && low_damping) return Stop::kConverged;
       } else {
         if (step < tolerance && lambda <= kLowDamping) return Stop::kConverged;
         lambda = std::max(lambda * 10.0, 1e-6);

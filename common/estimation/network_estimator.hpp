@@ -24,9 +24,9 @@
 // inliers at the refit's start when the robust stage excluded any; a direction with singular
 // value below determined_threshold is held at its prior (covariance = prior along it) and named
 // in words ("common rotation about the baseline trk-a–trk-b"), on the final state and inliers.
-// Levenberg-Marquardt stops converged on an accepted step shorter than step_tolerance, or on a
-// rejected one at low damping (lambda <= 1e-3); a rejected step that is short only because it
-// is heavily damped is not convergence. A target whose sightings constrain no
+// Levenberg-Marquardt stops converged on a step (accepted or rejected) shorter than
+// step_tolerance at low damping (lambda <= 1e-3); a step that is short only because it is
+// heavily damped is not convergence. A target whose sightings constrain no
 // tracker parameter (one tracker, one place) is reported in `unconstraining_targets`, not an
 // error; its position is still estimated.
 

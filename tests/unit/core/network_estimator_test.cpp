@@ -192,6 +192,28 @@ TEST(NetworkEstimator, AMisTaggedSightingIsAnOutlier) {
   EXPECT_GE(b.outliers, 1);
 }
 
+// Under heavy damping every step is short: the solver goes on until the damping is low, and
+// reaches the same estimate as from the default damping (before issue 24 a rejected short step
+// at any damping ended the stage "converged").
+TEST(NetworkEstimator, AHeavilyDampedShortStepIsNotConvergence) {
+  const Case c = MakeCase({3, 20, 0, false, 5}, AttitudeModel::kPaper, 7);
+  const NetworkSolution plain = EstimateNetwork(c.problem);
+  ASSERT_TRUE(plain.IsSolutionUsable());
+  NetworkOptions damped;
+  damped.initial_lambda = 1e8;
+  const NetworkSolution s = EstimateNetwork(c.problem, damped);
+  ASSERT_TRUE(s.IsSolutionUsable()) << s.Report();
+  EXPECT_EQ(s.termination, Termination::kConverged) << s.message;
+  EXPECT_GT(s.iterations, plain.iterations);
+  for (std::size_t t = 0; t < 3; ++t)
+    for (Param p : s.trackers[t].summary.estimated) {
+      const EstimationSummary& a = plain.trackers[t].summary;
+      EXPECT_NEAR(s.trackers[t].summary.estimate(Index(p)), a.estimate(Index(p)),
+                  1e-3 * std::sqrt(a.covariance(Index(p), Index(p))))
+          << ParamName(p);
+    }
+}
+
 // The held directions are those of the inliers: two static trackers and one surveyed point have
 // no gauge, but when every sighting of the point is an outlier (its catalog position is 300 m
 // off) the refit has two trackers alone, and the common rotation about their baseline is held
