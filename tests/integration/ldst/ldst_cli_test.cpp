@@ -311,6 +311,19 @@ TEST_F(LdstCli, NetworkCalibrationWritesEveryTrackerTheTargetsAndTheReport) {
                 .exit_code,
             2);
   EXPECT_EQ(Ldst("simulate --scenario network:x:10 --out " + Path("y")).exit_code, 2);
+  // One common target for two trackers cannot determine their range scales: the report says so
+  // (a held direction with range_scale terms), and the scales stay at their prior.
+  ASSERT_EQ(Ldst("simulate --scenario network:2:1 --seed 3 --out " + Path("net1")).exit_code, 0);
+  ASSERT_EQ(Ldst("calibrate --network --observations " + Path("net1/observations.csv") +
+                 " --model paper --out " + Path("netcal1"))
+                .exit_code,
+            0);
+  const std::string one = ldst::io::ReadTextFile(Path("netcal1/report.txt")).value();
+  bool scale_held = false;
+  for (std::size_t at = one.find("undetermined, held at prior:"); at != std::string::npos;
+       at = one.find("undetermined, held at prior:", at + 1))
+    scale_held |= one.substr(at, one.find('\n', at) - at).find("range_scale") != std::string::npos;
+  EXPECT_TRUE(scale_held) << one;
   // The LDS setting is checked: a linearity bound of 200 % is a usage error naming it.
   const Outcome bad_lds =
       Ldst("calibrate --network --observations " + Path("net2/observations.csv") +
