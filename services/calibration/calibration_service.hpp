@@ -47,6 +47,7 @@
 #include "calibration_run.hpp"
 #include "calibration_store.hpp"
 #include "health_monitor.hpp"
+#include "estimation/network_estimator.hpp"
 #include "io/json.hpp"
 #include "messages/observation_screen.hpp"
 #include "service/counters.hpp"
@@ -70,7 +71,9 @@ struct ContinuousConfig {
 ///    "continuous": {"enabled": false, "model": "tilt", "params": [], "random_walk_psd": 0,
 ///                   "publish_every": 50},
 ///    "health": {"enabled": true, "window": 5, "false_alarm_probability": 1e-7},
-///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096}}
+///    "observations": {"trackers": [], "max_future_s": 86400, "max_trackers": 4096},
+///    "lds": {"range_linearity": 0.0015, "linearity_threshold_m": 300,
+///            "range_noise_sigma_m": 0.005}}
 struct CalibrationConfig {
   std::int64_t domain = 0;
   std::string log_level = "info";
@@ -84,6 +87,9 @@ struct CalibrationConfig {
   ContinuousConfig continuous;
   HealthConfig health;              ///< calibration health of every tracker (health_monitor.hpp)
   msg::ScreenOptions observations;  ///< allow-list and clock limit (service/screen_config.hpp)
+  /// The trackers' LDS (data sheet) for network runs: linearity bound, its threshold, white
+  /// noise (estimation/network_estimator.hpp LdsLinearity); the simulator's LDS by default.
+  LdsLinearity lds{0.0015, 300.0, 0.005};
 };
 
 Status ReadCalibrationConfig(const io::JsonValue& json, CalibrationConfig* config);

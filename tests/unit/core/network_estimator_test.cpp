@@ -37,8 +37,8 @@ Case MakeCase(const sim::NetworkFamily& family, AttitudeModel model, std::uint64
     spec.tracker_id = t.tracker_id;
     spec.model = model;
     spec.params = params;
-    spec.range_linearity = std::abs(t.noise.range_linearity);
-    spec.linearity_threshold_m = t.noise.linearity_threshold_m;
+    spec.lds.range_linearity = std::abs(t.noise.range_linearity);
+    spec.lds.linearity_threshold_m = t.noise.linearity_threshold_m;
     c.problem.trackers.push_back(spec);
   }
   c.problem.sightings = c.run.observations;
@@ -192,6 +192,46 @@ TEST(NetworkEstimator, AMisTaggedSightingIsAnOutlier) {
   EXPECT_GE(b.outliers, 1);
 }
 
+// Under heavy damping every step is short: the solver goes on until the damping is low, and
+// reaches the same estimate as from the default damping (before issue 24 a rejected short step
+// at any damping ended the stage "converged").
+TEST(NetworkEstimator, AHeavilyDampedShortStepIsNotConvergence) {
+  const Case c = MakeCase({3, 20, 0, false, 5}, AttitudeModel::kPaper, 7);
+  const NetworkSolution plain = EstimateNetwork(c.problem);
+  ASSERT_TRUE(plain.IsSolutionUsable());
+  NetworkOptions damped;
+  damped.initial_lambda = 1e8;
+  const NetworkSolution s = EstimateNetwork(c.problem, damped);
+  ASSERT_TRUE(s.IsSolutionUsable()) << s.Report();
+  EXPECT_EQ(s.termination, Termination::kConverged) << s.message;
+  EXPECT_GT(s.iterations, plain.iterations);
+  for (std::size_t t = 0; t < 3; ++t)
+    for (Param p : s.trackers[t].summary.estimated) {
+      const EstimationSummary& a = plain.trackers[t].summary;
+      EXPECT_NEAR(s.trackers[t].summary.estimate(Index(p)), a.estimate(Index(p)),
+                  1e-3 * std::sqrt(a.covariance(Index(p), Index(p))))
+          << ParamName(p);
+    }
+}
+
+// The held directions are those of the inliers: two static trackers and one surveyed point have
+// no gauge, but when every sighting of the point is an outlier (its catalog position is 300 m
+// off) the refit has two trackers alone, and the common rotation about their baseline is held
+// and named again (before issue 24 the basis came from the start, with the point, and the
+// rotation was "determined" by the prior alone).
+TEST(NetworkEstimator, TheGaugeIsRecomputedOnTheInliersAfterOutliers) {
+  Case c = MakeCase({2, 15, 1, false, 5}, AttitudeModel::kPaper, 23);
+  const NetworkSolution with_point = EstimateNetwork(c.problem);
+  ASSERT_TRUE(with_point.IsSolutionUsable());
+  EXPECT_TRUE(with_point.observability.undetermined.empty()) << with_point.Report();
+  ASSERT_EQ(c.problem.references.size(), 1u);
+  c.problem.references[0].position.height_m += 300.0;
+  const NetworkSolution s = EstimateNetwork(c.problem);
+  ASSERT_TRUE(s.IsSolutionUsable()) << s.Report();
+  EXPECT_EQ(s.outliers.size(), 10u) << s.Report();  // 5 sightings of R1 by each tracker
+  EXPECT_TRUE(HasGauge(s, "common rotation about the baseline trk-a\u2013trk-b")) << s.Report();
+}
+
 TEST(NetworkEstimator, AMovingTargetGetsOnePositionPerEpoch) {
   Case c = MakeCase({3, 10, 0, false, 4}, AttitudeModel::kPaper, 23);
   // T01 and T02 become one target jumping between their places: static, it cannot fit.
@@ -235,7 +275,7 @@ TEST(NetworkEstimator, BadInputIsAnErrorNamingIt) {
   EXPECT_EQ(EstimateNetwork(none).status.code(), StatusCode::kFailedPrecondition);
 
   NetworkProblem bad_linearity = c.problem;
-  bad_linearity.trackers[1].range_linearity = -0.001;
+  bad_linearity.trackers[1].lds.range_linearity = -0.001;
   s = EstimateNetwork(bad_linearity);
   EXPECT_EQ(s.status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(s.status.message().find("trk-b: range_linearity"), std::string::npos)
