@@ -103,8 +103,8 @@ set_tests_properties(health_bench_smoke PROPERTIES LABELS integration TIMEOUT 60
 # correctness, per-run counts, parameter RMS against the tagged solve, NEES. Run by hand:
 #   ./association_bench [--runs 100] [--spacings 10,20,50,100,200]
 add_executable(association_bench association_bench.cpp
-                                 ${PROJECT_SOURCE_DIR}/tests/unit/estimation/untagged_case.cpp)
-target_include_directories(association_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/estimation)
+                                 ${PROJECT_SOURCE_DIR}/tests/support/untagged_case.cpp)
+target_include_directories(association_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(association_bench PRIVATE ldst_estimation ldst_sim fmt::fmt)
 ldst_target_warnings(association_bench)
 # Smoke run: the harness builds and runs (2 runs; the goals are judged by the unit test and by
