@@ -74,7 +74,7 @@ int Run(const Flags& f) {
     if (!delays.empty()) mean /= static_cast<double>(delays.size());
     fmt::print(
         "knock {:.2f} deg in {}: detection delay in sightings: mean {:.2f}, median {}, "
-        "max {}; within 5: {}/{} ({:.1f} %); not flagged in {:.0f} s: {}; alarms in the "
+        "max {}; within 5: {}/{} ({:.2f} %); not flagged in {:.0f} s: {}; alarms in the "
         "{:.0f} s before the knock: {}\n",
         f.knock_deg, ParamName(angle), mean, delays.empty() ? 0 : delays[delays.size() / 2],
         delays.empty() ? 0 : delays.back(), within5, f.runs,
