@@ -9,13 +9,3 @@ target_include_directories(ldst_calibration_integration_tests PRIVATE
 ldst_test_paths(ldst_calibration_integration_tests kCalibration "$<TARGET_FILE:ldst-calibration>")
 add_dependencies(ldst_calibration_integration_tests ldst-calibration)
 
-# Calibration health (issue 24): a knocked mount degrades ldst-calibration's ProcessStatus.
-ldst_add_test(ldst_calibration_health_integration_tests LABEL integration TIMEOUT 60
-  SOURCES calibration_health_test.cpp
-  DEPS ldst_messages ldst_sim ldst_bus ldst_service)
-ldst_bus_test_env(ldst_calibration_health_integration_tests)
-target_include_directories(ldst_calibration_health_integration_tests PRIVATE
-  ${PROJECT_SOURCE_DIR}/tests/integration/positioning)  # service_harness.hpp
-ldst_test_paths(ldst_calibration_health_integration_tests
-  kCalibration "$<TARGET_FILE:ldst-calibration>")
-add_dependencies(ldst_calibration_health_integration_tests ldst-calibration)

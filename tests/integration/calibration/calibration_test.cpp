@@ -2,7 +2,8 @@
 // the catalog, reference sightings (sim::Simulate) and CalibrationRequests, and checks the
 // replies (progress, OK with the report, every error status), the published
 // CalibrationParameters (equal to the core estimators' output on the same sightings), rollback,
-// continuous mode, and that a restart loses neither sightings, catalog nor the current set.
+// continuous mode, calibration health (a knocked mount degrades the status), and that a restart
+// loses neither sightings, catalog nor the current set.
 
 #include <cmath>
 #include <map>
@@ -15,7 +16,9 @@
 #include "estimation/sighting.hpp"
 #include "io/json.hpp"
 #include "messages/messages.hpp"
+#include "service/status.hpp"
 #include "service_harness.hpp"
+#include "sim/knock_scenario.hpp"
 #include "sim/network_scenario.hpp"
 #include "sim/simulator.hpp"
 #include "sqlite/sqlite.hpp"
@@ -707,13 +710,106 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
   EXPECT_NE(bad.message.find("tracker"), std::string::npos) << bad.message;
 }
 
+// Calibration health (issue 24, sim/knock_scenario.hpp): after a calibration from a session,
+// undisturbed live reference sightings leave the process RUNNING; after a 0.25 deg knock of the
+// LDS mount it goes DEGRADED within five sightings, naming the tracker and the reason in
+// ProcessStatus.message and .trackers, and counts health_alarms (also per tracker); a new
+// calibration from the knocked sightings clears it.
+TEST_F(CalibrationTest, KnockedMountDegradesTheStatusWithinFiveSightings) {
+  sim::KnockSettings settings = sim::DefaultKnockSettings(Param::kAlpha, 0.25);
+  settings.base.tracker_id = tracker_;
+  settings.before_s = 40.0;
+  settings.after_s = 40.0;
+  const sim::KnockRun knock = sim::SimulateKnock(settings, 5).value();
+  std::vector<ldst_Observation> session, live;
+  std::uint64_t sequence = 0;
+  for (const std::vector<Observation>* part : {&knock.calibration, &knock.live}) {
+    for (const Observation& o : *part) {
+      ldst_Observation idl;
+      ASSERT_TRUE(msg::ObservationToIdl(o, ++sequence, &idl,
+                                        kSessionStartNs + std::llround(o.stamp_s * 1e9))
+                      .ok());
+      (part == &knock.calibration ? session : live).push_back(idl);
+    }
+  }
+  auto publish = [&](const std::vector<ldst_Observation>& all, std::size_t first, std::size_t end) {
+    for (std::size_t i = first; i < end; ++i)
+      ASSERT_TRUE(observations_->writer.Write(all.at(i)).ok());
+    ASSERT_TRUE(observations_->writer.WaitForAcks(kMaxWait).ok());
+  };
+  // The latest calibration heartbeat once health_tests reached `tests`.
+  auto after_tests = [&](std::uint64_t tests) -> const ldst_ProcessStatus* {
+    const bool reached = WaitUntil([&] {
+      const std::optional<std::uint64_t> done = Counter("health_tests");
+      return done && *done >= tests;
+    });
+    return reached ? &status_log_->samples().back() : nullptr;
+  };
+  WriteFile(dir_.File("health.json"), R"({"status_period_ms": 100})");
+  StartService({"--config", dir_.File("health.json")});
+  run_.references = knock.references;
+  PublishCatalog();
+
+  // The session and its calibration: until it is current nothing is tested.
+  publish(session, 0, session.size());
+  Request("health-session", "tilt", "", session.front().stamp_ns, session.back().stamp_ns + 1);
+  ASSERT_EQ(Final("health-session").status_code, 0);
+  EXPECT_EQ(Counter("health_tests").value_or(0), 0u);
+
+  // Undisturbed live sightings: tested, no alarm, RUNNING with no tracker listed.
+  publish(live, 0, knock.knock_index);
+  const ldst_ProcessStatus* status = after_tests(knock.knock_index);
+  ASSERT_NE(status, nullptr) << service_->Log();
+  EXPECT_EQ(Counter("health_alarms"), 0u) << service_->Log();
+  EXPECT_EQ(status->state, static_cast<std::int32_t>(service::ProcessState::kRunning));
+  EXPECT_EQ(status->trackers._length, 0u);
+
+  // The knocked sightings one by one, until the alarm.
+  std::size_t delay = 0;
+  for (std::size_t k = 0; k < 10 && delay == 0; ++k) {
+    publish(live, knock.knock_index + k, knock.knock_index + k + 1);
+    ASSERT_NE(after_tests(knock.knock_index + k + 1), nullptr) << service_->Log();
+    if (Counter("health_alarms").value_or(0) > 0) delay = k + 1;
+  }
+  ASSERT_GE(delay, 1u) << "no alarm in 10 knocked sightings\n" << service_->Log();
+  EXPECT_LE(delay, 5u);
+  EXPECT_EQ(Counter(tracker_ + "/health_alarms"), 1u);
+  ASSERT_TRUE(WaitUntil([&] {
+    status_log_->Poll();
+    status = &status_log_->samples().back();
+    return status->state == static_cast<std::int32_t>(service::ProcessState::kDegraded);
+  })) << service_->Log();
+  const std::string message = bus::FromDds(status->message);
+  EXPECT_NE(message.find(tracker_ + ": calibration health"), std::string::npos) << message;
+  ASSERT_EQ(status->trackers._length, 1u);
+  const ldst_TrackerHealth& listed = status->trackers._buffer[0];
+  EXPECT_EQ(bus::ViewFixed(listed.tracker_id), tracker_);
+  EXPECT_EQ(listed.state, static_cast<std::int32_t>(service::ProcessState::kDegraded));
+  EXPECT_NE(bus::ViewFixed(listed.reason).find("recalibrate"), std::string::npos);
+  EXPECT_TRUE(service_->WaitForLog("calibration_health_alarm"));
+
+  // A new calibration from the knocked mount's sightings clears it.
+  publish(live, knock.knock_index + delay, live.size());
+  Request("health-after-knock", "tilt", "", live[knock.knock_index].stamp_ns,
+          live.back().stamp_ns + 1);
+  ASSERT_EQ(Final("health-after-knock").status_code, 0);
+  ASSERT_TRUE(WaitUntil([&] {
+    status_log_->Poll();
+    status = &status_log_->samples().back();
+    return status->state == static_cast<std::int32_t>(service::ProcessState::kRunning) &&
+           status->trackers._length == 0;
+  })) << service_->Log();
+  EXPECT_TRUE(service_->WaitForLog("calibration_health_cleared"));
+}
+
 TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {
   TempDir dir;
   {
     ChildProcess help(test_paths::kCalibration, {"--help"}, dir.File("help.log"));
     EXPECT_EQ(help.ExitCode(), 0);
     for (const char* word : {"--config", "--domain", "--log-level", "--db", "min_sightings",
-                             "continuous", "publish_every", "random_walk_psd", "calibration_id"})
+                             "continuous", "publish_every", "random_walk_psd", "calibration_id",
+                             "false_alarm_probability", "health_alarms"})
       EXPECT_NE(help.Log().find(word), std::string::npos) << word;
   }
   WriteFile(dir.File("typo.json"), R"({"continuous": {"enabeld": true}})");
@@ -730,6 +826,14 @@ TEST(CalibrationProcess, HelpBadConfigAndUnusableStore) {
                      dir.File("model.log"));
     EXPECT_EQ(bad.ExitCode(), 2);
     EXPECT_NE(bad.Log().find("calibration.continuous.model"), std::string::npos) << bad.Log();
+  }
+  WriteFile(dir.File("health.json"), R"({"health": {"false_alarm_probability": 0.5}})");
+  {
+    ChildProcess bad(test_paths::kCalibration, {"--config", dir.File("health.json")},
+                     dir.File("health.log"));
+    EXPECT_EQ(bad.ExitCode(), 2);
+    EXPECT_NE(bad.Log().find("calibration.health.false_alarm_probability"), std::string::npos)
+        << bad.Log();
   }
   WriteFile(dir.File("min.json"), R"({"min_sightings": 0})");
   {
