@@ -49,10 +49,17 @@ struct TrackerInfo {
   /// process_id -> that process's clock minus this host's, from its heartbeats.
   std::map<std::string, service::ClockOffsetEstimator> clocks;
   std::optional<ObserverPose> pose;  ///< from the latest Observation seen; none before one
-  /// process_id -> "<process_kind>: <reason>" of each process whose latest ProcessStatus lists
-  /// this tracker as degraded (ProcessStatus.trackers; Tracker.degraded_reasons).
-  std::map<std::string, std::string> degraded;
+  /// A process whose latest ProcessStatus lists this tracker as degraded (ProcessStatus.trackers).
+  struct Degraded {
+    std::string reason;            ///< "<process_kind>: <reason>" (Tracker.degraded_reasons)
+    std::int64_t received_ns = 0;  ///< that heartbeat's arrival (gateway clock)
+  };
+  std::map<std::string, Degraded> degraded;  ///< by process_id
 };
+
+/// Tracker.degraded counts a process's listing while its heartbeats keep coming: one silent this
+/// long (killed, or cut off) no longer degrades the tracker it listed.
+inline constexpr std::int64_t kDegradedStaleNs = 10'000'000'000;
 
 /// A process silent this long is dropped from Core::Processes() (a new run of a process has a
 /// new process_id; without this the list would grow with every restart).

@@ -507,8 +507,8 @@ void Core::DrainStatus() {
       for (auto& [id, info] : trackers_) info.degraded.erase(process);
       if (status.state != static_cast<std::int32_t>(service::ProcessState::kStopping)) {
         for (const ldst_TrackerHealth& h : bus::ViewSequence(status.trackers)) {
-          trackers_[bus::FromFixed(h.tracker_id)].degraded[process] =
-              kind + ": " + bus::FromFixed(h.reason);
+          trackers_[bus::FromFixed(h.tracker_id)].degraded[process] = {
+              kind + ": " + bus::FromFixed(h.reason), now_ns};
         }
       }
     }

@@ -71,8 +71,11 @@ v1::Tracker TrackerProto(const std::string& id, const TrackerInfo& info, const S
     }
   }
   t.set_clock_offset_warning(std::llabs(t.clock_offset_ns()) > kClockOffsetWarnNs);
-  t.set_degraded(!info.degraded.empty());
-  for (const auto& [process, reason] : info.degraded) t.add_degraded_reasons(reason);
+  const std::int64_t fresh_after_ns = msg::NowNs() - kDegradedStaleNs;
+  for (const auto& [process, d] : info.degraded) {
+    if (d.received_ns >= fresh_after_ns) t.add_degraded_reasons(d.reason);
+  }
+  t.set_degraded(t.degraded_reasons_size() > 0);
   return t;
 }
 

@@ -68,7 +68,7 @@ ldst_add_fuzz_target(positioning_config SOURCES positioning_config_fuzz.cpp
   INCLUDES_OF ldst_positioning DEPS ldst_idl ldst_io ldst_model fmt::fmt)
 ldst_add_fuzz_target(calibration_config SOURCES calibration_config_fuzz.cpp
   FROM_SOURCES services/calibration/calibration_config.cpp ${service_config_sources}
-  INCLUDES_OF ldst_calibration DEPS ldst_idl ldst_io ldst_model fmt::fmt)
+  INCLUDES_OF ldst_calibration DEPS ldst_idl ldst_io ldst_model ldst_estimation fmt::fmt)
 ldst_add_fuzz_target(gateway_config SOURCES gateway_config_fuzz.cpp DEPS ldst_gateway_internals)
 ldst_add_fuzz_target(grpc_requests SOURCES grpc_requests_fuzz.cpp
   FROM_SOURCES services/gateway/api_util.cpp services/gateway/convert.cpp

@@ -2,7 +2,8 @@
 // loopback DDS domain. The tracker is calibrated through the API from a simulated session
 // (sim/knock_scenario.hpp); its live reference sightings then go on the bus, undisturbed and then
 // after a 0.25 deg knock of the LDS mount. GetTracker says degraded = false before the knock and
-// degraded = true with ldst-calibration's reason after it.
+// degraded = true with ldst-calibration's reason after it, until that process stops sending
+// heartbeats.
 
 #include <thread>
 
@@ -92,6 +93,15 @@ TEST_F(GatewayFlow, KnockedMountShowsTheTrackerDegraded) {
                 t.current_calibration().substr(t.current_calibration().rfind('/') + 1)),
             std::string::npos)
       << t.degraded_reasons(0) << " should name " << t.current_calibration();
+
+  // The calibration service killed while it lists the tracker: without its heartbeats the
+  // listing goes stale (kDegradedStaleNs, 10 s) and the tracker is no longer degraded.
+  services_["calibration"]->Stop(SIGKILL);
+  services_["calibration"].reset();
+  ASSERT_TRUE(
+      Eventually([&] { return api().GetTracker(Ctx().get(), get, &t).ok() && !t.degraded(); }, 20s))
+      << t.DebugString();
+  EXPECT_EQ(t.degraded_reasons_size(), 0);
 }
 
 }  // namespace
