@@ -20,6 +20,9 @@ chromedriver through python3-selenium (headless; chromium trusts exactly the tes
   * a calibration run started from the page (button, confirmation dialog) reaches SUCCEEDED, its
     progress bar takes at least two values before 1, the tracker's calibration version grows and
     the target markers turn "current calibration";
+  * calibration health: no "degraded" row in the tracker panel while the calibrated session
+    plays on; a second session with the LDS knocked by 0.25 deg shows one, with the calibration
+    service's reason;
   * the browser console has no errors; a screenshot goes to --out-dir (web-view.png);
   * 1 kHz: a second tracker plays a 1000 Hz scenario; the page must take the positions in
     (at least 500/s), spend under half its time in its handlers, and draw at most 5 times a
@@ -271,6 +274,33 @@ def check_run(driver, network):
         "coloured 'current calibration'")
 
 
+def check_knock(driver, args, network, domain_args, work):
+    """Calibration health: no degraded row while the calibrated session plays on; a session with
+    the LDS knocked by 0.25 deg (alpha) after it makes the tracker panel show one."""
+    panel_rows = "return [...document.querySelectorAll('.tracker-panel tr.degraded')]" \
+                 ".map((r) => r.textContent)"
+    wait_for("the calibrated session to end", lambda: network.procs["ingest"].poll() is not None,
+             45, network)
+    if driver.execute_script(panel_rows):
+        fail(f"degraded before the knock: {driver.execute_script(panel_rows)}")
+    with open(args.scenario) as f:
+        scenario = json.load(f)
+    scenario["name"] = "paper12-knocked"
+    scenario["duration_s"] = 20
+    scenario["errors"]["alpha_rad"] += 0.25 * 3.141592653589793 / 180
+    knocked = os.path.join(work, "scenario-knocked.json")
+    with open(knocked, "w") as f:
+        json.dump(scenario, f)
+    network.start("ingest-knocked", [args.ingest, *domain_args, "--tracker", "tracker-1",
+                                     "--source", "sim", "--scenario", knocked, "--seed", "2",
+                                     "--speed", "1", "--exit-when-done"])
+    rows = wait_for("a degraded row in the tracker panel after the knock",
+                    lambda: driver.execute_script(panel_rows) or None, 30, network)
+    if "calibration: calibration health" not in rows[0]:
+        fail(f"the degraded row does not give the calibration service's reason: {rows}")
+    log(f"after the knock the tracker panel says: {' '.join(rows[0].split())}")
+
+
 def check_tls_and_ticket(driver):
     """The page came over HTTPS and opened its feed with a ticket, never a token in a URL."""
     protocol, secure = driver.execute_script("return [location.protocol, window.isSecureContext]")
@@ -378,6 +408,7 @@ def main():
             f"reference points, {count(driver, '.target-marker')} target marker(s)")
         check_popup(driver, args, server, base, network)
         check_run(driver, network)
+        check_knock(driver, args, network, domain_args, work)
         time.sleep(1.0)  # the residual plot and error-vs-range picture take the run's data
         shot = os.path.join(args.out_dir, "web-view.png")
         driver.save_screenshot(shot)
