@@ -8,4 +8,3 @@ target_include_directories(ldst_calibration_integration_tests PRIVATE
   ${PROJECT_SOURCE_DIR}/tests/integration/positioning)  # service_harness.hpp
 ldst_test_paths(ldst_calibration_integration_tests kCalibration "$<TARGET_FILE:ldst-calibration>")
 add_dependencies(ldst_calibration_integration_tests ldst-calibration)
-
