@@ -52,8 +52,8 @@ Result<UntaggedCase> RunUntaggedCase(const sim::UntaggedSession& session, std::u
   for (const sim::NetworkTrackerSim& t : run.scenario.trackers) {
     NetworkTrackerSpec spec;
     spec.tracker_id = t.tracker_id;
-    spec.range_linearity = std::abs(t.noise.range_linearity);
-    spec.linearity_threshold_m = t.noise.linearity_threshold_m;
+    spec.lds = {std::abs(t.noise.range_linearity),  // the bound
+                t.noise.linearity_threshold_m, t.noise.range_sigma_m};
     untagged.trackers.push_back(spec);
   }
   untagged.references = run.run.references;
