@@ -14,8 +14,11 @@ find_library(HTTPLIB_LIB NAMES cpp-httplib REQUIRED HINTS ${HTTPLIB_LIBRARY_DIRS
 
 ldst_add_library(ldst_gateway
   SOURCES api_util.cpp convert.cpp position.cpp store.cpp store_gaps.cpp store_audit.cpp gaps.cpp
-          streams.cpp gateway.cpp runs.cpp service.cpp audit_service.cpp options.cpp access_policy.cpp
-          grpc_access.cpp network_runs.cpp run_request.cpp
+          streams.cpp gateway.cpp options.cpp access_policy.cpp grpc_access.cpp run_request.cpp
+          call.cpp tracker_directory.cpp run_registry.cpp request_writer.cpp runs.cpp run_reply.cpp
+          activations.cpp position_intake.cpp reference_catalog.cpp bus_endpoints.cpp
+          bus_bridge.cpp api_server.cpp tracker_handlers.cpp reference_point_handlers.cpp
+          run_handlers.cpp network_runs.cpp calibration_handlers.cpp audit_service.cpp
           web/feed.cpp web/feed_tickets.cpp web/json_api.cpp web/sources.cpp web/server.cpp
           web/tls_context.cpp web/prometheus_text.cpp web/metrics.cpp web/metrics_source.cpp
   DEPS ldst_proto ldst_service ldst_messages ldst_sqlite ldst_io ldst_flags fmt::fmt

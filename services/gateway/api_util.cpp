@@ -4,9 +4,14 @@
 #include <cstdio>
 #include <random>
 
+#include "bus/topics.hpp"
 #include "model/param_set.hpp"
 
 namespace ldst::gateway {
+
+// The ids the API checks (CheckId) are the IDL's Id (typedef string<63> Id: char[64] in C).
+static_assert(kMaxIdBytes + 1 == sizeof(ldst_Id), "kMaxIdBytes is not idl/ldst.idl's Id bound");
+
 namespace {
 
 constexpr char kBase64Url[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";

@@ -1,7 +1,7 @@
 // TrackerApiService::ListAuditRecords: the audit log (store_audit.cpp) through the API.
 #include "gateway/api_util.hpp"
+#include "gateway/call.hpp"
 #include "gateway/convert.hpp"
-#include "gateway/grpc_access.hpp"
 #include "gateway/service.hpp"
 
 namespace ldst::gateway {
@@ -21,37 +21,26 @@ v1::AuditRecord AuditProto(const AuditRecordRow& row) {
   return r;
 }
 
-grpc::ServerUnaryReactor* Finish(grpc::CallbackServerContext* context, const grpc::Status& status) {
-  return FinishUnary(context, status);
-}
-
 }  // namespace
 
 grpc::ServerUnaryReactor* TrackerApiService::ListAuditRecords(
     grpc::CallbackServerContext* context, const v1::ListAuditRecordsRequest* request,
     v1::ListAuditRecordsResponse* response) {
-  if (std::optional<grpc::Status> denied = core_->Deny(context, "ListAuditRecords"))
-    return Finish(context, *denied);
-  Result<int> size = PageSize(request->page_size());
-  if (!size.ok()) return Finish(context, ToGrpc(size.status()));
-  Result<std::vector<std::string>> keys =
-      DecodePageToken(request->page_token(), "auditRecords", "", 1);
-  if (!keys.ok()) return Finish(context, ToGrpc(keys.status()));
-  std::int64_t before_id = 0;
-  if (!keys->empty()) {
-    Result<std::int64_t> id = TokenInt((*keys)[0]);
-    if (!id.ok()) return Finish(context, ToGrpc(id.status()));
-    before_id = *id;
-  }
-  Result<std::vector<AuditRecordRow>> rows = core_->store().ListAuditRecords(before_id, *size + 1);
-  if (!rows.ok()) return Finish(context, ToGrpc(rows.status()));
-  const bool more = static_cast<int>(rows->size()) > *size;
-  if (more) rows->resize(static_cast<std::size_t>(*size));
-  for (const AuditRecordRow& row : *rows) *response->add_audit_records() = AuditProto(row);
-  if (more)
-    response->set_next_page_token(
-        EncodePageToken("auditRecords", "", {std::to_string(rows->back().id)}));
-  return Finish(context, grpc::Status::OK);
+  return parts_.gate->Unary(context, "ListAuditRecords", "", [&](UnaryCall&) -> Reply {
+    Result<Page<AuditRecordRow>> page = Paginate<AuditRecordRow>(
+        {request->page_size(), request->page_token(), "auditRecords", "", 1},
+        [&](const std::vector<std::string>& keys,
+            int limit) -> Result<std::vector<AuditRecordRow>> {
+          Result<std::int64_t> before_id = KeyInt(keys, 0);
+          if (!before_id.ok()) return before_id.status();
+          return parts_.store->ListAuditRecords(*before_id, limit);
+        },
+        [](const AuditRecordRow& r) { return std::vector<std::string>{std::to_string(r.id)}; });
+    if (!page.ok()) return page.status();
+    for (const AuditRecordRow& row : page->rows) *response->add_audit_records() = AuditProto(row);
+    response->set_next_page_token(page->next_page_token);
+    return grpc::Status::OK;
+  });
 }
 
 }  // namespace ldst::gateway

@@ -10,6 +10,15 @@
 #include "messages/row_major.hpp"
 
 namespace ldst::gateway {
+
+// RunRow::state (store.hpp RunState) is written into CalibrationRun.state by value (FillRunCommon).
+static_assert(static_cast<int>(RunState::kPending) == v1::CalibrationRun::PENDING);
+static_assert(static_cast<int>(RunState::kCollecting) == v1::CalibrationRun::COLLECTING);
+static_assert(static_cast<int>(RunState::kRunning) == v1::CalibrationRun::RUNNING);
+static_assert(static_cast<int>(RunState::kSucceeded) == v1::CalibrationRun::SUCCEEDED);
+static_assert(static_cast<int>(RunState::kFailed) == v1::CalibrationRun::FAILED);
+static_assert(v1::CalibrationRun::State_MAX == v1::CalibrationRun::FAILED,
+              "a CalibrationRun.State the store's RunState does not have");
 namespace {
 
 constexpr std::int64_t kNsPerSecond = 1000000000;
@@ -239,16 +248,31 @@ v1::TargetPosition ToProto(const PositionRecord& s) {
   p.set_ecef_y_m(s.ecef_m.y());
   p.set_ecef_z_m(s.ecef_m.z());
   if ((s.flags & ldst_TARGET_COVARIANCE_VALID) != 0) {
-    p.set_sigma_east_m(std::sqrt(std::max(0.0, s.cov_enu_m2(0, 0))));
-    p.set_sigma_north_m(std::sqrt(std::max(0.0, s.cov_enu_m2(1, 1))));
-    p.set_sigma_up_m(std::sqrt(std::max(0.0, s.cov_enu_m2(2, 2))));
     p.mutable_covariance_enu_m2()->Resize(9, 0.0);
     msg::ToRowMajor(s.cov_enu_m2, p.mutable_covariance_enu_m2()->mutable_data());
+    SetEnuSigmas(p.covariance_enu_m2().data(), &p);
   }
   if (!s.calibration_id.empty()) p.set_calibration(CalibrationName(s.tracker_id, s.calibration_id));
   p.set_calibration_version(s.calibration_version);
   p.set_flags(s.flags);
   p.set_observation_sequence(s.observation_sequence);
+  return p;
+}
+
+v1::NetworkTarget ToProto(const ldst_NetworkTargetResult& t) {
+  v1::NetworkTarget p;
+  p.set_target_id(bus::FromFixed(t.target_id));
+  p.set_lat_deg(t.lat_deg);
+  p.set_lon_deg(t.lon_deg);
+  p.set_height_m(t.height_m);
+  p.set_ecef_x_m(t.ecef_x_m);
+  p.set_ecef_y_m(t.ecef_y_m);
+  p.set_ecef_z_m(t.ecef_z_m);
+  SetEnuSigmas(t.cov_enu_m2, &p);
+  for (double c : t.cov_enu_m2) p.add_covariance_enu_m2(c);
+  p.set_sightings(t.sightings);
+  p.set_trackers(t.trackers);
+  p.set_constrains_trackers(t.constrains_trackers);
   return p;
 }
 

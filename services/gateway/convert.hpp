@@ -1,10 +1,13 @@
 #pragma once
 // Store rows and the gateway's domain types -> ldst.v1 messages.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include <google/protobuf/timestamp.pb.h>
 
+#include "bus/topics.hpp"
 #include "gateway/store.hpp"
 #include "io/json.hpp"
 #include "ldst/v1/ldst.pb.h"
@@ -37,6 +40,18 @@ v1::CalibrationRun ToProto(const RunRow& row);
 v1::NetworkCalibrationRun ToNetworkProto(const RunRow& row);
 
 v1::TargetPosition ToProto(const PositionRecord& position);
+/// The target as NetworkCalibrationRun.targets holds it.
+v1::NetworkTarget ToProto(const ldst_NetworkTargetResult& target);
+
+/// Sets sigma_east_m, sigma_north_m and sigma_up_m of `p` (a TargetPosition or NetworkTarget)
+/// from the diagonal of its ENU covariance (m^2, row-major 3x3); a negative variance gives 0.
+template <typename P>
+void SetEnuSigmas(const double* cov_enu_m2_row_major, P* p) {
+  const auto sigma = [&](int i) { return std::sqrt(std::max(0.0, cov_enu_m2_row_major[i * 4])); };
+  p->set_sigma_east_m(sigma(0));
+  p->set_sigma_north_m(sigma(1));
+  p->set_sigma_up_m(sigma(2));
+}
 v1::PositionGap ToProto(const PositionGapRow& row);
 
 }  // namespace ldst::gateway

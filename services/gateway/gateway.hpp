@@ -14,9 +14,15 @@
 //     CalibrationRequest of kind ACTIVATE and answers once the service republished the set.
 //   * Target positions: stores every TargetPosition (batched) and streams them live.
 //   * Trackers: seen on Observation, TargetPosition, ProcessStatus and CalibrationParameters.
-//   * Processes: the latest ProcessStatus of each process on the bus (Core::Processes), served
+//   * Processes: the latest ProcessStatus of each process on the bus (TrackerDirectory), served
 //     with the gateway's own numbers on the web view's /metrics (web/metrics.hpp).
 //   * grpc.health.v1.Health (default service) and server reflection.
+//
+// Parts (each its own header): the store; the CallGate every call begins at (access, audit);
+// the TrackerDirectory; the RunCoordinator (runs, the run registry, requests) and the
+// Activations; the ReferenceCatalog; the PositionIntake (streams, gaps, store queue); the
+// BusBridge (the DDS loop); the ApiServer (gRPC) and the WebServer. Handlers get the parts
+// they use.
 //
 // Threads: the DDS loop runs in Run() on the caller's thread (main); gRPC handlers run on
 // gRPC's callback threads; the store has its own writer thread. Nothing the DDS loop does
@@ -83,8 +89,6 @@ struct GatewayOptions {
 /// `insecure`.
 Status ValidateOptions(const GatewayOptions& options);
 
-class Core;
-
 class Gateway {
  public:
   /// Opens the store, joins the DDS domain, republishes the catalog, resumes tracking runs in
@@ -112,8 +116,12 @@ class Gateway {
   service::Counters& counters();
 
  private:
-  explicit Gateway(std::unique_ptr<Core> core);
-  std::unique_ptr<Core> core_;
+  struct Parts;  // gateway.cpp
+  Gateway(const GatewayOptions& options, service::Logger* logger);
+  Status Start();
+
+  std::unique_ptr<Parts> parts_;
+  bool shut_down_ = false;
 };
 
 }  // namespace ldst::gateway

@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "gateway/api_util.hpp"
-#include "gateway/core.hpp"
 
 namespace ldst::gateway {
 namespace {
@@ -114,63 +113,5 @@ AuditRecordRow AuditTemplate(const AccessDecision& decision, std::string_view me
   row.resource = std::move(resource);
   return row;
 }
-
-// ---- Core: access ----------------------------------------------------------------------------
-
-AccessDecision Core::Authorize(grpc::CallbackServerContext* context, std::string_view method) {
-  AccessDecision decision =
-      access_->Authorize(method, AuthorizationOf(*context), CertificateNamesOf(*context));
-  if (!decision.status.ok()) {
-    counters_.Increment(decision.status.code() == StatusCode::kUnauthenticated
-                            ? "access_unauthenticated"
-                            : "access_denied");
-    logger_->Warn("access_denied",
-                  {{"method", std::string(method)},
-                   {"identity", decision.identity.name},
-                   {"identity_source", IdentitySourceName(decision.identity.source)},
-                   {"role", RoleName(decision.identity.role)},
-                   {"peer", context->peer()},
-                   {"reason", decision.status.ToString()}});
-  }
-  return decision;
-}
-
-std::optional<grpc::Status> Core::Deny(grpc::CallbackServerContext* context,
-                                       std::string_view method) {
-  AccessDecision decision = Authorize(context, method);
-  if (decision.status.ok()) return std::nullopt;
-  return ToGrpc(decision.status);
-}
-
-void Core::WriteAudit(AuditRecordRow* record) {
-  if (Status s = store_->AppendAuditRecord(record); !s.ok()) {
-    counters_.Increment("audit_records_failed");
-    logger_->Error("audit_record_failed", {{"method", record->method},
-                                           {"resource", record->resource},
-                                           {"identity", record->identity},
-                                           {"status_code", record->status_code},
-                                           {"reason", s.ToString()}});
-  }
-}
-
-// ---- AuditedCall -----------------------------------------------------------------------------
-
-AuditedCall::AuditedCall(Core* core, grpc::CallbackServerContext* context, std::string_view method,
-                         std::string resource)
-    : core_(core),
-      context_(context),
-      decision_(core->Authorize(context, method)),
-      record_(AuditTemplate(decision_, method, std::move(resource))) {}
-
-grpc::ServerUnaryReactor* AuditedCall::Done(const grpc::Status& status) {
-  record_.status_code = static_cast<std::int32_t>(status.error_code());
-  record_.status_message = status.error_message();
-  core_->WriteAudit(&record_);
-  grpc::ServerUnaryReactor* reactor = context_->DefaultReactor();
-  reactor->Finish(status);
-  return reactor;
-}
-
-grpc::ServerUnaryReactor* AuditedCall::Done(const Status& status) { return Done(ToGrpc(status)); }
 
 }  // namespace ldst::gateway

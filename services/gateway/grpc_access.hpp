@@ -1,8 +1,8 @@
 #pragma once
 // Internal to the gateway: access control on the gRPC side. The server's TLS credentials from
 // PEM files, the caller's credentials as gRPC carries them (the "authorization" metadata, the
-// verified client certificate's names), and the per-call check and audit record built on
-// access_policy.hpp.
+// verified client certificate's names), and the audit record template of a call (the per-call
+// check and the record's writing are call.hpp's CallGate).
 
 #include <memory>
 #include <optional>
@@ -18,8 +18,6 @@
 #include "gateway/store.hpp"
 
 namespace ldst::gateway {
-
-class Core;
 
 /// Checks that the files of `tls` exist and that key and certificate come together
 /// (InvalidArgument naming tls.<member>).
@@ -40,35 +38,5 @@ std::vector<std::string> CertificateNamesOf(const grpc::CallbackServerContext& c
 /// An audit record of `method` on `resource` by the decision's identity (no result yet).
 AuditRecordRow AuditTemplate(const AccessDecision& decision, std::string_view method,
                              std::string resource);
-
-/// Finishes a unary call with `status` on its default reactor.
-inline grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* context,
-                                             const grpc::Status& status) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  reactor->Finish(status);
-  return reactor;
-}
-
-/// One state-changing unary call: authorized when constructed (a denial is logged), its audit
-/// record written when it finishes with Done().
-class AuditedCall {
- public:
-  AuditedCall(Core* core, grpc::CallbackServerContext* context, std::string_view method,
-              std::string resource);
-  bool allowed() const { return decision_.status.ok(); }
-  const AccessDecision& decision() const { return decision_; }
-  /// The resource the record names (e.g. the run's name once it has an id).
-  void set_resource(std::string resource) { record_.resource = std::move(resource); }
-  const AuditRecordRow& record() const { return record_; }
-  /// Writes the audit record with `status` and finishes the call.
-  grpc::ServerUnaryReactor* Done(const grpc::Status& status);
-  grpc::ServerUnaryReactor* Done(const Status& status);
-
- private:
-  Core* core_;
-  grpc::CallbackServerContext* context_;
-  AccessDecision decision_;
-  AuditRecordRow record_;
-};
 
 }  // namespace ldst::gateway

@@ -1,12 +1,11 @@
 // TrackerApiService: network calibration runs (networkCalibrationRuns/{run}, issue 13). The run
 // travels as CalibrationRequest kind NETWORK and is tracked, resent and timed out with the
-// single-tracker runs (runs.cpp); it holds every listed tracker while in progress.
+// single-tracker runs (RunCoordinator, runs.cpp); it holds every listed tracker while in progress.
 #include <set>
 
 #include "gateway/api_util.hpp"
+#include "gateway/call.hpp"
 #include "gateway/convert.hpp"
-#include "gateway/core.hpp"
-#include "gateway/grpc_access.hpp"
 #include "gateway/run_request.hpp"
 #include "gateway/service.hpp"
 #include "messages/messages.hpp"
@@ -18,10 +17,6 @@ using grpc::CallbackServerContext;
 using grpc::ServerUnaryReactor;
 
 constexpr std::size_t kMaxNetworkTrackers = 64;
-
-grpc::Status Invalid(const std::string& message) {
-  return {grpc::StatusCode::INVALID_ARGUMENT, message};
-}
 
 // trackers/{tracker} names into ids: at least one, distinct, at most kMaxNetworkTrackers.
 grpc::Status ReadTrackers(const v1::NetworkCalibrationRun& run, RunRow* row) {
@@ -46,82 +41,68 @@ grpc::Status ReadTrackers(const v1::NetworkCalibrationRun& run, RunRow* row) {
 ServerUnaryReactor* TrackerApiService::CreateNetworkCalibrationRun(
     CallbackServerContext* context, const v1::CreateNetworkCalibrationRunRequest* request,
     v1::NetworkCalibrationRun* response) {
-  AuditedCall call(core_, context, "CreateNetworkCalibrationRun", "networkCalibrationRuns");
-  if (!call.allowed()) return call.Done(call.decision().status);
-  if (context->IsCancelled() || context->deadline() <= std::chrono::system_clock::now())
-    return call.Done(
-        grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                     "the deadline passed before the request was handled: nothing was changed"));
-  if (!request->has_network_calibration_run())
-    return call.Done(Invalid("network_calibration_run: required"));
-  const v1::NetworkCalibrationRun& run = request->network_calibration_run();
-  const std::int64_t now = msg::NowNs();
-  RunRow row;
-  row.run_id = RandomId("netrun-");
-  row.state = RunState::kPending;
-  row.create_ns = row.update_ns = now;
-  if (grpc::Status s = ReadTrackers(run, &row); !s.ok()) return call.Done(s);
-  if (grpc::Status s = ReadRunModel("network_calibration_run", run.model(), run.params(), &row);
-      !s.ok())
-    return call.Done(s);
-  if (grpc::Status s = ReadRunSightings(
-          "network_calibration_run", run.has_window() ? &run.window() : nullptr,
-          run.has_collect() ? &run.collect() : nullptr, /*min_count=*/1, now, &row);
-      !s.ok())
-    return call.Done(s);
-  call.set_resource(NetworkRunName(row.run_id));
-  if (grpc::Status s = core_->StartRun(&row); !s.ok()) return call.Done(s);
-  *response = ToNetworkProto(row);
-  return call.Done(grpc::Status::OK);
+  return parts_.gate->Unary(
+      context, "CreateNetworkCalibrationRun", "networkCalibrationRuns",
+      [&](UnaryCall& call) -> Reply {
+        if (!request->has_network_calibration_run())
+          return Invalid("network_calibration_run: required");
+        const v1::NetworkCalibrationRun& run = request->network_calibration_run();
+        const std::int64_t now = msg::NowNs();
+        RunRow row;
+        row.run_id = RandomId("netrun-");
+        row.state = RunState::kPending;
+        row.create_ns = row.update_ns = now;
+        if (grpc::Status s = ReadTrackers(run, &row); !s.ok()) return s;
+        if (grpc::Status s =
+                ReadRunModel("network_calibration_run", run.model(), run.params(), &row);
+            !s.ok())
+          return s;
+        if (grpc::Status s = ReadRunSightings(
+                "network_calibration_run", run.has_window() ? &run.window() : nullptr,
+                run.has_collect() ? &run.collect() : nullptr, /*min_count=*/1, now, &row);
+            !s.ok())
+          return s;
+        call.set_resource(NetworkRunName(row.run_id));
+        if (grpc::Status s = parts_.runs->Start(&row); !s.ok()) return s;
+        *response = ToNetworkProto(row);
+        return grpc::Status::OK;
+      });
 }
 
 ServerUnaryReactor* TrackerApiService::GetNetworkCalibrationRun(
     CallbackServerContext* context, const v1::GetNetworkCalibrationRunRequest* request,
     v1::NetworkCalibrationRun* response) {
-  if (std::optional<grpc::Status> denied = core_->Deny(context, "GetNetworkCalibrationRun"))
-    return FinishUnary(context, *denied);
-  Result<std::string> id = ParseNetworkRunName("name", request->name());
-  if (!id.ok()) return FinishUnary(context, ToGrpc(id.status()));
-  std::optional<RunRow> row = core_->runs().Get(*id);
-  if (!row) {
-    Result<std::optional<RunRow>> stored = core_->store().GetRun(*id, /*network=*/true);
-    if (!stored.ok()) return FinishUnary(context, ToGrpc(stored.status()));
-    row = *stored;
-  }
-  if (!row || row->trackers.empty())
-    return FinishUnary(context, {grpc::StatusCode::NOT_FOUND, request->name() + " does not exist"});
-  *response = ToNetworkProto(*row);
-  return FinishUnary(context, grpc::Status::OK);
+  return parts_.gate->Unary(
+      context, "GetNetworkCalibrationRun", request->name(), [&](UnaryCall&) -> Reply {
+        Result<std::string> id = ParseNetworkRunName("name", request->name());
+        if (!id.ok()) return id.status();
+        Result<std::optional<RunRow>> row = parts_.runs->Find(*id, RunKind::kNetwork);
+        if (!row.ok()) return row.status();
+        if (!*row) return Missing(request->name() + " does not exist");
+        *response = ToNetworkProto(**row);
+        return grpc::Status::OK;
+      });
 }
 
 ServerUnaryReactor* TrackerApiService::ListNetworkCalibrationRuns(
     CallbackServerContext* context, const v1::ListNetworkCalibrationRunsRequest* request,
     v1::ListNetworkCalibrationRunsResponse* response) {
-  if (std::optional<grpc::Status> denied = core_->Deny(context, "ListNetworkCalibrationRuns"))
-    return FinishUnary(context, *denied);
-  Result<int> size = PageSize(request->page_size());
-  if (!size.ok()) return FinishUnary(context, ToGrpc(size.status()));
-  Result<std::vector<std::string>> keys =
-      DecodePageToken(request->page_token(), "networkCalibrationRuns", "", 1);
-  if (!keys.ok()) return FinishUnary(context, ToGrpc(keys.status()));
-  std::int64_t before = 0;
-  if (!keys->empty()) {
-    Result<std::int64_t> seq = TokenInt((*keys)[0]);
-    if (!seq.ok()) return FinishUnary(context, ToGrpc(seq.status()));
-    before = *seq;
-  }
-  Result<std::vector<RunRow>> rows = core_->store().ListNetworkRuns(before, *size + 1);
-  if (!rows.ok()) return FinishUnary(context, ToGrpc(rows.status()));
-  const bool more = static_cast<int>(rows->size()) > *size;
-  if (more) rows->resize(static_cast<std::size_t>(*size));
-  for (const RunRow& stored : *rows) {
-    std::optional<RunRow> live = core_->runs().Get(stored.run_id);  // newer progress
-    *response->add_network_calibration_runs() = ToNetworkProto(live ? *live : stored);
-  }
-  if (more)
-    response->set_next_page_token(
-        EncodePageToken("networkCalibrationRuns", "", {std::to_string(rows->back().seq)}));
-  return FinishUnary(context, grpc::Status::OK);
+  return parts_.gate->Unary(context, "ListNetworkCalibrationRuns", "", [&](UnaryCall&) -> Reply {
+    Result<Page<RunRow>> page = Paginate<RunRow>(
+        {request->page_size(), request->page_token(), "networkCalibrationRuns", "", 1},
+        [&](const std::vector<std::string>& keys, int limit) -> Result<std::vector<RunRow>> {
+          Result<std::int64_t> before = KeyInt(keys, 0);
+          if (!before.ok()) return before.status();
+          return parts_.store->ListNetworkRuns(*before, limit);
+        },
+        [](const RunRow& r) { return std::vector<std::string>{std::to_string(r.seq)}; });
+    if (!page.ok()) return page.status();
+    parts_.runs->Refresh(&page->rows);
+    for (const RunRow& row : page->rows)
+      *response->add_network_calibration_runs() = ToNetworkProto(row);
+    response->set_next_page_token(page->next_page_token);
+    return grpc::Status::OK;
+  });
 }
 
 }  // namespace ldst::gateway

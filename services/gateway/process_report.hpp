@@ -1,6 +1,6 @@
 #pragma once
-// The latest ProcessStatus heartbeat the gateway received from one process (Core keeps one per
-// process_id, gateway.cpp DrainStatus; /metrics exposes them, web/metrics.hpp).
+// The latest ProcessStatus heartbeat the gateway received from one process (TrackerDirectory keeps
+// one per process_id; /metrics exposes them, web/metrics.hpp).
 
 #include <cstdint>
 #include <string>

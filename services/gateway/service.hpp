@@ -1,16 +1,43 @@
 #pragma once
-// Internal to the gateway: the ldst.v1.TrackerApi handlers on the gRPC callback API. Unary
-// methods finish at once (their store work is short) except ActivateCalibration, which is
-// finished by the DDS loop when the calibration service has answered.
+// Internal to the gateway: the ldst.v1.TrackerApi handlers on the gRPC callback API, one file
+// per resource (tracker_handlers.cpp, reference_point_handlers.cpp, run_handlers.cpp,
+// network_runs.cpp, calibration_handlers.cpp, audit_service.cpp). Every unary handler is a body
+// run by CallGate::Unary (call.hpp), which checks access and writes the audit record of a
+// state-changing call. Unary methods finish at once (their store work is short) except
+// ActivateCalibration, which the activations finish when the calibration service has answered.
 
-#include "gateway/core.hpp"
+#include <cstddef>
+
+#include "gateway/activations.hpp"
+#include "gateway/call.hpp"
+#include "gateway/reference_catalog.hpp"
+#include "gateway/run_coordinator.hpp"
+#include "gateway/store.hpp"
+#include "gateway/streams.hpp"
+#include "gateway/tracker_directory.hpp"
 #include "ldst/v1/ldst.grpc.pb.h"
+#include "service/counters.hpp"
+#include "service/log.hpp"
 
 namespace ldst::gateway {
 
+/// The parts the handlers use (each handler reads only its own).
+struct ApiParts {
+  const CallGate* gate;
+  Store* store;
+  const TrackerDirectory* trackers;
+  RunCoordinator* runs;
+  Activations* activations;
+  ReferenceCatalog* catalog;
+  PositionHub* hub;
+  service::Counters* counters;
+  service::Logger* logger;
+  std::size_t stream_queue_depth;  ///< positions queued per StreamTargetPositions call
+};
+
 class TrackerApiService final : public v1::TrackerApi::CallbackService {
  public:
-  explicit TrackerApiService(Core* core) : core_(core) {}
+  explicit TrackerApiService(const ApiParts& parts) : parts_(parts) {}
 
   grpc::ServerUnaryReactor* ListTrackers(grpc::CallbackServerContext* context,
                                          const v1::ListTrackersRequest* request,
@@ -75,7 +102,7 @@ class TrackerApiService final : public v1::TrackerApi::CallbackService {
                                              v1::ListAuditRecordsResponse* response) override;
 
  private:
-  Core* core_;
+  const ApiParts parts_;
 };
 
 }  // namespace ldst::gateway

@@ -16,7 +16,7 @@ flag or config (the message names it), 1 on a runtime failure.
 Flags (they override the config file):
   --config FILE          JSON config file (below). Without one, a single tracker is built from
                          the flags.
-  --domain N             DDS domain id, 0..232 (default 0).
+  --domain N             DDS domain id, 0..230 (default 0).
   --log-level L          debug | info | warn | error (default info). Logs: JSON lines on stderr.
   --tracker ID           tracker id (default tracker-1); with a config file only when it has
                          exactly one tracker.

@@ -14,12 +14,13 @@
 
 #include "base/result.hpp"
 #include "io/json.hpp"
+#include "service/config.hpp"
 #include "service/log.hpp"
 #include "tracker_config.hpp"
 
 namespace ldst::ingest {
 
-inline constexpr int kMaxDomain = 232;  ///< highest DDS domain id Cyclone accepts
+inline constexpr int kMaxDomain = static_cast<int>(service::kMaxDomainId);
 
 /// Recording of every raw input line (recording.hpp); dir "" = no recording.
 struct RecordConfig {

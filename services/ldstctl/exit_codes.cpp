@@ -1,29 +1,12 @@
 #include "exit_codes.hpp"
 
-#include <array>
+#include "base/grpc_code_names.hpp"
 
 namespace ldst::ctl {
 
 std::string GrpcCodeName(int code) {
-  static constexpr std::array<const char*, 17> kNames = {"OK",
-                                                         "CANCELLED",
-                                                         "UNKNOWN",
-                                                         "INVALID_ARGUMENT",
-                                                         "DEADLINE_EXCEEDED",
-                                                         "NOT_FOUND",
-                                                         "ALREADY_EXISTS",
-                                                         "PERMISSION_DENIED",
-                                                         "RESOURCE_EXHAUSTED",
-                                                         "FAILED_PRECONDITION",
-                                                         "ABORTED",
-                                                         "OUT_OF_RANGE",
-                                                         "UNIMPLEMENTED",
-                                                         "INTERNAL",
-                                                         "UNAVAILABLE",
-                                                         "DATA_LOSS",
-                                                         "UNAUTHENTICATED"};
-  if (code >= 0 && code < static_cast<int>(kNames.size()))
-    return kNames[static_cast<std::size_t>(code)];
+  const std::string_view name = ldst::GrpcCodeName(code);
+  if (!name.empty()) return std::string(name);
   return "CODE_" + std::to_string(code);
 }
 

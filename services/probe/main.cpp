@@ -18,6 +18,7 @@
 #include "base/exit_codes.hpp"
 #include "cli/command_line.hpp"
 #include "probe.hpp"
+#include "service/config.hpp"
 #include "service/host_env.hpp"
 #include "service/process.hpp"
 
@@ -41,9 +42,10 @@ ldst::Status DomainFromEnvironment(ldst::probe::ProbeOptions* options) {
   if (text == nullptr || *text == '\0') return ldst::Status::Ok();
   char* end = nullptr;
   const long domain = std::strtol(text, &end, 10);
-  if (*end != '\0' || domain < 0 || domain > 230) {
+  if (*end != '\0' || domain < 0 || domain > ldst::service::kMaxDomainId) {
     return ldst::InvalidArgument(
-        fmt::format("LDST_DOMAIN must be a DDS domain id in [0, 230], got \"{}\"", text));
+        fmt::format("LDST_DOMAIN must be a DDS domain id in [0, {}], got \"{}\"",
+                    ldst::service::kMaxDomainId, text));
   }
   options->domain = static_cast<int>(domain);
   return ldst::Status::Ok();

@@ -7,6 +7,7 @@
 
 #include "bus/bus.hpp"
 #include "messages/messages.hpp"
+#include "service/config.hpp"
 
 namespace ldst::probe {
 namespace {
@@ -35,8 +36,9 @@ const char* StateName(int32_t state) {
 }  // namespace
 
 Status ValidateProbeOptions(const ProbeOptions& options) {
-  if (options.domain < 0 || options.domain > 230) {
-    return InvalidArgument(fmt::format("--domain must be in [0, 230], got {}", options.domain));
+  if (options.domain < 0 || options.domain > service::kMaxDomainId) {
+    return InvalidArgument(
+        fmt::format("--domain must be in [0, {}], got {}", service::kMaxDomainId, options.domain));
   }
   if (options.timeout.count() <= 0) return InvalidArgument("--timeout must be positive");
   return Status::Ok();

@@ -15,7 +15,7 @@
 namespace ldst::probe {
 
 struct ProbeOptions {
-  int domain = 0;                           ///< DDS domain id [0, 230]
+  int domain = 0;                           ///< DDS domain id [0, service::kMaxDomainId]
   std::string process_id;                   ///< match this process_id exactly ("" = any)
   std::string kind;                         ///< match this process_kind ("" = any)
   std::string tracker;                      ///< match this tracker_id ("" = any)

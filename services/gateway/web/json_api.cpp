@@ -4,6 +4,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include "base/grpc_code_names.hpp"
 #include "gateway/api_util.hpp"
 #include "io/json.hpp"
 
@@ -31,6 +32,14 @@ std::string QueryInto(const ApiRequest& r, google::protobuf::Message* message) {
   return "";
 }
 
+/// The reply of a call that reached the gRPC handler.
+JsonReply Answer(const grpc::Status& status, const google::protobuf::Message& response) {
+  JsonReply reply = status.ok() ? JsonReply{200, MessageJson(response), status}
+                                : ErrorReply(status.error_code(), status.error_message());
+  reply.from_rpc = true;
+  return reply;
+}
+
 template <typename Req, typename Resp, StubMethod<Req, Resp> kMethod,
           void (*kFill)(const ApiRequest&, Req*)>
 JsonReply Call(Stub* stub, const ApiRequest& r, std::chrono::milliseconds deadline) {
@@ -42,9 +51,7 @@ JsonReply Call(Stub* stub, const ApiRequest& r, std::chrono::milliseconds deadli
   context.set_deadline(std::chrono::system_clock::now() + deadline);
   if (!r.authorization.empty()) context.AddMetadata("authorization", r.authorization);
   Resp response;
-  const grpc::Status status = (stub->*kMethod)(&context, request, &response);
-  if (!status.ok()) return ErrorReply(status.error_code(), status.error_message());
-  return {200, MessageJson(response)};
+  return Answer((stub->*kMethod)(&context, request, &response), response);
 }
 
 // Path captures -> request fields.
@@ -87,9 +94,13 @@ JsonReply CreateRun(Stub* stub, const ApiRequest& r, std::chrono::milliseconds d
   context.set_deadline(std::chrono::system_clock::now() + deadline);
   if (!r.authorization.empty()) context.AddMetadata("authorization", r.authorization);
   v1::CalibrationRun response;
-  const grpc::Status status = stub->CreateCalibrationRun(&context, request, &response);
-  if (!status.ok()) return ErrorReply(status.error_code(), status.error_message());
-  return {200, MessageJson(response)};
+  return Answer(stub->CreateCalibrationRun(&context, request, &response), response);
+}
+
+// The resources the state-changing handlers' audit records name.
+std::string ParentOf(const ApiRequest& r) { return TrackerName(r.captures[0]); }
+std::string CalibrationNameOf(const ApiRequest& r) {
+  return CalibrationName(r.captures[0], r.captures[1]);
 }
 
 constexpr const char* kId = "([^/:]+)";
@@ -126,28 +137,11 @@ int HttpStatusOf(grpc::StatusCode code) {
 }
 
 JsonReply ErrorReply(grpc::StatusCode code, std::string_view message) {
-  static constexpr const char* kNames[] = {"OK",
-                                           "CANCELLED",
-                                           "UNKNOWN",
-                                           "INVALID_ARGUMENT",
-                                           "DEADLINE_EXCEEDED",
-                                           "NOT_FOUND",
-                                           "ALREADY_EXISTS",
-                                           "PERMISSION_DENIED",
-                                           "RESOURCE_EXHAUSTED",
-                                           "FAILED_PRECONDITION",
-                                           "ABORTED",
-                                           "OUT_OF_RANGE",
-                                           "UNIMPLEMENTED",
-                                           "INTERNAL",
-                                           "UNAVAILABLE",
-                                           "DATA_LOSS",
-                                           "UNAUTHENTICATED"};
-  const int index = static_cast<int>(code);
+  const std::string_view name = GrpcCodeName(static_cast<int>(code));
   io::JsonValue body = io::JsonValue::Object{};
-  body.Set("code", index >= 0 && index <= 16 ? kNames[index] : "UNKNOWN");
+  body.Set("code", name.empty() ? std::string("UNKNOWN") : std::string(name));
   body.Set("message", message);
-  return {HttpStatusOf(code), io::WriteJson(body, 0)};
+  return {HttpStatusOf(code), io::WriteJson(body, 0), grpc::Status(code, std::string(message))};
 }
 
 std::string MessageJson(const google::protobuf::Message& message) {
@@ -189,11 +183,12 @@ const std::vector<ApiRoute>& ApiRoutes() {
              &CalibrationOf<v1::GetCalibrationRequest>>},
       {"POST", activate.c_str(), "ActivateCalibration",
        &Call<v1::ActivateCalibrationRequest, v1::Calibration, &Stub::ActivateCalibration,
-             &CalibrationOf<v1::ActivateCalibrationRequest>>},
+             &CalibrationOf<v1::ActivateCalibrationRequest>>,
+       &CalibrationNameOf},
       {"GET", runs.c_str(), "ListCalibrationRuns",
        &Call<v1::ListCalibrationRunsRequest, v1::ListCalibrationRunsResponse,
              &Stub::ListCalibrationRuns, &Parent<v1::ListCalibrationRunsRequest>>},
-      {"POST", runs.c_str(), "CreateCalibrationRun", &CreateRun},
+      {"POST", runs.c_str(), "CreateCalibrationRun", &CreateRun, &ParentOf},
       {"GET", r.c_str(), "GetCalibrationRun",
        &Call<v1::GetCalibrationRunRequest, v1::CalibrationRun, &Stub::GetCalibrationRun, &RunOf>},
       {"GET", positions.c_str(), "QueryTargetPositions",

@@ -36,8 +36,15 @@ namespace ldst::gateway {
 
 /// An HTTP answer: status and JSON body.
 struct JsonReply {
+  JsonReply() = default;
+  JsonReply(int http, std::string json, grpc::Status answer = grpc::Status::OK)
+      : http_status(http), body(std::move(json)), status(std::move(answer)) {}
+
   int http_status = 200;
   std::string body;
+  /// The gRPC answer it stands for: the rpc's, or the one the web view gave itself.
+  grpc::Status status;
+  bool from_rpc = false;  ///< the gRPC handler answered (and audited) it
 };
 
 /// The HTTP status of a gRPC status code (INVALID_ARGUMENT 400, UNAUTHENTICATED 401,
@@ -60,6 +67,9 @@ struct ApiRoute {
   const char* rpc;          ///< the ldst.v1.TrackerApi method (access checks use it)
   JsonReply (*call)(v1::TrackerApi::Stub* stub, const ApiRequest& request,
                     std::chrono::milliseconds deadline);
+  /// A state-changing route: the resource its gRPC handler's audit record names (for the
+  /// record the web view writes when it answers the request itself); nullptr for reads.
+  std::string (*resource)(const ApiRequest& request) = nullptr;
 };
 
 /// Every route above.

@@ -1,16 +1,14 @@
 #include "gateway/web/metrics_source.hpp"
 
-#include "gateway/core.hpp"
-
 namespace ldst::gateway {
 
-GatewayMetricsSnapshot TakeMetricsSnapshot(Core& core, std::size_t feed_clients,
+GatewayMetricsSnapshot TakeMetricsSnapshot(const WebParts& parts, std::size_t feed_clients,
                                            std::size_t feed_clients_max) {
   GatewayMetricsSnapshot s;
-  s.processes = core.Processes();
-  s.gateway_counters = core.counters().Snapshot();
-  Store& store = core.store();
-  for (const auto& [id, info] : core.Trackers())
+  s.processes = parts.trackers->Processes();
+  s.gateway_counters = parts.counters->Snapshot();
+  const Store& store = *parts.store;
+  for (const auto& [id, info] : parts.trackers->Trackers())
     s.trackers.push_back({id, info.last_seen_ns, store.StoredPositions(id), store.Gaps(id)});
   s.store_batch_latency = store.batch_latency();
   s.store_queue_rows = store.queued();

@@ -5,13 +5,12 @@
 #include <cstddef>
 
 #include "gateway/web/metrics.hpp"
+#include "gateway/web/parts.hpp"
 
 namespace ldst::gateway {
 
-class Core;
-
 /// `feed_clients` / `feed_clients_max`: the web view's open live feeds and their bound.
-GatewayMetricsSnapshot TakeMetricsSnapshot(Core& core, std::size_t feed_clients,
+GatewayMetricsSnapshot TakeMetricsSnapshot(const WebParts& parts, std::size_t feed_clients,
                                            std::size_t feed_clients_max);
 
 }  // namespace ldst::gateway

@@ -7,7 +7,6 @@
 #include <fmt/format.h>
 
 #include "gateway/api_util.hpp"
-#include "gateway/core.hpp"
 #include "gateway/web/json_api.hpp"
 #include "gateway/web/metrics_source.hpp"
 #include "gateway/web/prometheus_text.hpp"
@@ -113,18 +112,20 @@ Status ValidateWebOptions(const WebOptions& o) {
   return Status::Ok();
 }
 
-WebServer::WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel)
+WebServer::WebServer(const WebOptions& options, const WebParts& parts,
+                     std::shared_ptr<grpc::Channel> channel)
     : options_(options),
-      core_(core),
+      parts_(parts),
       channel_(std::move(channel)),
       stub_(v1::TrackerApi::NewStub(channel_)),
-      policy_(core->access()),
+      policy_(parts.gate->policy()),
       feed_(static_cast<std::size_t>(options.max_clients),
-            static_cast<std::size_t>(options.client_queue_depth), &core->counters()),
+            static_cast<std::size_t>(options.client_queue_depth), parts.counters),
       tickets_(static_cast<std::size_t>(options.max_feed_tickets),
                std::chrono::milliseconds(options.feed_ticket_ttl_ms)) {}
 
-Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, Core* core,
+Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options,
+                                                    const WebParts& parts,
                                                     std::shared_ptr<grpc::Channel> channel) {
   if (Status s = ValidateWebOptions(options); !s.ok()) return s;
   Result<std::pair<std::string, int>> listen = SplitListen(options.listen);
@@ -134,8 +135,8 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
   if (!std::filesystem::is_regular_file(std::filesystem::path(options.leaflet_dir) / "leaflet.js"))
     return InvalidArgument("http.leaflet_dir: no leaflet.js in " + options.leaflet_dir +
                            " (install libjs-leaflet)");
-  std::unique_ptr<WebServer> web(new WebServer(options, core, std::move(channel)));
-  const TlsOptions& tls = core->options().tls;
+  std::unique_ptr<WebServer> web(new WebServer(options, parts, std::move(channel)));
+  const TlsOptions& tls = *parts.tls;
   Status tls_error = Status::Ok();
   web->http_ = MakeHttpServer(tls, &tls_error);
   if (!tls_error.ok()) return tls_error;
@@ -154,10 +155,10 @@ Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options, C
     return Status{StatusCode::kUnavailable,
                   "http.listen: cannot listen on " + options.listen + " (address in use?)"};
   web->listener_ = std::thread([&http] { http.listen_after_bind(); });
-  core->logger().Info("http_listening", {{"listen", options.listen},
-                                         {"port", web->port_},
-                                         {"tls", tls.enabled()},
-                                         {"client_ca", !tls.client_ca_file.empty()}});
+  parts.logger->Info("http_listening", {{"listen", options.listen},
+                                        {"port", web->port_},
+                                        {"tls", tls.enabled()},
+                                        {"client_ca", !tls.client_ca_file.empty()}});
   return web;
 }
 
@@ -177,9 +178,9 @@ AccessDecision WebServer::Authorize(std::string_view method,
       method, authorization.empty() ? std::nullopt : std::optional<std::string_view>(authorization),
       {});
   if (!decision.status.ok())
-    core_->counters().Increment(decision.status.code() == StatusCode::kUnauthenticated
-                                    ? "web_access_unauthenticated"
-                                    : "web_access_denied");
+    parts_.counters->Increment(decision.status.code() == StatusCode::kUnauthenticated
+                                   ? "web_access_unauthenticated"
+                                   : "web_access_denied");
   return decision;
 }
 
@@ -191,13 +192,20 @@ void WebServer::AddRoutes() {
   for (const ApiRoute& route : ApiRoutes()) {
     auto handler = [this, &route](const httplib::Request& req, httplib::Response& res) {
       const std::string authorization = AuthorizationOf(req);
-      if (std::optional<JsonReply> refused = Refusal(Authorize(route.rpc, authorization)))
-        return Send(res, *refused);
+      const AccessDecision decision = Authorize(route.rpc, authorization);
+      const ApiRequest request = ApiRequestOf(req, authorization);
       const auto deadline =
           std::string_view(route.rpc) == "ActivateCalibration"
-              ? std::chrono::milliseconds(core_->options().activate_timeout_ms) + kUnaryDeadline
+              ? std::chrono::milliseconds(parts_.activate_timeout_ms) + kUnaryDeadline
               : kUnaryDeadline;
-      Send(res, route.call(stub_.get(), ApiRequestOf(req, authorization), deadline));
+      std::optional<JsonReply> refused = Refusal(decision);
+      const JsonReply reply =
+          refused ? *std::move(refused) : route.call(stub_.get(), request, deadline);
+      // A state-changing call answered here (refused, or a body or query that does not parse)
+      // never reached its audited gRPC handler: its record is written here, by the same gate.
+      if (!reply.from_rpc && route.resource != nullptr)
+        parts_.gate->Audit(decision, route.rpc, route.resource(request), reply.status);
+      Send(res, reply);
     };
     if (std::string_view(route.http_method) == "POST")
       http.Post(route.pattern, handler);
@@ -244,7 +252,7 @@ void WebServer::AddFeedRoute() {
       return Send(res, ErrorReply(grpc::StatusCode::UNAVAILABLE,
                                   fmt::format("the live feed serves {} clients at most",
                                               options_.max_clients)));
-    auto sources = std::make_shared<FeedSources>(core_, channel_, client, authorization);
+    auto sources = std::make_shared<FeedSources>(parts_, channel_, client, authorization);
     res.set_header("Cache-Control", "no-store");
     res.set_chunked_content_provider(
         "text/event-stream",
@@ -294,9 +302,9 @@ void WebServer::AddWebOnlyRoutes() {
     if (std::optional<JsonReply> refused = Refusal(Authorize(kMetricsRule, AuthorizationOf(req))))
       return Send(res, *refused);
     Result<std::string> text = GatewayMetricsText(
-        TakeMetricsSnapshot(*core_, feed_.size(), static_cast<std::size_t>(options_.max_clients)));
+        TakeMetricsSnapshot(parts_, feed_.size(), static_cast<std::size_t>(options_.max_clients)));
     if (!text.ok()) {
-      core_->logger().Error("metrics_failed", {{"reason", text.status().ToString()}});
+      parts_.logger->Error("metrics_failed", {{"reason", text.status().ToString()}});
       return Send(res, ErrorReply(grpc::StatusCode::INTERNAL, text.status().message()));
     }
     res.set_header("Cache-Control", "no-store");
@@ -304,11 +312,11 @@ void WebServer::AddWebOnlyRoutes() {
   });
   http_->Get("/api/v1/poses",
              guarded("ListTrackers", [this](const httplib::Request&, const Identity&) {
-               return JsonReply{200, PosesJson(*core_)};
+               return JsonReply{200, PosesJson(*parts_.trackers)};
              }));
   http_->Get(R"(/api/v1/trackers/([^/:]+)/calibrationRuns/([^/:]+)/residuals)",
              guarded("GetCalibrationRun", [this](const httplib::Request& req, const Identity&) {
-               Result<std::optional<RunRow>> run = core_->store().GetRun(req.matches[2]);
+               Result<std::optional<RunRow>> run = parts_.store->GetRun(req.matches[2]);
                if (!run.ok()) return ErrorReply(grpc::StatusCode::INTERNAL, run.status().message());
                if (!*run || (*run)->tracker_id != req.matches[1].str())
                  return ErrorReply(

@@ -14,7 +14,7 @@
 //   /api/v1/trackers/{t}/calibrationRuns/{r}/residuals
 //                      the run's per-sighting residuals after its fit (the "residuals" of its
 //                      result, report/calibration_json.hpp), [] before it succeeded
-// Identities and roles are the gRPC API's: the gateway's one AccessPolicy (Core::access(), from
+// Identities and roles are the gRPC API's: the gateway's one AccessPolicy (CallGate::policy(), from
 // the config's "access" section: tokens file, per-method rules): each /api route is checked as its
 // ldst.v1 method (the feed as StreamTargetPositions, poses as ListTrackers, residuals as
 // GetCalibrationRun; /metrics as the rule "Metrics", access_policy.hpp WebResourceRules) with
@@ -37,6 +37,7 @@
 #include "gateway/web/feed.hpp"
 #include "gateway/web/feed_tickets.hpp"
 #include "gateway/web/options.hpp"
+#include "gateway/web/parts.hpp"
 #include "gateway/web/sources.hpp"
 
 namespace httplib {
@@ -45,15 +46,13 @@ class Server;
 
 namespace ldst::gateway {
 
-class Core;
-
 class WebServer {
  public:
-  /// Binds the listener and starts serving, with TLS when core->options().tls has a
+  /// Binds the listener and starts serving, with TLS when parts.tls has a
   /// certificate. `channel` reaches the gateway's own gRPC server (Server::InProcessChannel).
   /// kInvalidArgument (root, leaflet_dir, a tls file OpenSSL cannot load), kUnavailable (cannot
   /// listen).
-  static Result<std::unique_ptr<WebServer>> Start(const WebOptions& options, Core* core,
+  static Result<std::unique_ptr<WebServer>> Start(const WebOptions& options, const WebParts& parts,
                                                   std::shared_ptr<grpc::Channel> channel);
   ~WebServer();  // Stop()
   /// Ends the live feeds, stops the listener and joins its threads. Idempotent.
@@ -61,7 +60,8 @@ class WebServer {
   int port() const { return port_; }
 
  private:
-  WebServer(const WebOptions& options, Core* core, std::shared_ptr<grpc::Channel> channel);
+  WebServer(const WebOptions& options, const WebParts& parts,
+            std::shared_ptr<grpc::Channel> channel);
   void AddRoutes();
   void AddFeedRoute();
   void AddWebOnlyRoutes();
@@ -70,10 +70,10 @@ class WebServer {
   AccessDecision Authorize(std::string_view method, const std::string& authorization) const;
 
   WebOptions options_;
-  Core* core_;
+  const WebParts parts_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::TrackerApi::Stub> stub_;
-  const AccessPolicy& policy_;  // the gateway's (Core::access), shared with the gRPC handlers
+  const AccessPolicy& policy_;  // the gateway's (parts_.gate), shared with the gRPC handlers
   EventFeed feed_;
   FeedTickets tickets_;
   std::unique_ptr<httplib::Server> http_;

@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 
-#include "gateway/core.hpp"
 #include "gateway/web/json_api.hpp"
 #include "io/json.hpp"
 
@@ -17,9 +16,9 @@ constexpr int kRunsShown = 20;
 
 }  // namespace
 
-std::string PosesJson(const Core& core) {
+std::string PosesJson(const TrackerDirectory& trackers) {
   std::string out = "{";
-  for (const auto& [id, info] : core.Trackers()) {
+  for (const auto& [id, info] : trackers.Trackers()) {
     if (!info.pose) continue;
     if (out.size() > 1) out += ',';
     const ObserverPose& p = *info.pose;
@@ -31,9 +30,11 @@ std::string PosesJson(const Core& core) {
   return out + "}";
 }
 
-FeedSources::FeedSources(Core* core, std::shared_ptr<grpc::Channel> channel,
+FeedSources::FeedSources(const WebParts& parts, std::shared_ptr<grpc::Channel> channel,
                          std::shared_ptr<FeedClient> client, std::string authorization)
-    : core_(core),
+    : trackers_(parts.trackers),
+      counters_(parts.counters),
+      logger_(parts.logger),
       stub_(v1::TrackerApi::NewStub(channel)),
       client_(std::move(client)),
       authorization_(std::move(authorization)) {
@@ -73,13 +74,12 @@ void FeedSources::ReadPositions() {
     v1::TargetPosition position;
     while (reader->Read(&position)) {
       if (client_->PushPosition(PositionJson(position)))
-        core_->counters().Increment("web_positions_dropped");
+        counters_->Increment("web_positions_dropped");
     }
     const grpc::Status status = reader->Finish();
     std::unique_lock<std::mutex> lock(mutex_);
     stream_context_ = nullptr;
-    if (!stop_)
-      core_->logger().Warn("web_position_stream_ended", {{"reason", status.error_message()}});
+    if (!stop_) logger_->Warn("web_position_stream_ended", {{"reason", status.error_message()}});
     if (stopping_.wait_for(lock, kReconnectAfter, [this] { return stop_; })) return;
   }
 }
@@ -98,7 +98,7 @@ void FeedSources::PollSnapshots() {
     if (stub_->ListTrackers(&tracker_context, {}, &trackers).ok()) {
       std::string json = MessageJson(trackers);
       json.pop_back();  // the closing brace: the poses join the same object
-      json += ",\"poses\":" + PosesJson(*core_) + "}";
+      json += ",\"poses\":" + PosesJson(*trackers_) + "}";
       if (json != last_trackers) client_->PushSnapshot("trackers", json);
       last_trackers = std::move(json);
     }

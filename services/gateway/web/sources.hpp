@@ -15,19 +15,18 @@
 #include <grpcpp/grpcpp.h>
 
 #include "gateway/web/feed.hpp"
+#include "gateway/web/parts.hpp"
 #include "ldst/v1/ldst.grpc.pb.h"
 
 namespace ldst::gateway {
 
-class Core;
-
 /// The observer poses of the trackers, {"tracker-1": {"lat_deg", "lon_deg", "height_m",
 /// "heading_deg", "time_ns"}}.
-std::string PosesJson(const Core& core);
+std::string PosesJson(const TrackerDirectory& trackers);
 
 class FeedSources {
  public:
-  FeedSources(Core* core, std::shared_ptr<grpc::Channel> channel,
+  FeedSources(const WebParts& parts, std::shared_ptr<grpc::Channel> channel,
               std::shared_ptr<FeedClient> client, std::string authorization);
   ~FeedSources();  // Stop()
   void Stop();
@@ -36,7 +35,9 @@ class FeedSources {
   void ReadPositions();
   void PollSnapshots();
 
-  Core* core_;
+  const TrackerDirectory* trackers_;
+  service::Counters* counters_;
+  service::Logger* logger_;
   std::unique_ptr<v1::TrackerApi::Stub> stub_;
   /// A context for a call of this client (deadline, Authorization).
   void Prepare(grpc::ClientContext* context) const;

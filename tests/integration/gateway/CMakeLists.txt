@@ -79,6 +79,19 @@ ldst_test_paths(gateway_access_test kGateway "$<TARGET_FILE:ldst-gateway>")
 add_dependencies(gateway_access_test ldst-gateway)
 ldst_bus_test_env(gateway_access_test)
 
+# The audit promise (ldst.proto ListAuditRecords): a record for every state-changing rpc on each
+# of its outcomes, over gRPC and over the web API (an HTTP client: cpp-httplib, built with the
+# flags Debian's library was built with, as web/server.cpp is).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED cpp-httplib)
+find_library(HTTPLIB_LIB NAMES cpp-httplib REQUIRED HINTS ${HTTPLIB_LIBRARY_DIRS})
+ldst_add_test(gateway_audit_test LABEL integration SOURCES gateway_audit_test.cpp
+  DEPS ldst_proto ldst_bus ldst_messages ldst_gateway_internals ${HTTPLIB_LIB} TIMEOUT 120)
+target_compile_options(gateway_audit_test PRIVATE ${HTTPLIB_CFLAGS})
+ldst_test_paths(gateway_audit_test kGateway "$<TARGET_FILE:ldst-gateway>")
+add_dependencies(gateway_audit_test ldst-gateway)
+ldst_bus_test_env(gateway_audit_test)
+
 # The web view's live-feed queues and options, linked directly.
 ldst_add_test(gateway_web_feed_test LABEL integration SOURCES web_feed_test.cpp
   DEPS ldst_gateway_internals TIMEOUT 30)

@@ -141,7 +141,7 @@ TEST(IngestConfig, UnknownMembersAreNamedWithTheirPath) {
 TEST(IngestConfig, BadValuesAreNamed) {
   EXPECT_NE(ErrorOf(R"({"domain": "7"})").find("config.domain: expected a finite number"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(R"({"domain": 300})").find("config.domain: must be in [0, 232]"),
+  EXPECT_NE(ErrorOf(R"({"domain": 300})").find("config.domain: must be in [0, 230]"),
             std::string::npos);
   EXPECT_NE(ErrorOf(R"({"trackers": {}})").find("config.trackers: expected an array"),
             std::string::npos);
