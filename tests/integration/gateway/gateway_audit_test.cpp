@@ -18,6 +18,7 @@
 #include "gateway/access_policy.hpp"
 #include "gateway_test_support.hpp"
 #include "messages/messages.hpp"
+#include "sanitizer_slowdown.hpp"
 #include "test_paths.hpp"
 
 // clang-format off: <httplib.h> comes last (its <resolv.h> macro _res breaks Eigen's headers).
