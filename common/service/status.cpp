@@ -10,6 +10,11 @@
 
 namespace ldst::service {
 
+// ProcessState is ProcessStatus.state (idl/ldst.idl ProcessState) by value.
+static_assert(static_cast<int>(ProcessState::kRunning) == ldst_PROCESS_RUNNING);
+static_assert(static_cast<int>(ProcessState::kDegraded) == ldst_PROCESS_DEGRADED);
+static_assert(static_cast<int>(ProcessState::kStopping) == ldst_PROCESS_STOPPING);
+
 StatusPublisher::StatusPublisher(bus::Topic<ldst_ProcessStatus> topic,
                                  bus::Writer<ldst_ProcessStatus> writer)
     : topic_(std::move(topic)), writer_(std::move(writer)) {}
@@ -44,7 +49,7 @@ Status StatusPublisher::Publish(ProcessState state, const std::string& message) 
   if (Status s = bus::CopyToFixed(sample.process_kind, kind_, "process_kind"); !s.ok()) return s;
   if (Status s = bus::CopyToFixed(sample.tracker_id, tracker_id_, "tracker_id"); !s.ok()) return s;
   sample.stamp_ns = msg::NowNs();
-  sample.state = static_cast<std::int32_t>(state);
+  sample.state = static_cast<ldst_ProcessState>(state);
   if (Status s = bus::AssignDds(sample.message, message); !s.ok()) return s;
   std::vector<ldst_Counter> counters;
   if (counters_ != nullptr) {

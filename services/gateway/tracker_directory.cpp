@@ -4,7 +4,6 @@
 
 #include "bus/bus.hpp"
 #include "messages/messages.hpp"
-#include "service/status.hpp"
 
 namespace ldst::gateway {
 
@@ -51,7 +50,8 @@ void TrackerDirectory::NoteStatus(const ldst_ProcessStatus& status, std::int64_t
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ProcessReport& report = processes_[process];
-    report = {process, kind, tracker, status.state, status.stamp_ns, now_ns, {}};
+    report = {process,         kind,   tracker, static_cast<std::int32_t>(status.state),
+              status.stamp_ns, now_ns, {}};
     for (const ldst_Counter& c : bus::ViewSequence(status.counters))
       report.counters.emplace_back(bus::FromFixed(c.name), c.value);
   }
@@ -62,7 +62,7 @@ void TrackerDirectory::NoteStatus(const ldst_ProcessStatus& status, std::int64_t
     TrackerInfo& info = trackers_[tracker];
     for (const ldst_Counter& c : bus::ViewSequence(status.counters))
       info.counters[kind + "." + bus::FromFixed(c.name)] = c.value;
-    if (status.state == static_cast<std::int32_t>(service::ProcessState::kStopping)) {
+    if (status.state == ldst_PROCESS_STOPPING) {
       info.clocks.erase(process);
     } else {
       service::ClockOffsetEstimator& clock = info.clocks[process];

@@ -72,7 +72,7 @@ Result<std::vector<ProcessSeen>> Probe(const ProbeOptions& options) {
       if (!r.info.valid_data) continue;
       p.process_kind = s.process_kind;
       p.tracker_id = s.tracker_id;
-      p.state = s.state;
+      p.state = static_cast<int32_t>(s.state);
       p.stamp_ns = s.stamp_ns;
       p.source_ns = r.info.source_timestamp;
       p.received_ns = msg::NowNs();
