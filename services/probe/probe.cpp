@@ -7,6 +7,7 @@
 
 #include "bus/bus.hpp"
 #include "messages/messages.hpp"
+#include "service/config.hpp"
 
 namespace ldst::probe {
 namespace {
@@ -35,8 +36,9 @@ const char* StateName(int32_t state) {
 }  // namespace
 
 Status ValidateProbeOptions(const ProbeOptions& options) {
-  if (options.domain < 0 || options.domain > 230) {
-    return InvalidArgument(fmt::format("--domain must be in [0, 230], got {}", options.domain));
+  if (options.domain < 0 || options.domain > service::kMaxDomainId) {
+    return InvalidArgument(
+        fmt::format("--domain must be in [0, {}], got {}", service::kMaxDomainId, options.domain));
   }
   if (options.timeout.count() <= 0) return InvalidArgument("--timeout must be positive");
   return Status::Ok();
@@ -70,7 +72,7 @@ Result<std::vector<ProcessSeen>> Probe(const ProbeOptions& options) {
       if (!r.info.valid_data) continue;
       p.process_kind = s.process_kind;
       p.tracker_id = s.tracker_id;
-      p.state = s.state;
+      p.state = static_cast<int32_t>(s.state);
       p.stamp_ns = s.stamp_ns;
       p.source_ns = r.info.source_timestamp;
       p.received_ns = msg::NowNs();
