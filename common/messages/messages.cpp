@@ -124,6 +124,26 @@ Status ReferencePointToIdl(const ReferencePoint& point, bool deleted, ldst_Refer
   return Status::Ok();
 }
 
+// The IDL's AttitudeModel is the core's by value.
+static_assert(static_cast<int>(AttitudeModel::kPaper) == ldst_ATTITUDE_MODEL_PAPER);
+static_assert(static_cast<int>(AttitudeModel::kTilt) == ldst_ATTITUDE_MODEL_TILT);
+static_assert(static_cast<int>(AttitudeModel::kEuler) == ldst_ATTITUDE_MODEL_EULER);
+
+ldst_AttitudeModel ModelToIdl(AttitudeModel model) {
+  return static_cast<ldst_AttitudeModel>(model);
+}
+
+Result<AttitudeModel> ModelFromIdl(ldst_AttitudeModel model, std::string_view field) {
+  switch (model) {
+    case ldst_ATTITUDE_MODEL_PAPER:
+    case ldst_ATTITUDE_MODEL_TILT:
+    case ldst_ATTITUDE_MODEL_EULER:
+      return static_cast<AttitudeModel>(model);
+  }
+  return InvalidArgument(std::string(field) + ": unknown AttitudeModel value " +
+                         std::to_string(static_cast<int>(model)) + " (0 paper, 1 tilt, 2 euler)");
+}
+
 PublishedCalibration CalibrationFromIdl(const ldst_CalibrationParameters& idl) {
   PublishedCalibration p;
   p.calibration.tracker_id = FromFixed(idl.tracker_id);

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "base/result.hpp"
 #include "bus/topics.hpp"
@@ -50,6 +51,11 @@ struct PublishedCalibration {
   std::uint32_t sightings_used = 0;
 };
 PublishedCalibration CalibrationFromIdl(const ldst_CalibrationParameters& idl);
+
+/// CalibrationRequest.model (the IDL enum AttitudeModel) and the core's AttitudeModel: the one
+/// place they are converted. A value outside the IDL enum is INVALID_ARGUMENT naming `field`.
+ldst_AttitudeModel ModelToIdl(AttitudeModel model);
+Result<AttitudeModel> ModelFromIdl(ldst_AttitudeModel model, std::string_view field);
 /// `idl` must be an Owned<ldst_CalibrationParameters> (its string is DDS-allocated).
 Status CalibrationToIdl(const PublishedCalibration& published, ldst_CalibrationParameters* idl);
 

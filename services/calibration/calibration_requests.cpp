@@ -102,7 +102,7 @@ void CalibrationService::HandleRequest(const ldst_CalibrationRequest& request) {
   }
   logger_->Info("request", {{"request_id", request_id},
                             {"tracker_id", spec->tracker_id},
-                            {"model", bus::FromFixed(request.model)},
+                            {"model", std::string(AttitudeModelName(spec->model))},
                             {"estimator", std::string(EstimatorName(spec->estimator))},
                             {"window", spec->window},
                             {"collect_count", spec->collect_count}});

@@ -4,6 +4,7 @@
 
 #include "bus/strings.hpp"
 #include "estimation/sighting.hpp"
+#include "messages/messages.hpp"
 #include "model/param_set.hpp"
 #include "report/calibration_json.hpp"
 #include "service/config.hpp"
@@ -61,12 +62,9 @@ Result<RunSpec> ParseRequest(const ldst_CalibrationRequest& request,
   }
   if (!spec.calibration_id.empty())
     return InvalidArgument("calibration_id: only meaningful for kind CALIBRATION_REQUEST_ACTIVATE");
-  const std::string model = bus::FromFixed(request.model);
-  if (const auto parsed = AttitudeModelFromName(model); parsed && !model.empty()) {
-    spec.model = *parsed;
-  } else {
-    return InvalidArgument("model: must be paper, tilt or euler, not \"" + model + "\"");
-  }
+  Result<AttitudeModel> model = msg::ModelFromIdl(request.model, "model");
+  if (!model.ok()) return model.status();
+  spec.model = *model;
 
   io::JsonValue params = io::JsonValue(io::JsonValue::Object{});
   if (const std::string_view text = bus::ViewDds(request.params); !text.empty()) {

@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include <fmt/format.h>
-#include <google/protobuf/util/json_util.h>
 
 #include "bus/strings.hpp"
 #include "gateway/api_util.hpp"
@@ -190,7 +189,7 @@ namespace {
 // The members CalibrationRun and NetworkCalibrationRun share, from a run row.
 template <typename Run>
 void FillRunCommon(const RunRow& row, Run* run) {
-  run->set_model(ModelToProto(AttitudeModelFromName(row.model).value_or(AttitudeModel::kTilt)));
+  run->set_model(ModelToProto(row.model));
   for (const std::string& p : row.params) run->add_params(p);
   if (row.window_end_ns > 0) {
     *run->mutable_window()->mutable_start_time() = TimestampOf(row.window_start_ns);
@@ -227,9 +226,7 @@ v1::NetworkCalibrationRun ToNetworkProto(const RunRow& row) {
   v1::NetworkCalibrationRun run;
   // The stored result holds only the result members; a row without one (or a broken one)
   // has none.
-  if (!row.result_json.empty() &&
-      !google::protobuf::util::JsonStringToMessage(row.result_json, &run).ok())
-    run.Clear();
+  if (!row.network_result_pb.empty() && !run.ParseFromString(row.network_result_pb)) run.Clear();
   run.set_name(NetworkRunName(row.run_id));
   for (const std::string& t : row.trackers) run.add_trackers(TrackerName(t));
   FillRunCommon(row, &run);

@@ -36,7 +36,7 @@ v1::ObservabilityReport ObservabilityFromJsonText(const std::string& text);
 v1::Calibration ToProto(const CalibrationRow& row, bool active);
 
 v1::CalibrationRun ToProto(const RunRow& row);
-/// A network run (row.trackers set); its result comes from row.result_json (store.hpp).
+/// A network run (row.kind kNetwork); its result comes from row.network_result_pb (store.hpp).
 v1::NetworkCalibrationRun ToNetworkProto(const RunRow& row);
 
 v1::TargetPosition ToProto(const PositionRecord& position);

@@ -50,6 +50,7 @@ ServerUnaryReactor* TrackerApiService::CreateNetworkCalibrationRun(
         const std::int64_t now = msg::NowNs();
         RunRow row;
         row.run_id = RandomId("netrun-");
+        row.kind = RunKind::kNetwork;
         row.state = RunState::kPending;
         row.create_ns = row.update_ns = now;
         if (grpc::Status s = ReadTrackers(run, &row); !s.ok()) return s;

@@ -23,6 +23,7 @@ ServerUnaryReactor* TrackerApiService::CreateCalibrationRun(
         const std::int64_t now = msg::NowNs();
         RunRow row;
         row.run_id = RandomId("run-");
+        row.kind = RunKind::kTracker;
         row.tracker_id = *tracker;
         row.state = RunState::kPending;
         row.create_ns = row.update_ns = now;

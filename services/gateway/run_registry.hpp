@@ -21,13 +21,8 @@
 
 namespace ldst::gateway {
 
-/// A single-tracker run (trackers/{t}/calibrationRuns/{run}, CalibrationRequest kind RUN) or a
-/// network run (networkCalibrationRuns/{run}, kind NETWORK).
-enum class RunKind { kTracker, kNetwork };
-/// The one place a run's kind is read off its row: a network run lists its trackers.
-inline RunKind KindOf(const RunRow& row) {
-  return row.trackers.empty() ? RunKind::kTracker : RunKind::kNetwork;
-}
+/// The run's kind (RunRow::kind, set when the run was created).
+inline RunKind KindOf(const RunRow& row) { return row.kind; }
 /// The run's resource name: networkCalibrationRuns/{run} or trackers/{t}/calibrationRuns/{run}.
 std::string NameOf(const RunRow& row);
 

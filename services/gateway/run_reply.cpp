@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include <fmt/format.h>
-#include <google/protobuf/util/json_util.h>
 
 #include "bus/bus.hpp"
 #include "gateway/api_util.hpp"
@@ -15,9 +14,9 @@
 namespace ldst::gateway {
 namespace {
 
-// A NETWORK reply's result as RunRow::result_json keeps it: the JSON of a NetworkCalibrationRun
-// with only results, targets, report and undetermined.
-std::string NetworkResultJson(const ldst_CalibrationReply& reply) {
+// A NETWORK reply's result as RunRow::network_result_pb keeps it: a serialized
+// NetworkCalibrationRun with only results, targets, report and undetermined.
+std::string NetworkResult(const ldst_CalibrationReply& reply) {
   v1::NetworkCalibrationRun result;
   Result<io::JsonValue> json = io::ParseJson(bus::ViewDds(reply.result));
   const io::JsonValue* trackers = json.ok() ? json->Find("trackers") : nullptr;
@@ -39,9 +38,7 @@ std::string NetworkResultJson(const ldst_CalibrationReply& reply) {
   }
   for (const ldst_NetworkTargetResult& t : bus::ViewSequence(reply.targets))
     *result.add_targets() = ToProto(t);
-  std::string text;
-  if (!google::protobuf::util::MessageToJsonString(result, &text).ok()) return "";
-  return text;
+  return result.SerializeAsString();
 }
 
 }  // namespace
@@ -63,7 +60,10 @@ bool ApplyReply(const ldst_CalibrationReply& reply, RunRow* r) {
     const std::string result = bus::FromDds(reply.result);
     r->state = RunState::kSucceeded;
     r->calibration_id = bus::FromFixed(reply.calibration_id);
-    r->result_json = network ? NetworkResultJson(reply) : result;
+    if (network)
+      r->network_result_pb = NetworkResult(reply);
+    else
+      r->result_json = result;
     r->error_code = 0;
     r->error_message.clear();
     if (Result<io::JsonValue> json = io::ParseJson(result); json.ok()) {

@@ -64,7 +64,7 @@ grpc::Status ReadRunModel(std::string_view prefix, int model,
   Result<std::vector<std::string>> list =
       ParseParamList(fmt::format("{}.params", prefix), elements, *parsed);
   if (!list.ok()) return ToGrpc(list.status());
-  row->model = std::string(AttitudeModelName(*parsed));
+  row->model = *parsed;
   row->params = *list;
   return grpc::Status::OK;
 }

@@ -51,7 +51,7 @@ Status RunCoordinator::Resume() {
 Result<std::optional<RunRow>> RunCoordinator::Find(const std::string& run_id, RunKind kind) const {
   std::optional<RunRow> row = registry_.Get(run_id);
   if (!row) {
-    Result<std::optional<RunRow>> stored = store_->GetRun(run_id, kind == RunKind::kNetwork);
+    Result<std::optional<RunRow>> stored = store_->GetRun(run_id, kind);
     if (!stored.ok()) return stored.status();
     row = *stored;
   }
@@ -85,7 +85,7 @@ Status RunCoordinator::PublishRequest(const RunRow& row) {
         return s;
     }
   }
-  if (Status s = bus::CopyToFixed(sample.model, row.model, "model"); !s.ok()) return s;
+  sample.model = msg::ModelToIdl(row.model);
   if (Status s = bus::AssignDds(sample.params, RequestParamsJson(row)); !s.ok()) return s;
   sample.kind = network ? ldst_CALIBRATION_REQUEST_NETWORK : ldst_CALIBRATION_REQUEST_RUN;
   sample.window_start_ns = row.window_start_ns;
@@ -122,7 +122,7 @@ grpc::Status RunCoordinator::Start(RunRow* row) {
   counters_->Increment("calibration_runs_created");
   const bool matched = requests_->CheckService().ok();
   logger_->Info("calibration_run_created", {{"run", NameOf(*row)},
-                                            {"model", row->model},
+                                            {"model", std::string(AttitudeModelName(row->model))},
                                             {"mode", row->window_end_ns > 0 ? "window" : "collect"},
                                             {"calibration_service_matched", matched}});
   // Without a matched service the request waits for one (Resend); a failed write is retried

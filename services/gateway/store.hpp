@@ -17,7 +17,7 @@
 // (guarded by a mutex, store_db.hpp); reads use a second connection so a query never waits for
 // a batch.
 //
-// Schema (PRAGMA user_version = 6; versions 1 to 5 are migrated at open): see kSchema in
+// Schema (PRAGMA user_version = 7; versions 1 to 6 are migrated at open): see kSchema in
 // store_schema.cpp; times are UTC ns since the Unix epoch (int64), the ids are the DDS ids
 // (<= 63 bytes).
 //
@@ -96,14 +96,18 @@ inline bool IsTerminal(RunState s) { return s == RunState::kSucceeded || s == Ru
 const char* RunStateName(RunState s);
 std::optional<RunState> RunStateFromName(std::string_view name);
 
+/// A single-tracker run (trackers/{t}/calibrationRuns/{run}, CalibrationRequest kind RUN,
+/// calibration_runs.kind 'single') or a network run (networkCalibrationRuns/{run}, kind NETWORK,
+/// 'network'). Set when the run is created (run_handlers.cpp, network_runs.cpp) and stored.
+enum class RunKind { kTracker, kNetwork };
+
 struct RunRow {
-  std::string run_id;      ///< also the CalibrationRequest.request_id
-  std::string tracker_id;  ///< "" for a network run
-  /// A network run (networkCalibrationRuns/{run}, CalibrationRequest kind NETWORK): its
-  /// trackers; empty for a single-tracker run.
-  std::vector<std::string> trackers;
-  std::int64_t seq = 0;              ///< creation order (store row id), filled in by InsertRun
-  std::string model = "tilt";        ///< "paper" | "tilt" | "euler"
+  std::string run_id;  ///< also the CalibrationRequest.request_id
+  RunKind kind = RunKind::kTracker;
+  std::string tracker_id;             ///< kTracker: the tracker; kNetwork: ""
+  std::vector<std::string> trackers;  ///< kNetwork: its trackers; kTracker: empty
+  std::int64_t seq = 0;               ///< creation order (store row id), filled in by InsertRun
+  AttitudeModel model = AttitudeModel::kTilt;
   std::vector<std::string> params;   ///< as sent in CalibrationRequest.params "params"
   std::int64_t window_start_ns = 0;  ///< window mode when window_end_ns > 0
   std::int64_t window_end_ns = 0;
@@ -115,16 +119,21 @@ struct RunRow {
   std::string calibration_id;   ///< on success
   std::int32_t error_code = 0;  ///< google.rpc.Code on failure
   std::string error_message;
-  /// The final CalibrationReply.result; network runs: the JSON of a v1.NetworkCalibrationRun
-  /// holding only the result (results, targets, report, undetermined; convert.hpp).
+  /// kTracker: the final CalibrationReply.result as received (the calibration service's JSON
+  /// document: the observability report and the per-sighting residuals the web view plots).
+  /// kNetwork: "".
   std::string result_json;
+  /// kNetwork: the result as served, a serialized ldst.v1.NetworkCalibrationRun holding only
+  /// results, targets, report and undetermined (run_reply.cpp writes it, convert.cpp reads it);
+  /// "" = no result. kTracker: "".
+  std::string network_result_pb;
   std::int64_t create_ns = 0;
   std::int64_t update_ns = 0;
 };
 
 /// The trackers a run holds: its network trackers, or its one tracker.
 inline std::vector<std::string> RunTrackers(const RunRow& row) {
-  return row.trackers.empty() ? std::vector<std::string>{row.tracker_id} : row.trackers;
+  return row.kind == RunKind::kNetwork ? row.trackers : std::vector<std::string>{row.tracker_id};
 }
 
 struct PositionRow {
@@ -241,7 +250,7 @@ class Store {
   Status InsertRun(RunRow* row);
   Status UpdateRun(const RunRow& row);
   /// A network run when `network`, else a single run (no run of the other kind).
-  Result<std::optional<RunRow>> GetRun(const std::string& run_id, bool network = false);
+  Result<std::optional<RunRow>> GetRun(const std::string& run_id, RunKind kind = RunKind::kTracker);
   /// Newest first; tracker_id "" = all; seq < before_seq when before_seq > 0.
   Result<std::vector<RunRow>> ListRuns(const std::string& tracker_id, std::int64_t before_seq,
                                        int limit);

@@ -13,12 +13,12 @@ namespace {
 constexpr const char* kRunColumns =
     "seq, run_id, kind, tracker_id, tracker_ids, model, params_json, window_start_ns, "
     "window_end_ns, collect_count, timeout_ms, state, sightings_collected, sightings_needed, "
-    "calibration_id, error_code, error_message, result_json, create_ns, update_ns";
+    "calibration_id, error_code, error_message, result_json, create_ns, update_ns, result_pb";
 
-std::string_view KindOf(const RunRow& row) {
-  return row.trackers.empty() ? kSingleRunKind : kNetworkRunKind;
+// calibration_runs.kind of a RunKind.
+std::string_view KindColumn(RunKind kind) {
+  return kind == RunKind::kNetwork ? kNetworkRunKind : kSingleRunKind;
 }
-std::string_view Kind(bool network) { return network ? kNetworkRunKind : kSingleRunKind; }
 
 std::string JsonList(const std::vector<std::string>& items) {
   io::JsonValue array = io::JsonValue::Array{};
@@ -39,11 +39,13 @@ RunRow RunFrom(const sqlite::Statement& s) {
   RunRow row;
   row.seq = s.ColumnInt(0);
   row.run_id = s.ColumnText(1);
-  if (s.ColumnText(2) == kNetworkRunKind)
+  row.kind = s.ColumnText(2) == kNetworkRunKind ? RunKind::kNetwork : RunKind::kTracker;
+  if (row.kind == RunKind::kNetwork)
     row.trackers = StringList(s.ColumnText(4));
   else
     row.tracker_id = s.ColumnText(3);
-  row.model = s.ColumnText(5);
+  // The store writes AttitudeModelName; another text is a file edited by hand.
+  row.model = AttitudeModelFromName(s.ColumnText(5)).value_or(AttitudeModel::kTilt);
   row.params = StringList(s.ColumnText(6));
   row.window_start_ns = s.ColumnInt(7);
   row.window_end_ns = s.ColumnInt(8);
@@ -58,6 +60,7 @@ RunRow RunFrom(const sqlite::Statement& s) {
   row.result_json = s.ColumnText(17);
   row.create_ns = s.ColumnInt(18);
   row.update_ns = s.ColumnInt(19);
+  row.network_result_pb = s.ColumnBlob(20);
   return row;
 }
 
@@ -72,13 +75,15 @@ Status Store::InsertRun(RunRow* row) {
   return db_->Write([&](sqlite::Database& w) -> Status {
     LDST_ASSIGN_OR_RETURN(
         sqlite::Statement s,
-        w.Prepare("INSERT INTO calibration_runs (run_id, kind, tracker_id, tracker_ids, model, "
-                  "params_json, window_start_ns, window_end_ns, collect_count, timeout_ms, state, "
-                  "sightings_collected, sightings_needed, calibration_id, error_code, "
-                  "error_message, result_json, create_ns, update_ns) VALUES (?1, ?2, ?3, ?4, ?5, "
-                  "?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19)"));
-    s.Bind(1, row->run_id).Bind(2, KindOf(*row)).Bind(3, row->tracker_id);
-    s.Bind(4, JsonList(row->trackers)).Bind(5, row->model).Bind(6, JsonList(row->params));
+        w.Prepare(
+            "INSERT INTO calibration_runs (run_id, kind, tracker_id, tracker_ids, model, "
+            "params_json, window_start_ns, window_end_ns, collect_count, timeout_ms, state, "
+            "sightings_collected, sightings_needed, calibration_id, error_code, "
+            "error_message, result_json, create_ns, update_ns, result_pb) VALUES (?1, ?2, ?3, ?4, "
+            "?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20)"));
+    s.Bind(1, row->run_id).Bind(2, KindColumn(row->kind)).Bind(3, row->tracker_id);
+    s.Bind(4, JsonList(row->trackers)).Bind(5, AttitudeModelName(row->model));
+    s.Bind(6, JsonList(row->params));
     s.Bind(7, row->window_start_ns).Bind(8, row->window_end_ns);
     s.Bind(9, static_cast<std::int64_t>(row->collect_count))
         .Bind(10, static_cast<std::int64_t>(row->timeout_ms));
@@ -87,6 +92,7 @@ Status Store::InsertRun(RunRow* row) {
     s.Bind(13, static_cast<std::int64_t>(row->sightings_needed)).Bind(14, row->calibration_id);
     s.Bind(15, static_cast<std::int64_t>(row->error_code)).Bind(16, row->error_message);
     s.Bind(17, row->result_json).Bind(18, row->create_ns).Bind(19, row->update_ns);
+    s.BindBlob(20, row->network_result_pb.data(), row->network_result_pb.size());
     LDST_RETURN_IF_ERROR(s.Run());
     row->seq = w.LastInsertRowId();
     return Status::Ok();
@@ -99,22 +105,26 @@ Status Store::UpdateRun(const RunRow& row) {
         sqlite::Statement s,
         w.Prepare("UPDATE calibration_runs SET state = ?3, sightings_collected = ?4, "
                   "sightings_needed = ?5, calibration_id = ?6, error_code = ?7, error_message = "
-                  "?8, result_json = ?9, update_ns = ?10 WHERE run_id = ?1 AND kind = ?2"));
-    s.Bind(1, row.run_id).Bind(2, KindOf(row)).Bind(3, std::string_view(RunStateName(row.state)));
+                  "?8, result_json = ?9, update_ns = ?10, result_pb = ?11 WHERE run_id = ?1 AND "
+                  "kind = ?2"));
+    s.Bind(1, row.run_id)
+        .Bind(2, KindColumn(row.kind))
+        .Bind(3, std::string_view(RunStateName(row.state)));
     s.Bind(4, static_cast<std::int64_t>(row.sightings_collected));
     s.Bind(5, static_cast<std::int64_t>(row.sightings_needed)).Bind(6, row.calibration_id);
     s.Bind(7, static_cast<std::int64_t>(row.error_code)).Bind(8, row.error_message);
     s.Bind(9, row.result_json).Bind(10, row.update_ns);
+    s.BindBlob(11, row.network_result_pb.data(), row.network_result_pb.size());
     LDST_RETURN_IF_ERROR(s.Run());
     if (w.Changes() != 1) return NotFound("calibration run " + row.run_id + " is not stored");
     return Status::Ok();
   });
 }
 
-Result<std::optional<RunRow>> Store::GetRun(const std::string& run_id, bool network) {
+Result<std::optional<RunRow>> Store::GetRun(const std::string& run_id, RunKind kind) {
   return db_->Read([&](sqlite::Database& r) -> Result<std::optional<RunRow>> {
     LDST_ASSIGN_OR_RETURN(sqlite::Statement s, SelectRuns(r, "WHERE run_id = ?1 AND kind = ?2"));
-    s.Bind(1, run_id).Bind(2, Kind(network));
+    s.Bind(1, run_id).Bind(2, KindColumn(kind));
     LDST_ASSIGN_OR_RETURN(const bool found, s.Step());
     if (!found) return std::optional<RunRow>();
     return std::optional<RunRow>(RunFrom(s));

@@ -1,15 +1,22 @@
 // The gateway store's schema and its migrations (store_schema.hpp).
 #include "gateway/store_schema.hpp"
 
+#include <utility>
+#include <vector>
+
+#include <google/protobuf/util/json_util.h>
+
 #include "base/status_macros.hpp"
+#include "ldst/v1/ldst.pb.h"
 
 namespace ldst::gateway {
 namespace {
 
-// Schema version 6 (1; + positions_once and position_gaps = 2; + audit_records = 3;
+// Schema version 7 (1; + positions_once and position_gaps = 2; + audit_records = 3;
 // + network_calibration_runs = 4; + pending_gaps = 5; the two run tables made one,
-// calibration_runs with its kind = 6). Times: UTC ns since the Unix epoch. Doubles in BLOBs:
-// native (little-endian x86-64) IEEE-754, row-major (messages/row_major.hpp).
+// calibration_runs with its kind = 6; a network run's result as protobuf, result_pb = 7). Times:
+// UTC ns since the Unix epoch. Doubles in BLOBs: native (little-endian x86-64) IEEE-754, row-major
+// (messages/row_major.hpp).
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS reference_points (
   reference_id TEXT PRIMARY KEY,
@@ -49,9 +56,10 @@ CREATE INDEX IF NOT EXISTS calibrations_by_id ON calibrations (tracker_id, calib
 -- Calibration runs of both kinds (schema 6; before it, network runs had a table of their own,
 -- network_calibration_runs). kind: 'single' (trackers/{t}/calibrationRuns/{run}: tracker_id is
 -- the tracker, tracker_ids '[]') or 'network' (networkCalibrationRuns/{run}: tracker_ids the
--- JSON array of its trackers, tracker_id ''). state: RunStateName. result_json: a single run's
--- CalibrationReply.result; a network run's result as the JSON of a ldst.v1.NetworkCalibrationRun
--- holding results, targets, report, undetermined.
+-- JSON array of its trackers, tracker_id ''). state: RunStateName. model: AttitudeModelName.
+-- result_json: a single run's CalibrationReply.result as received, '' for a network run.
+-- result_pb (schema 7): a network run's result, a serialized ldst.v1.NetworkCalibrationRun
+-- holding results, targets, report, undetermined; x'' for a single run or no result.
 CREATE TABLE IF NOT EXISTS calibration_runs (
   seq INTEGER PRIMARY KEY,
   run_id TEXT NOT NULL UNIQUE,
@@ -72,7 +80,8 @@ CREATE TABLE IF NOT EXISTS calibration_runs (
   error_message TEXT NOT NULL,
   result_json TEXT NOT NULL,
   create_ns INTEGER NOT NULL,
-  update_ns INTEGER NOT NULL
+  update_ns INTEGER NOT NULL,
+  result_pb BLOB NOT NULL DEFAULT x''
 );
 CREATE INDEX IF NOT EXISTS calibration_runs_by_tracker ON calibration_runs (kind, tracker_id, seq);
 CREATE INDEX IF NOT EXISTS calibration_runs_by_state ON calibration_runs (state);
@@ -154,7 +163,7 @@ constexpr const char* kRunColumnsKept =
 // PRAGMA application_id 'LDSG'; files of schemas 1 and 2 (before the id) are known by
 // target_positions.
 const sqlite::StoreIdentity kIdentity{
-    "gateway store", 0x4C445347, {1, 2, 3, 4, 5, kStoreSchemaVersion}, "target_positions"};
+    "gateway store", 0x4C445347, {1, 2, 3, 4, 5, 6, kStoreSchemaVersion}, "target_positions"};
 
 Result<std::int64_t> UserVersion(sqlite::Database& db) {
   LDST_ASSIGN_OR_RETURN(sqlite::Statement pragma, db.Prepare("PRAGMA user_version"));
@@ -182,12 +191,11 @@ Status CopyRuns(sqlite::Database& db, const std::string& from, std::string_view 
   return copy.Run();
 }
 
-// Versions 1 to 5 -> 6, in one transaction: kSchema creates what is missing (every statement is
-// IF NOT EXISTS) after the run tables of before version 6 are set aside; their rows are copied
-// into calibration_runs, the single runs with their seq, the network runs after them in their
+// Versions 1 to 5 -> 6: kSchema creates what is missing (every statement is IF NOT EXISTS)
+// after the run tables of before version 6 are set aside; their rows are copied into
+// calibration_runs, the single runs with their seq, the network runs after them in their
 // order, and the old tables dropped.
-Status Migrate(sqlite::Database& db, std::int64_t from) {
-  LDST_ASSIGN_OR_RETURN(sqlite::Transaction tx, sqlite::Transaction::Begin(db));
+Status MergeRunTables(sqlite::Database& db, std::int64_t from) {
   if (from == 1) LDST_RETURN_IF_ERROR(db.Exec(kDedupePositions));
   LDST_RETURN_IF_ERROR(db.Exec("ALTER TABLE calibration_runs RENAME TO calibration_runs_v5"));
   LDST_RETURN_IF_ERROR(db.Exec(kSchema));
@@ -200,8 +208,47 @@ Status Migrate(sqlite::Database& db, std::int64_t from) {
                                   "run_id, tracker_id, tracker_ids", "run_id, '', tracker_ids"));
     LDST_RETURN_IF_ERROR(db.Exec("DROP TABLE network_calibration_runs"));
   }
-  LDST_RETURN_IF_ERROR(db.Exec("DROP TABLE calibration_runs_v5; PRAGMA user_version = " +
-                               std::to_string(kStoreSchemaVersion)));
+  return db.Exec("DROP TABLE calibration_runs_v5");
+}
+
+// Versions 1 to 6 -> 7: each network run's result JSON (a ldst.v1.NetworkCalibrationRun in
+// protobuf's JSON mapping) becomes result_pb, and its result_json ''. A result that does not
+// parse was served as no result before, and is none after.
+Status NetworkResultsToProto(sqlite::Database& db) {
+  LDST_ASSIGN_OR_RETURN(sqlite::Statement select,
+                        db.Prepare("SELECT seq, result_json FROM calibration_runs WHERE kind = ?1 "
+                                   "AND result_json <> ''"));
+  select.Bind(1, kNetworkRunKind);
+  using SeqJson = std::pair<std::int64_t, std::string>;
+  LDST_ASSIGN_OR_RETURN(const std::vector<SeqJson> rows,
+                        select.Rows([](const sqlite::Statement& s) {
+                          return SeqJson(s.ColumnInt(0), s.ColumnText(1));
+                        }));
+  for (const auto& [seq, json] : rows) {
+    v1::NetworkCalibrationRun result;
+    std::string bytes;
+    if (google::protobuf::util::JsonStringToMessage(json, &result).ok())
+      bytes = result.SerializeAsString();
+    LDST_ASSIGN_OR_RETURN(sqlite::Statement update,
+                          db.Prepare("UPDATE calibration_runs SET result_pb = ?1, result_json = "
+                                     "'' WHERE seq = ?2"));
+    update.BindBlob(1, bytes.data(), bytes.size()).Bind(2, seq);
+    LDST_RETURN_IF_ERROR(update.Run());
+  }
+  return Status::Ok();
+}
+
+// Versions 1 to 6 -> 7, in one transaction.
+Status Migrate(sqlite::Database& db, std::int64_t from) {
+  LDST_ASSIGN_OR_RETURN(sqlite::Transaction tx, sqlite::Transaction::Begin(db));
+  if (from < 6) {
+    LDST_RETURN_IF_ERROR(MergeRunTables(db, from));
+  } else {
+    LDST_RETURN_IF_ERROR(
+        db.Exec("ALTER TABLE calibration_runs ADD COLUMN result_pb BLOB NOT NULL DEFAULT x''"));
+  }
+  LDST_RETURN_IF_ERROR(NetworkResultsToProto(db));
+  LDST_RETURN_IF_ERROR(db.Exec("PRAGMA user_version = " + std::to_string(kStoreSchemaVersion)));
   return tx.Commit();
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// The gateway store's file (store.hpp): its schema, version 6, and the migration of the files
+// The gateway store's file (store.hpp): its schema, version 7, and the migration of the files
 // older versions wrote.
 
 #include <cstdint>
@@ -12,7 +12,7 @@
 namespace ldst::gateway {
 
 /// PRAGMA user_version of the files this build writes.
-inline constexpr int kStoreSchemaVersion = 6;
+inline constexpr int kStoreSchemaVersion = 7;
 
 /// calibration_runs.kind: a run of one tracker, or a network run.
 inline constexpr std::string_view kSingleRunKind = "single";
@@ -20,7 +20,7 @@ inline constexpr std::string_view kNetworkRunKind = "network";
 
 /// Opens the store's file at `path`, creating it: refuses a file that is not a gateway store of
 /// a version this build reads (sqlite::CheckStoreFile; the file is left as it is), migrates one
-/// of versions 1 to 5 to version 6 in one transaction, and creates what is missing. Returns the
+/// of versions 1 to 6 to version 7 in one transaction, and creates what is missing. Returns the
 /// connection (durable; `max_pages` as sqlite::Database::Open).
 Result<sqlite::Database> OpenStoreFile(const std::string& path, std::int64_t max_pages);
 

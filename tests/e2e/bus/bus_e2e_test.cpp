@@ -210,7 +210,7 @@ class BusE2eTest : public ::testing::Test {
     ldst_CalibrationRequest request{};
     ASSERT_TRUE(bus::CopyToFixed(request.request_id, request_id).ok());
     ASSERT_TRUE(bus::CopyToFixed(request.tracker_id, tracker).ok());
-    ASSERT_TRUE(bus::CopyToFixed(request.model, model).ok());
+    request.model = msg::ModelToIdl(AttitudeModelFromName(model).value());
     std::string params;
     request.params = bus::BorrowForWrite(params);
     request.collect_count = collect_count;

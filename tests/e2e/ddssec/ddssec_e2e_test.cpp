@@ -225,7 +225,7 @@ TEST_F(DdsSecurityTest, SecuredNetworkCalibratesAndPositions) {
   const std::string request_id = "ddssec-run-1";
   ASSERT_TRUE(bus::CopyToFixed(request.request_id, request_id).ok());
   ASSERT_TRUE(bus::CopyToFixed(request.tracker_id, kTracker).ok());
-  ASSERT_TRUE(bus::CopyToFixed(request.model, "paper").ok());
+  request.model = msg::ModelToIdl(AttitudeModel::kPaper);
   std::string params;
   request.params = bus::BorrowForWrite(params);
   request.collect_count = 40;

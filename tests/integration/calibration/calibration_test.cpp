@@ -136,7 +136,8 @@ class CalibrationTest : public ::testing::Test {
     ldst_CalibrationRequest request{};
     ASSERT_TRUE(bus::CopyToFixed(request.request_id, Unique(request_id)).ok());
     ASSERT_TRUE(bus::CopyToFixed(request.tracker_id, tracker.empty() ? tracker_ : tracker).ok());
-    ASSERT_TRUE(bus::CopyToFixed(request.model, model).ok());
+    // A model outside the IDL enum cannot be sent (the writer refuses it: ldst_bus_unit_tests).
+    request.model = msg::ModelToIdl(AttitudeModelFromName(model).value());
     request.params = bus::BorrowForWrite(params);
     request.window_start_ns = window_start_ns;
     request.window_end_ns = window_end_ns;
@@ -368,7 +369,6 @@ TEST_F(CalibrationTest, EveryErrorStatusWithAMessageNamingTheField) {
     const char* needle;
   };
   for (const Case& c : std::vector<Case>{
-           {"bad-model", "banana", "", 10, "model: must be paper, tilt or euler"},
            {"bad-json", "tilt", "{\"loss\": ", 10, "params: not JSON"},
            {"bad-loss", "tilt", R"({"loss": "l2"})", 10, "params.loss"},
            {"bad-param", "tilt", R"({"params": ["psi_x_rad"]})", 10,
@@ -424,7 +424,7 @@ TEST_F(CalibrationTest, EveryErrorStatusWithAMessageNamingTheField) {
   EXPECT_EQ(timed_out.status_code, kPrecondition);
   EXPECT_EQ(timed_out.message, "timed out after 1500 ms with 0 of 5 sightings");
 
-  ASSERT_TRUE(WaitUntil([&] { return Counter("runs_failed") == 16u; }, 5000ms))
+  ASSERT_TRUE(WaitUntil([&] { return Counter("runs_failed") == 15u; }, 5000ms))
       << Counter("runs_failed").value_or(0);
   EXPECT_EQ(Counter("runs_ok"), 0u);
   EXPECT_EQ(Counter("calibrations_published"), 0u);
@@ -648,7 +648,7 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
                                    ldst_CalibrationRequestKind kind) {
     bus::Owned<ldst_CalibrationRequest> request;
     ASSERT_TRUE(bus::CopyToFixed(request.request_id, Unique(id)).ok());
-    ASSERT_TRUE(bus::CopyToFixed(request.model, "tilt").ok());
+    request.model = msg::ModelToIdl(AttitudeModel::kTilt);
     ASSERT_TRUE(bus::AssignDds(request.params, "").ok());
     request.kind = kind;
     request.window_start_ns = kSessionStartNs;
@@ -762,8 +762,8 @@ TEST_F(CalibrationTest, KnockedMountDegradesTheStatusWithinFiveSightings) {
   // Undisturbed live sightings: tested, no alarm, RUNNING with no tracker listed.
   publish(live, 0, knock.knock_index);
   const ldst_ProcessStatus* status = after_tests(knock.knock_index);
-  ASSERT_NE(status, nullptr) << service_->Log();
-  EXPECT_EQ(Counter("health_alarms"), 0u) << service_->Log();
+  ASSERT_NE(status, nullptr) << service_->Stderr();
+  EXPECT_EQ(Counter("health_alarms"), 0u) << service_->Stderr();
   EXPECT_EQ(status->state, static_cast<std::int32_t>(service::ProcessState::kRunning));
   EXPECT_EQ(status->trackers._length, 0u);
 
@@ -771,17 +771,17 @@ TEST_F(CalibrationTest, KnockedMountDegradesTheStatusWithinFiveSightings) {
   std::size_t delay = 0;
   for (std::size_t k = 0; k < 10 && delay == 0; ++k) {
     publish(live, knock.knock_index + k, knock.knock_index + k + 1);
-    ASSERT_NE(after_tests(knock.knock_index + k + 1), nullptr) << service_->Log();
+    ASSERT_NE(after_tests(knock.knock_index + k + 1), nullptr) << service_->Stderr();
     if (Counter("health_alarms").value_or(0) > 0) delay = k + 1;
   }
-  ASSERT_GE(delay, 1u) << "no alarm in 10 knocked sightings\n" << service_->Log();
+  ASSERT_GE(delay, 1u) << "no alarm in 10 knocked sightings\n" << service_->Stderr();
   EXPECT_LE(delay, 5u);
   EXPECT_EQ(Counter(tracker_ + "/health_alarms"), 1u);
   ASSERT_TRUE(WaitUntil([&] {
     status_log_->Poll();
     status = &status_log_->samples().back();
     return status->state == static_cast<std::int32_t>(service::ProcessState::kDegraded);
-  })) << service_->Log();
+  })) << service_->Stderr();
   const std::string message = bus::FromDds(status->message);
   EXPECT_NE(message.find(tracker_ + ": calibration health"), std::string::npos) << message;
   ASSERT_EQ(status->trackers._length, 1u);
@@ -801,7 +801,7 @@ TEST_F(CalibrationTest, KnockedMountDegradesTheStatusWithinFiveSightings) {
     status = &status_log_->samples().back();
     return status->state == static_cast<std::int32_t>(service::ProcessState::kRunning) &&
            status->trackers._length == 0;
-  })) << service_->Log();
+  })) << service_->Stderr();
   EXPECT_TRUE(service_->WaitForLog("calibration_health_cleared"));
 }
 
@@ -883,13 +883,13 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
   ASSERT_TRUE(observations_->writer.WaitForAcks(kMaxWait).ok());
   ASSERT_TRUE(
       WaitUntil([&] { return Counter("common_target_sightings_stored") == sent.size(); }, 5000ms))
-      << service_->Log();
+      << service_->Stderr();
   EXPECT_EQ(StoreInteger("SELECT count(*) FROM common_target_sightings WHERE target_id = ''"),
             static_cast<std::int64_t>(sent.size()));
 
   bus::Owned<ldst_CalibrationRequest> request;
   ASSERT_TRUE(bus::CopyToFixed(request.request_id, Unique("net-untagged")).ok());
-  ASSERT_TRUE(bus::CopyToFixed(request.model, "tilt").ok());
+  request.model = msg::ModelToIdl(AttitudeModel::kTilt);
   ASSERT_TRUE(bus::AssignDds(request.params, "").ok());
   request.kind = ldst_CALIBRATION_REQUEST_NETWORK;
   request.window_start_ns = kSessionStartNs;
@@ -903,7 +903,7 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
     ASSERT_TRUE(bus::CopyToFixed(request.tracker_ids._buffer[i], trackers[i]).ok());
   ASSERT_TRUE(requests_->writer.Write(request).ok());
   const Reply ok = Final("net-untagged", 20000ms);
-  ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Log();
+  ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Stderr();
   Result<io::JsonValue> result = io::ParseJson(ok.result);
   ASSERT_TRUE(result.ok()) << ok.result;
   const io::JsonValue* rounds = result->Find("association");
@@ -934,7 +934,7 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
       },
       5000ms))
       << last.ToString() << "\n"
-      << service_->Log();
+      << service_->Stderr();
   for (std::size_t k = 0; k < trackers.size(); ++k) {
     const auto published = Published(1, trackers[k]);
     ASSERT_TRUE(published.has_value()) << trackers[k];

@@ -865,7 +865,7 @@ TEST_F(GatewayApi, CalibrationsFromTheBusAndDeadlinesWhenThePeerStaysSilent) {
     }
     return false;
   }));
-  EXPECT_EQ(bus::FromFixed(seen.model), "euler");
+  EXPECT_EQ(seen.model, ldst_ATTITUDE_MODEL_EULER);
   EXPECT_EQ(seen.window_start_ns, 1000'000'000'000LL);
   EXPECT_EQ(seen.window_end_ns, 2000'000'000'000LL);
   EXPECT_EQ(seen_params, R"({"params":["+range_bias_m"]})");

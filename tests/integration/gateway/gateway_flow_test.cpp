@@ -154,7 +154,7 @@ TEST_F(GatewayFlow, ServiceErrorsFailTheRunWithTheirCode) {
   bus::Owned<ldst_CalibrationRequest> other;
   (void)bus::CopyToFixed(other.request_id, "test-busy-1");
   (void)bus::CopyToFixed(other.tracker_id, "busy");
-  (void)bus::CopyToFixed(other.model, "paper");
+  other.model = ldst_ATTITUDE_MODEL_PAPER;
   (void)bus::AssignDds(other.params, "{}");
   other.collect_count = 1000;
   other.timeout_ms = 20000;

@@ -1,9 +1,11 @@
 // gateway::Store's file: acknowledged rows survive a reopen, a newer schema is refused, and the
-// files of schemas 1, 4 and 5 (a real one: tests/data/gateway/store_v5.sql) are migrated to 6.
+// files of schemas 1, 4 and 5 (a real one: tests/data/gateway/store_v5.sql) are migrated to 7; a
+// file of schema 6 has its network results turned into protobuf.
 #include <set>
 
 #include <gtest/gtest.h>
 
+#include "gateway/convert.hpp"
 #include "store_test_fixture.hpp"
 
 namespace ldst::gateway {
@@ -90,7 +92,7 @@ TEST_F(StoreTest, AVersion1FileIsMigratedItsDuplicatePositionsDropped) {
   store->Flush();
   EXPECT_EQ(store->StoredPositions("t1"), 6u);
   store.reset();
-  EXPECT_EQ(FileInt("PRAGMA user_version"), 6);
+  EXPECT_EQ(FileInt("PRAGMA user_version"), 7);
   EXPECT_EQ(FileInt("PRAGMA application_id"), 0x4C445347);
 }
 
@@ -129,21 +131,23 @@ TEST_F(StoreTest, AVersion5FileIsMigratedToOneRunTableWithEveryRowKept) {
     EXPECT_EQ(network[0].trackers, (std::vector<std::string>{"t1", "t2", "t3"}));
     EXPECT_TRUE(network[0].tracker_id.empty());
     EXPECT_EQ(network[0].state, RunState::kSucceeded);
-    EXPECT_EQ(network[0].result_json, "{\"report\": \"ok\"}");
+    // Its result JSON became the protobuf the gateway serves (schema 7).
+    EXPECT_TRUE(network[0].result_json.empty());
+    EXPECT_EQ(ToNetworkProto(network[0]).report(), "ok");
     EXPECT_EQ(network[1].run_id, "netrun-b1");
     EXPECT_EQ(network[1].trackers, (std::vector<std::string>{"t1", "t2"}));
     EXPECT_GT(network[1].seq, 4);
     EXPECT_GT(network[0].seq, network[1].seq);
     EXPECT_EQ(store->ListNetworkRuns(network[0].seq, 10).value().size(), 1u);
-    EXPECT_TRUE(store->GetRun("netrun-b1", /*network=*/true).value().has_value());
+    EXPECT_TRUE(store->GetRun("netrun-b1", RunKind::kNetwork).value().has_value());
     EXPECT_FALSE(store->GetRun("netrun-b1").value().has_value());
-    EXPECT_FALSE(store->GetRun("run-a2", /*network=*/true).value().has_value());
+    EXPECT_FALSE(store->GetRun("run-a2", RunKind::kNetwork).value().has_value());
     const std::vector<RunRow> active_runs = store->ActiveRuns().value();
     std::set<std::string> active;
     for (const RunRow& r : active_runs) active.insert(r.run_id);
     EXPECT_EQ(active, (std::set<std::string>{"run-a2", "netrun-b1", "run-a4"}));
     // A migrated run goes on: updated, and a new one after it.
-    RunRow b1 = store->GetRun("netrun-b1", true).value().value();
+    RunRow b1 = store->GetRun("netrun-b1", RunKind::kNetwork).value().value();
     b1.state = RunState::kSucceeded;
     ASSERT_TRUE(store->UpdateRun(b1).ok());
     RunRow next;
@@ -172,12 +176,12 @@ TEST_F(StoreTest, AVersion5FileIsMigratedToOneRunTableWithEveryRowKept) {
     ASSERT_EQ(audit.size(), 2u);
     EXPECT_EQ(audit[0].status_code, 5);
   }
-  EXPECT_EQ(FileInt("PRAGMA user_version"), 6);
+  EXPECT_EQ(FileInt("PRAGMA user_version"), 7);
   EXPECT_EQ(FileInt("SELECT count(*) FROM sqlite_master WHERE name IN "
                     "('network_calibration_runs', 'calibration_runs_v5')"),
             0);
   EXPECT_EQ(FileInt("SELECT count(*) FROM calibration_runs"), 7);
-  auto again = Open();  // a version-6 file opens as it is
+  auto again = Open();  // a version-7 file opens as it is
   ASSERT_NE(again, nullptr);
   EXPECT_EQ(again->ListRuns("", 0, 10).value().size(), 5u);
   EXPECT_EQ(again->ListNetworkRuns(0, 10).value().size(), 2u);
@@ -193,7 +197,47 @@ TEST_F(StoreTest, AVersion4FileGainsThePendingGapTableAndKeepsItsNetworkRuns) {
   ASSERT_TRUE(store->SavePendingGaps({PendingGapRow{"t1", 7, 8, 8000}}).ok());
   EXPECT_EQ(store->LoadPendingGaps().value().size(), 1u);
   store.reset();
-  EXPECT_EQ(FileInt("PRAGMA user_version"), 6);
+  EXPECT_EQ(FileInt("PRAGMA user_version"), 7);
+}
+
+TEST_F(StoreTest, AVersion6FileHasItsNetworkResultJsonTurnedIntoTheServedProtobuf) {
+  // A version-6 file: version 7's calibration_runs without result_pb, a network run's result as
+  // the JSON of a v1.NetworkCalibrationRun (what the gateway of schema 6 wrote), one broken.
+  WriteV5File();
+  ASSERT_NE(Open(), nullptr);
+  {
+    sqlite::Database db = sqlite::Database::Open(options_.path).value();
+    const Status downgraded = db.Exec(
+        "ALTER TABLE calibration_runs DROP COLUMN result_pb; UPDATE calibration_runs SET "
+        "result_json = '{\"results\": [{\"tracker\": \"trackers/t1\", \"calibrationVersion\": "
+        "\"4\"}], \"targets\": [{\"targetId\": \"T9\", \"sightings\": 12}], \"report\": "
+        "\"network ok\", \"undetermined\": [\"psi_u_rad\"]}' WHERE run_id = 'netrun-b2'; "
+        "UPDATE calibration_runs SET result_json = '{not json' WHERE run_id = 'netrun-b1'; "
+        "PRAGMA user_version = 6");
+    ASSERT_TRUE(downgraded.ok()) << downgraded.ToString();
+  }
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  const RunRow b2 = store->GetRun("netrun-b2", RunKind::kNetwork).value().value();
+  EXPECT_TRUE(b2.result_json.empty());
+  const v1::NetworkCalibrationRun served = ToNetworkProto(b2);
+  ASSERT_EQ(served.results_size(), 1);
+  EXPECT_EQ(served.results(0).tracker(), "trackers/t1");
+  EXPECT_EQ(served.results(0).calibration_version(), 4);
+  ASSERT_EQ(served.targets_size(), 1);
+  EXPECT_EQ(served.targets(0).target_id(), "T9");
+  EXPECT_EQ(served.targets(0).sightings(), 12u);
+  EXPECT_EQ(served.report(), "network ok");
+  ASSERT_EQ(served.undetermined_size(), 1);
+  EXPECT_EQ(served.name(), "networkCalibrationRuns/netrun-b2");
+  // A result that did not parse was served as none, and is none after.
+  const RunRow b1 = store->GetRun("netrun-b1", RunKind::kNetwork).value().value();
+  EXPECT_TRUE(b1.network_result_pb.empty());
+  EXPECT_EQ(ToNetworkProto(b1).results_size(), 0);
+  // The single runs keep their result JSON.
+  EXPECT_EQ(store->GetRun("run-a1").value().value().result_json, "{\"calibrationId\": \"cal-1\"}");
+  store.reset();
+  EXPECT_EQ(FileInt("PRAGMA user_version"), 7);
 }
 }  // namespace
 }  // namespace ldst::gateway

@@ -8,6 +8,7 @@
 
 #include "bus/strings.hpp"
 #include "gateway/api_util.hpp"
+#include "gateway/convert.hpp"
 #include "store_test_fixture.hpp"
 
 namespace ldst::gateway {
@@ -170,6 +171,7 @@ TEST_F(StoreTest, NetworkRunsAreStoredApartListedNewestFirstAndAVersion3FileIsMi
   for (int i = 0; i < 3; ++i) {
     RunRow row;
     row.run_id = "netrun-" + std::to_string(i);
+    row.kind = RunKind::kNetwork;
     row.trackers = {"a", "b", "c" + std::to_string(i)};
     row.collect_count = 40;
     row.create_ns = row.update_ns = 1000 + i;
@@ -179,19 +181,23 @@ TEST_F(StoreTest, NetworkRunsAreStoredApartListedNewestFirstAndAVersion3FileIsMi
   single.run_id = "run-single";
   single.tracker_id = "a";
   ASSERT_TRUE(store->InsertRun(&single).ok());
-  RunRow done = store->GetRun("netrun-1", /*network=*/true).value().value();
+  RunRow done = store->GetRun("netrun-1", RunKind::kNetwork).value().value();
   EXPECT_EQ(done.trackers, (std::vector<std::string>{"a", "b", "c1"}));
   EXPECT_TRUE(done.tracker_id.empty());
   done.state = RunState::kSucceeded;
-  done.result_json = "{\"report\": \"ok\"}";
+  v1::NetworkCalibrationRun result;
+  result.set_report("ok");
+  result.add_results()->set_calibration_version(3);
+  done.network_result_pb = result.SerializeAsString();
   ASSERT_TRUE(store->UpdateRun(done).ok());
   EXPECT_FALSE(store->GetRun("netrun-1").value().has_value());  // not a single run
-  EXPECT_FALSE(store->GetRun("run-single", true).value().has_value());
+  EXPECT_FALSE(store->GetRun("run-single", RunKind::kNetwork).value().has_value());
   const std::vector<RunRow> first = store->ListNetworkRuns(0, 2).value();
   ASSERT_EQ(first.size(), 2u);
   EXPECT_EQ(first[0].run_id, "netrun-2");
   EXPECT_EQ(first[1].state, RunState::kSucceeded);
-  EXPECT_EQ(first[1].result_json, "{\"report\": \"ok\"}");
+  EXPECT_EQ(first[1].network_result_pb, done.network_result_pb);
+  EXPECT_EQ(ToNetworkProto(first[1]).results(0).calibration_version(), 3);
   EXPECT_EQ(store->ListNetworkRuns(first[1].seq, 10).value().size(), 1u);
   EXPECT_EQ(store->ListRuns("", 0, 10).value().size(), 1u);  // the single run only
   EXPECT_EQ(store->ActiveRuns().value().size(), 3u);         // 2 network + 1 single

@@ -418,7 +418,7 @@ TEST(BusPubSub, EveryTopicTypeRoundTrips) {
     Owned<ldst_CalibrationRequest> q;  // built with DDS-owned strings, freed by Owned
     ASSERT_TRUE(CopyToFixed(q.request_id, "req-1").ok());
     ASSERT_TRUE(CopyToFixed(q.tracker_id, "trk").ok());
-    ASSERT_TRUE(CopyToFixed(q.model, "paper").ok());
+    q.model = ldst_ATTITUDE_MODEL_EULER;
     ASSERT_TRUE(AssignDds(q.params, R"({"max_iterations":50})").ok());
     q.collect_count = 400;
     q.timeout_ms = 60000;
@@ -427,6 +427,11 @@ TEST(BusPubSub, EveryTopicTypeRoundTrips) {
     ASSERT_EQ(got.size(), 1u);
     EXPECT_EQ(FromDds(got[0].params), R"({"max_iterations":50})");
     EXPECT_EQ(got[0].collect_count, 400u);
+    EXPECT_EQ(got[0].model, ldst_ATTITUDE_MODEL_EULER);  // the enum across the wire
+    // A model outside the IDL enum is refused by the writer (Cyclone checks enums when it
+    // serializes), so no reader sees one.
+    q.model = static_cast<ldst_AttitudeModel>(3);
+    EXPECT_FALSE(w->Write(q).ok());
   }
   {
     auto r = Reader<ldst_CalibrationReply>::Create(participant, *rep_t);

@@ -195,5 +195,16 @@ TEST(TrackerCounterName, TrackerFirstAndBoundedToAnIdlId) {
   EXPECT_EQ(service::TrackerCounterName(long_id, "abc"), "");              // 64: too long
 }
 
+TEST(AttitudeModelOnTheBus, EachModelRoundTripsAndAnUnknownValueNamesTheField) {
+  for (AttitudeModel m : {AttitudeModel::kPaper, AttitudeModel::kTilt, AttitudeModel::kEuler})
+    EXPECT_EQ(msg::ModelFromIdl(msg::ModelToIdl(m), "model").value(), m) << AttitudeModelName(m);
+  EXPECT_EQ(msg::ModelToIdl(AttitudeModel::kEuler), ldst_ATTITUDE_MODEL_EULER);
+  const Result<AttitudeModel> bad = msg::ModelFromIdl(static_cast<ldst_AttitudeModel>(3), "model");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bad.status().message(),
+            "model: unknown AttitudeModel value 3 (0 paper, 1 tilt, 2 euler)");
+}
+
 }  // namespace
 }  // namespace ldst
