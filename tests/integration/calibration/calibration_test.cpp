@@ -762,8 +762,8 @@ TEST_F(CalibrationTest, KnockedMountDegradesTheStatusWithinFiveSightings) {
   // Undisturbed live sightings: tested, no alarm, RUNNING with no tracker listed.
   publish(live, 0, knock.knock_index);
   const ldst_ProcessStatus* status = after_tests(knock.knock_index);
-  ASSERT_NE(status, nullptr) << service_->Log();
-  EXPECT_EQ(Counter("health_alarms"), 0u) << service_->Log();
+  ASSERT_NE(status, nullptr) << service_->Stderr();
+  EXPECT_EQ(Counter("health_alarms"), 0u) << service_->Stderr();
   EXPECT_EQ(status->state, static_cast<std::int32_t>(service::ProcessState::kRunning));
   EXPECT_EQ(status->trackers._length, 0u);
 
@@ -771,17 +771,17 @@ TEST_F(CalibrationTest, KnockedMountDegradesTheStatusWithinFiveSightings) {
   std::size_t delay = 0;
   for (std::size_t k = 0; k < 10 && delay == 0; ++k) {
     publish(live, knock.knock_index + k, knock.knock_index + k + 1);
-    ASSERT_NE(after_tests(knock.knock_index + k + 1), nullptr) << service_->Log();
+    ASSERT_NE(after_tests(knock.knock_index + k + 1), nullptr) << service_->Stderr();
     if (Counter("health_alarms").value_or(0) > 0) delay = k + 1;
   }
-  ASSERT_GE(delay, 1u) << "no alarm in 10 knocked sightings\n" << service_->Log();
+  ASSERT_GE(delay, 1u) << "no alarm in 10 knocked sightings\n" << service_->Stderr();
   EXPECT_LE(delay, 5u);
   EXPECT_EQ(Counter(tracker_ + "/health_alarms"), 1u);
   ASSERT_TRUE(WaitUntil([&] {
     status_log_->Poll();
     status = &status_log_->samples().back();
     return status->state == static_cast<std::int32_t>(service::ProcessState::kDegraded);
-  })) << service_->Log();
+  })) << service_->Stderr();
   const std::string message = bus::FromDds(status->message);
   EXPECT_NE(message.find(tracker_ + ": calibration health"), std::string::npos) << message;
   ASSERT_EQ(status->trackers._length, 1u);
@@ -801,7 +801,7 @@ TEST_F(CalibrationTest, KnockedMountDegradesTheStatusWithinFiveSightings) {
     status = &status_log_->samples().back();
     return status->state == static_cast<std::int32_t>(service::ProcessState::kRunning) &&
            status->trackers._length == 0;
-  })) << service_->Log();
+  })) << service_->Stderr();
   EXPECT_TRUE(service_->WaitForLog("calibration_health_cleared"));
 }
 
@@ -883,7 +883,7 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
   ASSERT_TRUE(observations_->writer.WaitForAcks(kMaxWait).ok());
   ASSERT_TRUE(
       WaitUntil([&] { return Counter("common_target_sightings_stored") == sent.size(); }, 5000ms))
-      << service_->Log();
+      << service_->Stderr();
   EXPECT_EQ(StoreInteger("SELECT count(*) FROM common_target_sightings WHERE target_id = ''"),
             static_cast<std::int64_t>(sent.size()));
 
@@ -903,7 +903,7 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
     ASSERT_TRUE(bus::CopyToFixed(request.tracker_ids._buffer[i], trackers[i]).ok());
   ASSERT_TRUE(requests_->writer.Write(request).ok());
   const Reply ok = Final("net-untagged", 20000ms);
-  ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Log();
+  ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Stderr();
   Result<io::JsonValue> result = io::ParseJson(ok.result);
   ASSERT_TRUE(result.ok()) << ok.result;
   const io::JsonValue* rounds = result->Find("association");
@@ -934,7 +934,7 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
       },
       5000ms))
       << last.ToString() << "\n"
-      << service_->Log();
+      << service_->Stderr();
   for (std::size_t k = 0; k < trackers.size(); ++k) {
     const auto published = Published(1, trackers[k]);
     ASSERT_TRUE(published.has_value()) << trackers[k];

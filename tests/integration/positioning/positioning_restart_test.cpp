@@ -71,7 +71,7 @@ class PositioningRestart : public ::testing::Test {
   void TearDown() override {
     publishing_ = false;
     if (publisher_.joinable()) publisher_.join();
-    if (service_) service_->Terminate();
+    if (service_) service_->Stop();
     ::unsetenv("LDST_REPLAY_WINDOW_S");
     ::unsetenv("LDST_REPLAY_RATE_HZ");
   }
@@ -126,7 +126,7 @@ class PositioningRestart : public ::testing::Test {
                                               "debug", "--state-file", state_file()},
                      dir_.File(log_name));
     ASSERT_TRUE(service_->started()) << service_->spawn_error();
-    ASSERT_TRUE(service_->WaitForLog("\"event\":\"calibration_wait\"")) << service_->Log();
+    ASSERT_TRUE(service_->WaitForLog("\"event\":\"calibration_wait\"")) << service_->Stderr();
   }
   std::string state_file() const { return dir_.File("positioning.marks"); }
 
@@ -161,7 +161,7 @@ class PositioningRestart : public ::testing::Test {
   void KillAndRestart(std::chrono::milliseconds down, std::uint64_t* first, std::uint64_t* last) {
     // Killed once it positions (a slow start, e.g. under a sanitizer, has no mark to restart
     // from otherwise).
-    ASSERT_TRUE(positions_->WaitForCount(100)) << service_->Log();
+    ASSERT_TRUE(positions_->WaitForCount(100)) << service_->Stderr();
     service_->Kill();
     *first = published_ + 1;
     PollFor(down);
@@ -219,7 +219,7 @@ class PositioningRestart : public ::testing::Test {
                     std::chrono::milliseconds after, std::chrono::milliseconds count_timeout) {
     PublishCalibration();
     Start("positioning-1.log");
-    EXPECT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Log();
+    EXPECT_TRUE(observations_->writer.WaitForReaders(1, kMaxWait).ok()) << service_->Stderr();
     StartPublishing();
     PollFor(before);
     std::uint64_t first = 0, last = 0;
@@ -282,8 +282,8 @@ TEST_F(PositioningRestart, AFiveSecondOutageIsPositionedOnceAfterTheRestart) {
   EXPECT_EQ(write_errors_.load(), 0);
   EXPECT_GT(f.published, std::size_t{kRateHz} * 8);
   EXPECT_GT(f.outage_published, std::size_t{kRateHz} * 4) << "the outage published too little";
-  EXPECT_EQ(f.missing, 0u) << service_->Log();
-  EXPECT_EQ(f.duplicated, 0u) << service_->Log();
+  EXPECT_EQ(f.missing, 0u) << service_->Stderr();
+  EXPECT_EQ(f.duplicated, 0u) << service_->Stderr();
   EXPECT_EQ(f.positioned, f.published);
   EXPECT_EQ(f.uncalibrated, 0u) << "replayed observations positioned before the calibration came";
   EXPECT_EQ(f.chain_breaks, 0u) << "previous_observation_sequence broken across the restart";
@@ -308,8 +308,8 @@ TEST_F(PositioningRestart, AnOutageLongerThanTheWindowCountsWhatItLost) {
   EXPECT_GT(f.missing, 0u) << "the outage fitted the window: nothing to count";
   EXPECT_EQ(missed.value_or(0), f.missing) << "every lost observation counted, no other";
   EXPECT_EQ(f.duplicated, 0u);
-  EXPECT_NE(service_->Log().find("\"event\":\"restart_observations_missed\""), std::string::npos)
-      << service_->Log();
+  EXPECT_NE(service_->Stderr().find("\"event\":\"restart_observations_missed\""), std::string::npos)
+      << service_->Stderr();
 }
 
 TEST_F(PositioningRestart, OneStateFileServesOneProcessAndAForeignFileIsRefused) {
@@ -318,18 +318,18 @@ TEST_F(PositioningRestart, OneStateFileServesOneProcessAndAForeignFileIsRefused)
   ChildProcess second(test_paths::kPositioning,
                       {"--domain", std::to_string(domain_), "--state-file", state_file()},
                       dir_.File("positioning-second.log"));
-  EXPECT_EQ(second.ExitCode(), 1) << second.Log();
-  EXPECT_NE(second.Log().find("locked by another process"), std::string::npos) << second.Log();
-  EXPECT_NE(second.Log().find(state_file()), std::string::npos) << second.Log();
-  EXPECT_TRUE(service_->Running()) << "the first process must keep running";
+  EXPECT_EQ(second.Wait(), 1) << second.Stderr();
+  EXPECT_NE(second.Stderr().find("locked by another process"), std::string::npos) << second.Stderr();
+  EXPECT_NE(second.Stderr().find(state_file()), std::string::npos) << second.Stderr();
+  EXPECT_TRUE(service_->running()) << "the first process must keep running";
 
   const std::string foreign = dir_.File("foreign.db");
   WriteFile(foreign, std::string(4096, 'x'));
   ChildProcess refused(test_paths::kPositioning,
                        {"--domain", std::to_string(domain_), "--state-file", foreign},
                        dir_.File("positioning-foreign.log"));
-  EXPECT_EQ(refused.ExitCode(), 1) << refused.Log();
-  EXPECT_NE(refused.Log().find("not a positioning state file"), std::string::npos) << refused.Log();
+  EXPECT_EQ(refused.Wait(), 1) << refused.Stderr();
+  EXPECT_NE(refused.Stderr().find("not a positioning state file"), std::string::npos) << refused.Stderr();
   EXPECT_EQ(ReadFile(foreign), std::string(4096, 'x')) << "the refused file was changed";
 }
 
@@ -347,7 +347,7 @@ TEST_F(PositioningRestart, TwoProcessesWithTheirOwnFilesEachPositionEverythingOn
       test_paths::kPositioning,
       {"--domain", std::to_string(domain_), "--state-file", dir_.File("other.marks")},
       dir_.File("positioning-other.log"));
-  ASSERT_TRUE(other.WaitForLog("\"event\":\"calibration_wait\"")) << other.Log();
+  ASSERT_TRUE(other.WaitForLog("\"event\":\"calibration_wait\"")) << other.Stderr();
   ASSERT_TRUE(observations_->writer.WaitForReaders(2, kMaxWait).ok());
   ASSERT_TRUE(positions_->reader().WaitForWriters(2, kMaxWait).ok());
   StartPublishing();
@@ -371,7 +371,7 @@ TEST_F(PositioningRestart, TwoProcessesWithTheirOwnFilesEachPositionEverythingOn
               times.size(), twice);
   EXPECT_EQ(times.size(), published);
   EXPECT_EQ(twice, published) << "each of the two processes positions every observation once";
-  EXPECT_EQ(other.Terminate(), 0) << other.Log();
+  EXPECT_EQ(other.Stop(), 0) << other.Stderr();
 }
 
 }  // namespace
