@@ -6,7 +6,8 @@
 // sets it only for @final types; every topic here is @appendable, so the flag is clear on all
 // of them. The test therefore reads the descriptor's serializer program (m_ops), where each
 // member is one DDS_OP_ADR instruction with its type: an unbounded string (STR) or a sequence
-// (SEQ, BSQ) is a heap member; bounded strings (BST) and fixed arrays of primitives live inline.
+// (SEQ, BSQ) is a heap member; bounded strings (BST), enums (ENU) and fixed arrays of primitives
+// live inline.
 // It still checks the flag where it is set: a fixed-size type cannot have heap members.
 
 #include <cstdint>
@@ -47,6 +48,9 @@ Result<bool> HasHeapMembers(const std::uint32_t* ops, std::uint32_t nops) {
         break;
       case DDS_OP_VAL_BST:
         i += 3;  // ADR, offset, bound
+        break;
+      case DDS_OP_VAL_ENU:  // an enum (ProcessStatus.state): inline, 4 bytes
+        i += 3;             // ADR, offset, max
         break;
       case DDS_OP_VAL_STR:
       case DDS_OP_VAL_SEQ:
@@ -113,7 +117,7 @@ TEST(TopicTraits, TheDescriptorReaderFindsEachKindOfMember) {
   EXPECT_FALSE(*HasHeapMembers(ldst_TargetPosition_desc));   // BST, 8BY, ARR of 8BY, 4BY
   EXPECT_FALSE(*HasHeapMembers(ldst_ReferencePoint_desc));   // BLN
   EXPECT_TRUE(*HasHeapMembers(ldst_CalibrationReply_desc));  // STR
-  EXPECT_TRUE(*HasHeapMembers(ldst_ProcessStatus_desc));     // STR, SEQ of a struct
+  EXPECT_TRUE(*HasHeapMembers(ldst_ProcessStatus_desc));     // ENU, STR, SEQ of a struct
   const std::uint32_t unknown_ops[] = {DDS_OP_DLC, DDS_OP_JEQ, DDS_OP_RTS};
   EXPECT_FALSE(HasHeapMembers(unknown_ops, 3).ok());
 }
