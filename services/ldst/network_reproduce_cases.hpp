@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "base/result.hpp"
+#include "estimation/nees_bootstrap.hpp"
 #include "network_reproduce_runs.hpp"
 #include "reproduce_nees.hpp"
 
@@ -72,18 +73,6 @@ struct GaugeCase {
   double along_m = 0.0, across_m = 0.0;
 };
 Result<std::vector<GaugeCase>> RunGaugeCases(int runs, std::uint64_t first_seed);
-
-/// A mean NEES over runs with its run-level bootstrap 95 % interval: each run contributes the
-/// mean of its samples (every tracker, or every target), the runs are resampled with
-/// replacement (2000 resamples), so the correlation within a run (shared tracker errors) is in
-/// the interval. Consistent when the interval holds the dimension.
-struct BootstrapNees {
-  int dimension = 0;
-  int runs = 0;
-  double mean = 0.0;
-  double low = 0.0, high = 0.0;  ///< 2.5 % and 97.5 % of the resampled means
-  bool Inside() const { return low <= dimension && dimension <= high; }
-};
 
 /// NEES of the network default (paper model + range scale), 3 trackers + 20 targets.
 struct NeesCase {

@@ -4,8 +4,9 @@
 // every spacing: the association's correctness against the truth, the per-run counts (pairs
 // gated, sightings associated, rejected as clutter; the precision and recall of the first,
 // uncalibrated round alone beside the final ones), the tracker parameter RMS of the untagged
-// solve against the tagged one on the same sightings, and NEES / dof of both with the band a
-// correct covariance gives at that many samples. Checks the goals and exits 1 if one fails.
+// solve against the tagged one on the same sightings, and NEES / dof of both with the untagged
+// one's run-level bootstrap 95 % interval (estimation/nees_bootstrap.hpp). Checks the goals and
+// exits 1 if one fails.
 //
 //   ./association_bench [--runs 100] [--spacings 10,20,50,100,200] [--seed 1] [--check 0]
 // (--check 0: print only, exit 0).
@@ -18,9 +19,17 @@
 
 #include <fmt/format.h>
 
+#include "estimation/nees_bootstrap.hpp"
 #include "untagged_case.hpp"
 
 namespace {
+
+/// The mean of a run's samples (0 when it has none).
+double Mean(const std::vector<double>& xs) {
+  double sum = 0.0;
+  for (double x : xs) sum += x;
+  return xs.empty() ? 0.0 : sum / static_cast<double>(xs.size());
+}
 
 struct Totals {
   ldst::sim::AssociationScore score, first_round;  // first_round: the uncalibrated round alone
@@ -30,6 +39,7 @@ struct Totals {
   int tagged_n = 0, untagged_n = 0;
   double tagged_nees = 0, untagged_nees = 0;
   int tagged_nees_n = 0, untagged_nees_n = 0, dof = 0;
+  std::vector<double> tagged_run_means, untagged_run_means;  ///< per run: mean NEES of its trackers
 };
 
 }  // namespace
@@ -66,7 +76,7 @@ int main(int argc, char** argv) {
       "spacing_m runs | round-1 precision recall | precision recall clutter_rejected splits | per "
       "run: candidates gated "
       "associated clutter rounds | RMS_deg tagged untagged ratio | NEES/dof tagged untagged "
-      "band\n");
+      "interval\n");
   for (double spacing : spacings) {
     ldst::sim::UntaggedSession session;
     session.spacing_m = spacing;
@@ -97,6 +107,8 @@ int main(int argc, char** argv) {
       for (double e : c->untagged.error_rad) t.untagged_sq += e * e, ++t.untagged_n;
       for (double n : c->tagged.nees) t.tagged_nees += n, ++t.tagged_nees_n;
       for (double n : c->untagged.nees) t.untagged_nees += n, ++t.untagged_nees_n;
+      t.tagged_run_means.push_back(Mean(c->tagged.nees));
+      t.untagged_run_means.push_back(Mean(c->untagged.nees));
       t.dof = c->tagged.dof;
     }
     const double deg = 180.0 / M_PI;
@@ -106,9 +118,13 @@ int main(int argc, char** argv) {
     const double nees_tagged = t.tagged_nees / std::max(1, t.tagged_nees_n) / std::max(1, t.dof);
     const double nees_untagged =
         t.untagged_nees / std::max(1, t.untagged_nees_n) / std::max(1, t.dof);
-    // The mean of N chi2(k)/k samples: sd sqrt(2 / (k N)); 95 % band (samples taken as
-    // independent: the trackers of one run correlate, so the true band is wider).
-    const double half = 1.96 * std::sqrt(2.0 / std::max(1, t.dof * t.untagged_nees_n));
+    // The run-level bootstrap 95 % interval of the mean NEES (estimation/nees_bootstrap.hpp:
+    // the trackers of one run share its sightings, so runs, not samples, are resampled); as a
+    // band around 1 for NEES/dof.
+    const ldst::BootstrapNees boot_tagged = ldst::Bootstrap(t.dof, t.tagged_run_means, 0x6e656573);
+    const ldst::BootstrapNees boot_untagged =
+        ldst::Bootstrap(t.dof, t.untagged_run_means, 0x6e656573);
+    const double dof = std::max(1, t.dof);
     std::printf(
         "%9.0f %4d | %17.4f %6.4f | %9.4f %6.4f %16.4f %6d | %18.1f %5.1f %10.1f %7.1f %6.2f | "
         "%15.4f %8.4f "
@@ -116,16 +132,19 @@ int main(int argc, char** argv) {
         spacing, t.runs, t.first_round.Precision(), t.first_round.Recall(), t.score.Precision(),
         t.score.Recall(), t.score.ClutterRejection(), t.score.split_targets, t.candidates / t.runs,
         t.gated / t.runs, t.associated / t.runs, t.clutter / t.runs, double(t.rounds) / t.runs,
-        rms_tagged, rms_untagged, ratio, nees_tagged, nees_untagged, 1.0 - half, 1.0 + half);
+        rms_tagged, rms_untagged, ratio, nees_tagged, nees_untagged, boot_untagged.low / dof,
+        boot_untagged.high / dof);
     const double goal = spacing >= 20.0 ? 0.99 : 0.95;
     std::string failed;
     if (t.score.Precision() < goal) failed += fmt::format(" precision < {:.2f};", goal);
     if (!(ratio <= 1.1)) failed += " RMS ratio > 1.1;";
     if (t.unusable > 0) failed += fmt::format(" {} runs unusable;", t.unusable);
     // The NEES is the estimator's; the association's share shows as untagged against tagged.
-    if (!(std::abs(nees_untagged - 1.0) <= half))
-      failed += fmt::format(" untagged NEES/dof out of band (tagged {:.3f}: {} band);", nees_tagged,
-                            std::abs(nees_tagged - 1.0) <= half ? "in" : "also out of");
+    if (!boot_untagged.Inside())
+      failed += fmt::format(
+          " untagged NEES/dof out of its interval (tagged {:.3f} [{:.3f}, {:.3f}]: {});",
+          nees_tagged, boot_tagged.low / dof, boot_tagged.high / dof,
+          boot_tagged.Inside() ? "in" : "also out");
     if (!failed.empty()) {
       all_met = false;
       std::printf("  goal NOT met at %.0f m:%s\n", spacing, failed.c_str());

@@ -917,6 +917,8 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
   for (const std::string& t : trackers) {
     NetworkTrackerSpec spec;
     spec.tracker_id = t;
+    spec.model = AttitudeModel::kTilt;
+    spec.lds = {0.0015, 300.0, 0.005};  // the service's default CalibrationConfig::lds
     problem.trackers.push_back(spec);
     for (const Observation& o : sent)
       if (o.tracker_id == t) problem.sightings.push_back(o);

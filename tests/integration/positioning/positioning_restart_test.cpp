@@ -319,7 +319,8 @@ TEST_F(PositioningRestart, OneStateFileServesOneProcessAndAForeignFileIsRefused)
                       {"--domain", std::to_string(domain_), "--state-file", state_file()},
                       dir_.File("positioning-second.log"));
   EXPECT_EQ(second.Wait(), 1) << second.Stderr();
-  EXPECT_NE(second.Stderr().find("locked by another process"), std::string::npos) << second.Stderr();
+  EXPECT_NE(second.Stderr().find("locked by another process"), std::string::npos)
+      << second.Stderr();
   EXPECT_NE(second.Stderr().find(state_file()), std::string::npos) << second.Stderr();
   EXPECT_TRUE(service_->running()) << "the first process must keep running";
 
@@ -329,7 +330,8 @@ TEST_F(PositioningRestart, OneStateFileServesOneProcessAndAForeignFileIsRefused)
                        {"--domain", std::to_string(domain_), "--state-file", foreign},
                        dir_.File("positioning-foreign.log"));
   EXPECT_EQ(refused.Wait(), 1) << refused.Stderr();
-  EXPECT_NE(refused.Stderr().find("not a positioning state file"), std::string::npos) << refused.Stderr();
+  EXPECT_NE(refused.Stderr().find("not a positioning state file"), std::string::npos)
+      << refused.Stderr();
   EXPECT_EQ(ReadFile(foreign), std::string(4096, 'x')) << "the refused file was changed";
 }
 
