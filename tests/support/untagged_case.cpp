@@ -20,10 +20,13 @@ SolveFigures Figures(const NetworkSolution& solution, const NetworkProblem& prob
     }
     const ParamVector scale = problem.trackers[t].prior_sigma;
     const ParamMatrix p = HeldDirectionsRemoved(problem.trackers[t], s);
+    // The truth: the simulated errors, and the LDS's linearity as its range scale (the
+    // simulator draws the reading as range + linearity x range; the network estimates it).
+    ParamVector truth = scenario.trackers[t].errors;
+    truth(Index(Param::kRangeScale)) = scenario.trackers[t].noise.range_linearity;
     ParamVector e_scaled = ParamVector::Zero();
     for (Param q : s.estimated)
-      e_scaled(Index(q)) =
-          (s.estimate(Index(q)) - scenario.trackers[t].errors(Index(q))) / scale(Index(q));
+      e_scaled(Index(q)) = (s.estimate(Index(q)) - truth(Index(q))) / scale(Index(q));
     e_scaled = p * e_scaled;
     const ParamMatrix c_scaled =
         p * (scale.cwiseInverse().asDiagonal() * s.covariance * scale.cwiseInverse().asDiagonal()) *
