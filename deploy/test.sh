@@ -195,7 +195,7 @@ export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:sup
 # TSan has nothing to check in a test of one thread: the unit suites but the bus's (DDS threads)
 # and the fuzz corpus replays are left out of this build. Every integration test stays: it runs
 # the multi-threaded services, built with TSan.
-tsan_skip="fuzz;unit/cli;unit/core;unit/ingest;unit/io;unit/nmea;unit/plot;unit/service"
+tsan_skip="fuzz;unit/cli;unit/core;unit/estimation;unit/ingest;unit/io;unit/messages;unit/nmea;unit/plot;unit/service"
 if [[ "${LDST_TSAN_STAGE:-1}" == 1 ]] &&
   stage build-tsan bash deploy/build.sh build-tsan -DLDST_TSAN=ON "${sanitized_build[@]}" \
     "-DLDST_SKIP_SUITES=${tsan_skip}"; then
