@@ -192,6 +192,7 @@ def main():
 
     raw = RAW.search(out10)
     raw_rate = float(raw["rate"]) if raw else None
+    short = args.short
     for trackers, out in ((10, out10), (200, out200)):
         for m in THROUGHPUT.finditer(out):
             if int(m["trackers"]) != trackers:
@@ -203,7 +204,8 @@ def main():
                       f"({missing} of {int(m['published']):,} missing)",
                       received, "obs/s", "ddsperf pub/sub raw, one hop, 200 B", raw_rate,
                       better="higher", aim=">= 0.5 and lossless", met=lossless and raw_rate
-                      is not None and received / raw_rate >= 0.5 if rate >= 100000 else lossless)
+                      is not None and received / raw_rate >= 0.5 if rate >= 100000 else lossless,
+                      checked=not short)  # a short run's rate is the offered one
             service_cpu, _ = phase_cpu(out, trackers, rate)
             if service_cpu is not None:
                 table.add(f"service_cpu_over_kernel_{trackers}_{rate}",
@@ -316,7 +318,7 @@ def check(path, ratios):
         worse = want["ratio"] / now if better == "higher" else now / want["ratio"]
         verdict = "FAIL" if worse > TOLERANCE else "ok"
         print(f"{key:<36} baseline {want['ratio']:.4g}  now {now:.4g}  ({better} is better; "
-              f"{worse:.2f}x the baseline's worth)  {verdict}")
+              f"{worse:.2f}x as bad as the baseline)  {verdict}")
         if worse > TOLERANCE:
             bad.append(key)
     return bad
