@@ -164,6 +164,26 @@ class CalibrationTest : public ::testing::Test {
   /// Request ids unique on this host: "<tracker>:<name>".
   std::string Unique(const std::string& request_id) const { return tracker_ + ":" + request_id; }
 
+  /// Publishes a tilt request of `kind` over `trackers` and the whole simulated session's
+  /// window (a NETWORK run, or a RUN that must refuse the tracker list).
+  void SendWindowRequest(const std::string& id, const std::vector<std::string>& trackers,
+                         ldst_CalibrationRequestKind kind) {
+    bus::Owned<ldst_CalibrationRequest> request;
+    ASSERT_TRUE(bus::CopyToFixed(request.request_id, Unique(id)).ok());
+    request.model = msg::ModelToIdl(AttitudeModel::kTilt);
+    ASSERT_TRUE(bus::AssignDds(request.params, "").ok());
+    request.kind = kind;
+    request.window_start_ns = kSessionStartNs;
+    request.window_end_ns = kSessionStartNs + 1'000'000'000'000LL;
+    request.tracker_ids._buffer = dds_sequence_ldst_Id_allocbuf(trackers.size());
+    request.tracker_ids._length = request.tracker_ids._maximum =
+        static_cast<std::uint32_t>(trackers.size());
+    request.tracker_ids._release = true;
+    for (std::size_t i = 0; i < trackers.size(); ++i)
+      ASSERT_TRUE(bus::CopyToFixed(request.tracker_ids._buffer[i], trackers[i]).ok());
+    ASSERT_TRUE(requests_->writer.Write(request).ok());
+  }
+
   std::vector<Reply> RepliesTo(const std::string& request_id) {
     reply_log_->Poll();
     std::vector<Reply> out;
@@ -644,25 +664,8 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
       5000ms))
       << service_->Stderr();
 
-  const auto network_request = [&](const std::string& id, std::vector<std::string> trackers,
-                                   ldst_CalibrationRequestKind kind) {
-    bus::Owned<ldst_CalibrationRequest> request;
-    ASSERT_TRUE(bus::CopyToFixed(request.request_id, Unique(id)).ok());
-    request.model = msg::ModelToIdl(AttitudeModel::kTilt);
-    ASSERT_TRUE(bus::AssignDds(request.params, "").ok());
-    request.kind = kind;
-    request.window_start_ns = kSessionStartNs;
-    request.window_end_ns = kSessionStartNs + 1'000'000'000'000LL;
-    request.tracker_ids._buffer = dds_sequence_ldst_Id_allocbuf(trackers.size());
-    request.tracker_ids._length = request.tracker_ids._maximum =
-        static_cast<std::uint32_t>(trackers.size());
-    request.tracker_ids._release = true;
-    for (std::size_t i = 0; i < trackers.size(); ++i)
-      ASSERT_TRUE(bus::CopyToFixed(request.tracker_ids._buffer[i], trackers[i]).ok());
-    ASSERT_TRUE(requests_->writer.Write(request).ok());
-  };
   const std::vector<std::string> trackers = {"trk-a", "trk-b", "trk-c"};
-  network_request("net-ok", trackers, ldst_CALIBRATION_REQUEST_NETWORK);
+  SendWindowRequest("net-ok", trackers, ldst_CALIBRATION_REQUEST_NETWORK);
   const Reply ok = Final("net-ok", 20000ms);
   ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Stderr();
   Result<io::JsonValue> result = io::ParseJson(ok.result);
@@ -700,14 +703,14 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
   }
   EXPECT_EQ(StoreInteger("SELECT count(*) FROM current_calibrations"), 3);
 
-  network_request("net-ghost", {"trk-a", "trk-ghost"}, ldst_CALIBRATION_REQUEST_NETWORK);
+  SendWindowRequest("net-ghost", {"trk-a", "trk-ghost"}, ldst_CALIBRATION_REQUEST_NETWORK);
   const Reply ghost = Final("net-ghost", 20000ms);
   EXPECT_EQ(ghost.status_code, static_cast<int>(StatusCode::kFailedPrecondition));
   EXPECT_NE(ghost.message.find("trk-ghost"), std::string::npos) << ghost.message;
   EXPECT_EQ(StoreInteger("SELECT count(*) FROM calibrations"), 3);
   EXPECT_EQ(StoreInteger("SELECT max(version) FROM current_calibrations"), 1);
 
-  network_request("run-with-trackers", trackers, ldst_CALIBRATION_REQUEST_RUN);
+  SendWindowRequest("run-with-trackers", trackers, ldst_CALIBRATION_REQUEST_RUN);
   const Reply bad = Final("run-with-trackers");
   EXPECT_EQ(bad.status_code, static_cast<int>(StatusCode::kInvalidArgument));
   EXPECT_NE(bad.message.find("tracker"), std::string::npos) << bad.message;
@@ -887,21 +890,8 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
   EXPECT_EQ(StoreInteger("SELECT count(*) FROM common_target_sightings WHERE target_id = ''"),
             static_cast<std::int64_t>(sent.size()));
 
-  bus::Owned<ldst_CalibrationRequest> request;
-  ASSERT_TRUE(bus::CopyToFixed(request.request_id, Unique("net-untagged")).ok());
-  request.model = msg::ModelToIdl(AttitudeModel::kTilt);
-  ASSERT_TRUE(bus::AssignDds(request.params, "").ok());
-  request.kind = ldst_CALIBRATION_REQUEST_NETWORK;
-  request.window_start_ns = kSessionStartNs;
-  request.window_end_ns = kSessionStartNs + 1'000'000'000'000LL;
   const std::vector<std::string> trackers = {"trk-a", "trk-b", "trk-c"};
-  request.tracker_ids._buffer = dds_sequence_ldst_Id_allocbuf(trackers.size());
-  request.tracker_ids._length = request.tracker_ids._maximum =
-      static_cast<std::uint32_t>(trackers.size());
-  request.tracker_ids._release = true;
-  for (std::size_t i = 0; i < trackers.size(); ++i)
-    ASSERT_TRUE(bus::CopyToFixed(request.tracker_ids._buffer[i], trackers[i]).ok());
-  ASSERT_TRUE(requests_->writer.Write(request).ok());
+  SendWindowRequest("net-untagged", trackers, ldst_CALIBRATION_REQUEST_NETWORK);
   const Reply ok = Final("net-untagged", 20000ms);
   ASSERT_EQ(ok.status_code, 0) << ok.message << "\n" << service_->Stderr();
   Result<io::JsonValue> result = io::ParseJson(ok.result);
