@@ -428,10 +428,9 @@ TEST(BusPubSub, EveryTopicTypeRoundTrips) {
     EXPECT_EQ(FromDds(got[0].params), R"({"max_iterations":50})");
     EXPECT_EQ(got[0].collect_count, 400u);
     EXPECT_EQ(got[0].model, ldst_ATTITUDE_MODEL_EULER);  // the enum across the wire
-    // A model outside the IDL enum is refused by the writer (Cyclone checks enums when it
-    // serializes), so no reader sees one.
-    q.model = static_cast<ldst_AttitudeModel>(3);
-    EXPECT_FALSE(w->Write(q).ok());
+    // Not written here: a model outside the IDL enum, which Cyclone 0.10's writer refuses but
+    // leaks its 256-byte serialisation buffer doing so (LeakSanitizer, build-asan). A value
+    // outside the enum is refused at the boundary instead (msg::ModelFromIdl, messages_test).
   }
   {
     auto r = Reader<ldst_CalibrationReply>::Create(participant, *rep_t);
