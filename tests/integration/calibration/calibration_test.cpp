@@ -267,6 +267,16 @@ class CalibrationTest : public ::testing::Test {
   std::optional<ChildProcess> service_;
 };
 
+/// A tracker as the service's network run sets it up: the request's tilt model and the
+/// default CalibrationConfig::lds.
+NetworkTrackerSpec ServiceSpec(const std::string& tracker_id) {
+  NetworkTrackerSpec spec;
+  spec.tracker_id = tracker_id;
+  spec.model = AttitudeModel::kTilt;
+  spec.lds = {0.0015, 300.0, 0.005};
+  return spec;
+}
+
 void ExpectSameParameters(const ParamVector& a, const ParamVector& b, double tolerance) {
   for (int i = 0; i < kParamCount; ++i)
     EXPECT_NEAR(a(i), b(i), tolerance) << ParamName(static_cast<Param>(i));
@@ -675,11 +685,7 @@ TEST_F(CalibrationTest, NetworkRunCalibratesEveryTrackerOrNone) {
   // as EstimateNetwork offline on them.
   NetworkProblem problem;
   for (const std::string& t : trackers) {
-    NetworkTrackerSpec spec;
-    spec.tracker_id = t;
-    spec.model = AttitudeModel::kTilt;
-    spec.lds = {0.0015, 300.0, 0.005};  // the service's default CalibrationConfig::lds
-    problem.trackers.push_back(spec);
+    problem.trackers.push_back(ServiceSpec(t));
   }
   problem.sightings = run->observations;
   const NetworkSolution offline = EstimateNetwork(problem);
@@ -905,11 +911,7 @@ TEST_F(CalibrationTest, NetworkRunAssociatesUntaggedSightings) {
   // Offline on the same sightings (the service's order: tracker by tracker, by time).
   NetworkProblem problem;
   for (const std::string& t : trackers) {
-    NetworkTrackerSpec spec;
-    spec.tracker_id = t;
-    spec.model = AttitudeModel::kTilt;
-    spec.lds = {0.0015, 300.0, 0.005};  // the service's default CalibrationConfig::lds
-    problem.trackers.push_back(spec);
+    problem.trackers.push_back(ServiceSpec(t));
     for (const Observation& o : sent)
       if (o.tracker_id == t) problem.sightings.push_back(o);
   }
